@@ -1,0 +1,82 @@
+"""The NPFEM element (MODEL.md 2.1, 12): rigid motions carry no strain and no force."""
+
+import casadi as ca
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from towopt.cable import ELEMENT_PARAMETERS, DragLaw, element_function
+
+PE = np.array([40.0, 2.6e7, 5.2, 0.04, 1.0, 1.8, 1.8, 0.0, 0.0])
+ENV = np.array([1025.0, 9.81, 0.0, 0.0, 0.0])
+ZERO = np.zeros(6)
+
+
+def _rotation(axis, angle):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+vec = st.lists(st.floats(-1e3, 1e3), min_size=3, max_size=3)
+axis = st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda a: np.linalg.norm(a) > 0.1)
+
+
+@settings(max_examples=60, deadline=None)
+@given(shift=vec, ax=axis, angle=st.floats(-np.pi, np.pi), compression=st.sampled_from(["none", "bilateral"]))
+def test_rigid_motion_gives_zero_strain_energy_and_force(shift, ax, angle, compression):
+    # drag and weight switched off (zero density, gravity), so r is the elastic force only
+    f = element_function(DragLaw("crossflow"), compression=compression)
+    x1 = np.array([1.0, 2.0, 3.0])
+    x2 = x1 + np.array([PE[0], 0, 0])  # unstretched
+    R = _rotation(ax, angle)
+    X = np.concatenate([R @ x1 + shift, R @ x2 + shift])
+    r, tension, energy = f(X, ZERO, ZERO, PE, [0.0, 0.0, 0, 0, 0])
+    if compression == "none":  # unstretched lies inside the slack blend: tiny, positive
+        assert float(tension) <= PE[1] * 1e-5
+    else:
+        assert abs(float(energy)) < 1e-12 * PE[1] * PE[0] and abs(float(tension)) < 1e-3
+        assert np.abs(np.array(r)).max() < 1e-3
+
+
+@settings(max_examples=40, deadline=None)
+@given(ax=axis, angle=st.floats(-np.pi, np.pi), strain=st.floats(1e-4, 1e-2))
+def test_elastic_force_is_axial_EA_strain_and_independent_of_rotation(ax, angle, strain):
+    f = element_function(DragLaw("crossflow"))
+    R = _rotation(ax, angle)
+    t = R @ np.array([1.0, 0, 0])
+    X = np.concatenate([np.zeros(3), PE[0] * (1 + strain) * t])
+    r, tension, energy = (np.array(v).ravel() for v in f(X, ZERO, ZERO, PE, [0.0] * 5))
+    T = PE[1] * strain
+    np.testing.assert_allclose(tension, T, rtol=1e-9)
+    np.testing.assert_allclose(r, np.concatenate([-T * t, T * t]), atol=1e-6 * T)
+    # taut branch of the blended law: U = EA L0 (eps^2/2 + blend^2/6)
+    np.testing.assert_allclose(energy, PE[1] * PE[0] * (strain**2 / 2 + 1e-10 / 6), rtol=1e-7)
+
+
+def test_tension_only_element_carries_no_compression_beyond_the_blend():
+    f = element_function(DragLaw("crossflow"), compression="none", blend=1e-5)
+    for strain in (-1e-5 * 1.01, -1e-3, -0.3):
+        X = np.concatenate([np.zeros(3), [PE[0] * (1 + strain), 0, 0]])
+        r, tension, _ = f(X, ZERO, ZERO, PE, [0.0] * 5)
+        assert float(tension) == 0.0 and np.abs(np.array(r)).max() == 0.0
+    g = element_function(DragLaw("crossflow"), compression="bilateral")
+    X = np.concatenate([np.zeros(3), [PE[0] * (1 - 1e-3), 0, 0]])
+    assert float(g(X, ZERO, ZERO, PE, [0.0] * 5)[1]) < 0
+
+
+def test_normal_drag_is_the_crossflow_law_and_weight_is_wet_weight():
+    f = element_function(DragLaw("crossflow"))
+    pe = PE.copy()
+    pe[5], pe[6] = 1.2, 0.0
+    X = np.concatenate([np.zeros(3), [0, 0, PE[0]]])  # vertical, unstretched
+    V = np.tile([2.0, 0, 0], 2)  # moving forward at 2 m/s in still water
+    r = np.array(f(X, V, ZERO, pe, ENV)[0]).ravel()
+    drag = 0.5 * 1025 * 0.04 * 1.2 * 2.0**2 * PE[0]  # N, acting aft
+    wet = (5.2 - 1025 * np.pi * 0.04**2 / 4) * 9.81 * PE[0]
+    total = -(r[:3] + r[3:])  # external force on the element
+    np.testing.assert_allclose(total, [-drag, 0, wet], rtol=1e-6, atol=1e-6)
+
+
+def test_element_parameters_are_documented():
+    assert len(ELEMENT_PARAMETERS) == PE.size

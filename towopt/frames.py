@@ -1,0 +1,39 @@
+"""Frames, rotations and units (MODEL.md 1).
+
+Global frame OXYZ: X forward, Y starboard, Z down (sea surface Z = 0). Body frame Gxyz:
+x forward, y starboard, z down. Euler angles h = (roll, pitch, yaw), sequence yaw-pitch-roll.
+All functions here accept CasADi symbols (SX or MX) or numbers.
+"""
+
+import casadi as ca
+
+KNOT = 0.514444
+"""One knot [m/s]."""
+
+
+def global_to_body(h):
+    """Rotation matrix T(h) taking a global vector to body axes: v_b = T v_g."""
+    cx, sx = ca.cos(h[0]), ca.sin(h[0])
+    cy, sy = ca.cos(h[1]), ca.sin(h[1])
+    cz, sz = ca.cos(h[2]), ca.sin(h[2])
+    return ca.vertcat(
+        ca.horzcat(cy * cz, cy * sz, -sy),
+        ca.horzcat(-cx * sz + sx * sy * cz, cx * cz + sx * sy * sz, sx * cy),
+        ca.horzcat(sx * sz + cx * sy * cz, -sx * cz + cx * sy * sz, cx * cy),
+    )
+
+
+def euler_rate_matrix(h):
+    """A(h) with body angular velocity omega = A(h) h_dot [rad/s, body axes] (Eq. 25)."""
+    cx, sx = ca.cos(h[0]), ca.sin(h[0])
+    cy, sy = ca.cos(h[1]), ca.sin(h[1])
+    return ca.vertcat(
+        ca.horzcat(1, 0, -sy),
+        ca.horzcat(0, cx, sx * cy),
+        ca.horzcat(0, -sx, cx * cy),
+    )
+
+
+def smooth_norm(v, delta):
+    """|v| regularized as sqrt(v.v + delta^2), smooth at v = 0 [units of v]."""
+    return ca.sqrt(ca.dot(v, v) + delta**2)

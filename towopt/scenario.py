@@ -1,0 +1,266 @@
+"""Scenario files (TOML): schema, validation and loading.
+
+A scenario names the environment, the cable (sections listed from the tow point down), the
+body at the cable's lower end, the ship's tow path and the simulation settings. Every field
+is validated on load; errors name the file, the field, the value and what is allowed.
+Units are SI unless the key says otherwise (`speed_knots`, `heading_deg`, `angle_deg`).
+"""
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, model_validator
+
+from .frames import KNOT
+
+MAX_ELEMENTS = 5000
+Positive = Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Strict(), Field(ge=0, allow_inf_nan=False)]
+Finite = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+Vector3 = Annotated[tuple[Finite, Finite, Finite], Strict(False)]  # TOML gives lists
+PositiveTriple = Annotated[tuple[Positive, Positive, Positive], Strict(False)]
+
+
+class ScenarioError(ValueError):
+    """A scenario (or related input file) that cannot be used; the message says why."""
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+class Environment(_Model):
+    water_density: Positive = 1025.0  # [kg/m^3]
+    gravity: Positive = 9.81  # [m/s^2]
+    current: Vector3 = (0.0, 0.0, 0.0)  # [m/s], uniform, global frame
+
+
+class BareDrag(_Model):
+    law: Literal["bare"]
+    scale: Positive = 1.8  # D0 [-] (Eq. 32)
+
+
+class FairingDrag(_Model):
+    law: Literal["fairing"]
+    scale: Positive = 0.15  # D0 [-] (Eq. 33)
+
+
+class CrossflowDrag(_Model):
+    law: Literal["crossflow"]
+    normal: NonNegative  # Cn [-], referenced to D per unit length
+    tangential: NonNegative  # Ct [-], referenced to D per unit length (= pi * MoorDyn CdAx)
+
+
+class TableDrag(_Model):
+    law: Literal["table"]
+    angle_deg: list[Finite]  # [deg], increasing, from 0 to 90
+    normal: list[NonNegative]  # Cdn(alpha) [-]
+    tangential: list[Finite]  # Cdt(alpha) [-]
+
+    @model_validator(mode="after")
+    def _check(self):
+        a = self.angle_deg
+        if len(a) < 2 or len(self.normal) != len(a) or len(self.tangential) != len(a):
+            raise ValueError("angle_deg, normal and tangential must be lists of equal length >= 2")
+        if any(b <= c for c, b in zip(a, a[1:], strict=False)) or a[0] > 0 or a[-1] < 90:
+            raise ValueError("angle_deg must increase strictly and cover 0..90 degrees")
+        return self
+
+
+Drag = Annotated[BareDrag | FairingDrag | CrossflowDrag | TableDrag, Field(discriminator="law")]
+
+
+class Section(_Model):
+    name: str = "section"
+    length: Positive  # unstretched [m]
+    elements: Annotated[int, Field(ge=1, le=MAX_ELEMENTS)]
+    diameter: Positive  # hydrodynamic [m]
+    mass_per_length: Positive  # [kg/m]
+    axial_stiffness: Positive  # EA [N]
+    added_mass_coefficient: NonNegative = 1.0  # Cm [-]
+    drag: Drag
+
+
+class Damping(_Model):
+    mass: NonNegative = 0.0  # Rayleigh b [1/s]: acts on absolute velocity, so default 0
+    stiffness: NonNegative = 0.0  # Rayleigh c [s]: damps strain rate only
+
+
+class Cable(_Model):
+    drag_speed: Literal["total", "component"] = "total"
+    compression: Literal["none", "bilateral"] = "none"
+    slack_blend: Annotated[float, Field(gt=0, le=1e-2)] = 1e-5  # strain width of the blend
+    quadrature: Annotated[int, Field(ge=1, le=6)] = 2  # Gauss points per element (drag)
+    damping: Damping = Damping()
+    sections: Annotated[list[Section], Field(min_length=1)]
+
+    @model_validator(mode="after")
+    def _check(self):
+        n = sum(s.elements for s in self.sections)
+        if n > MAX_ELEMENTS:
+            raise ValueError(f"{n} elements in all: at most {MAX_ELEMENTS} are allowed")
+        return self
+
+    @property
+    def length(self) -> float:
+        """Total unstretched length [m]."""
+        return sum(s.length for s in self.sections)
+
+
+class Coefficients(_Model):
+    """Quasi-steady hydrodynamic coefficients of the rigid body (MODEL.md 3), per rad."""
+
+    CD0: NonNegative = 0.0
+    CDa2: NonNegative = 0.0
+    CDb2: NonNegative = 0.0
+    CYb: Finite = 0.0
+    CYr: Finite = 0.0
+    CZ0: Finite = 0.0
+    CZa: Finite = 0.0
+    CZq: Finite = 0.0
+    CKp: Finite = 0.0
+    CM0: Finite = 0.0
+    CMa: Finite = 0.0
+    CMq: Finite = 0.0
+    CNb: Finite = 0.0
+    CNr: Finite = 0.0
+
+
+# Provisional paper body (Table 2 mass, inertia, offsets). The paper does not publish its
+# coefficients and its 6.25 m^3 cannot be the displaced volume (MODEL.md 3): volume and drag
+# area are set from the paper's body tensions (wet weight ~31.6 kN, CD0*S ~0.62 m^2), the
+# other coefficients are round, statically stable values (CZa, CYb, CMa < 0, CNb > 0,
+# damping < 0). To be replaced by a calibration to MODEL.md 9.
+PAPER_BODY = {
+    "mass": 3250.0,
+    "volume": 0.03,
+    "inertia": (3804.0, 10363.0, 8375.0),
+    "centre_of_buoyancy": (-0.11, 0.0, 0.01),
+    "tow_point": (0.25, 0.0, -1.468),
+    "reference_area": 1.0,
+    "reference_length": 3.81,
+    "coefficients": {
+        "CD0": 0.62, "CDa2": 0.5, "CDb2": 0.5, "CYb": -1.0, "CZa": -1.0,
+        "CKp": -0.1, "CMa": -1.0, "CMq": -1.0, "CNb": 0.5, "CNr": -1.0,
+    },
+}  # fmt: skip
+
+
+class RigidBody(_Model):
+    type: Literal["rigid"]
+    preset: Literal["paper"] | None = None
+    mass: Positive  # [kg]
+    volume: NonNegative  # displaced [m^3]
+    inertia: PositiveTriple  # Ixx, Iyy, Izz about G, body axes [kg m^2]
+    centre_of_buoyancy: Vector3 = (0.0, 0.0, 0.0)  # body frame, from G [m]
+    tow_point: Vector3  # cable attachment, body frame, from G [m]
+    reference_area: Positive  # S [m^2]
+    reference_length: Positive  # l [m]
+    coefficients: Coefficients = Coefficients()
+    coupling: Literal["pinned", "rigid-link"] = "pinned"
+
+    @model_validator(mode="before")
+    @classmethod
+    def _apply_preset(cls, data):
+        if isinstance(data, dict) and data.get("preset") == "paper":
+            merged = {**PAPER_BODY, **data}
+            merged["coefficients"] = {**PAPER_BODY["coefficients"], **data.get("coefficients", {})}
+            return merged
+        return data
+
+
+class PointBody(_Model):
+    type: Literal["point"]
+    mass: Positive  # [kg]
+    volume: NonNegative = 0.0  # displaced [m^3]
+    drag_area: NonNegative = 0.0  # Cd * A [m^2]
+    added_mass: NonNegative = 0.0  # [kg]
+
+
+class FreeEnd(_Model):
+    type: Literal["free"]
+
+
+class FixedEnd(_Model):
+    type: Literal["fixed"]
+    position: Vector3  # anchor, global [m]
+
+
+Body = Annotated[RigidBody | PointBody | FreeEnd | FixedEnd, Field(discriminator="type")]
+
+
+class FixedTow(_Model):
+    type: Literal["fixed"]
+    position: Vector3 = (0.0, 0.0, 0.0)  # [m], global
+
+
+class StraightTow(_Model):
+    type: Literal["straight"]
+    speed_knots: NonNegative
+    heading_deg: Finite = 0.0  # [deg], from X towards Y (starboard)
+
+
+TowPath = Annotated[FixedTow | StraightTow, Field(discriminator="type")]
+
+
+class Scenario(_Model):
+    name: str = "scenario"
+    description: str = ""
+    environment: Environment = Environment()
+    cable: Cable
+    body: Body
+    tow: TowPath
+
+    @property
+    def initial_tow_velocity(self) -> tuple[float, float, float]:
+        """Tow point velocity at t = 0 [m/s, global]."""
+        if self.tow.type == "fixed":
+            return (0.0, 0.0, 0.0)
+        u = self.tow.speed_knots * KNOT
+        psi = math.radians(self.tow.heading_deg)
+        return (u * math.cos(psi), u * math.sin(psi), 0.0)
+
+
+def _describe(err: dict) -> str:
+    where = ".".join(str(p) for p in err["loc"] if not str(p).startswith("function-"))
+    msg = err["msg"]
+    if err["type"] == "missing":
+        return f"{where}: missing (required)"
+    if err["type"] == "extra_forbidden":
+        return f"{where}: unknown key (value {err['input']!r})"
+    if err["type"] == "union_tag_invalid":
+        return f"{where}: {msg}"
+    value = err.get("input")
+    shown = "" if isinstance(value, dict) else f" = {value!r}"
+    return f"{where}{shown}: {msg}"
+
+
+def parse_scenario(data: dict, source: str = "<scenario>") -> Scenario:
+    """Validate a scenario mapping; raise ScenarioError naming the field and what is allowed."""
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        lines = [_describe(e) for e in exc.errors(include_url=False)]
+        raise ScenarioError(f"{source}: " + "; ".join(lines)) from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a TOML scenario file."""
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
+    if not text.strip():
+        raise ScenarioError(f"{path}: empty file (a scenario needs [cable], [body], [tow])")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
+    return parse_scenario(data, str(path))

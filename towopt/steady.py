@@ -1,0 +1,353 @@
+"""Steady straight tow and static equilibrium (MODEL.md 6).
+
+Every point moves with the tow point's constant velocity U, so the equations of motion with
+v = U (all nodes, the body's CG; no rotation) and a = 0 give the equilibrium of all cable
+nodes and of the body, in positions relative to the tow point. Newton with the exact sparse
+Jacobian and a backtracking line search, with continuation in the flow (relative water
+velocity scaled by lambda from 0, the hanging cable, to 1).
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from .frames import global_to_body
+from .system import System, section_element, section_parameters
+
+TOLERANCE = 1e-9
+"""Convergence: |residual|_inf <= TOLERANCE * force scale (the system's weight plus EA 1e-6)."""
+
+
+class SteadyError(RuntimeError):
+    """A steady solve that did not converge; the message says where and why."""
+
+
+@dataclass
+class SteadyResult:
+    """A steady state. Positions global [m] with the tow point at `tow_point`."""
+
+    converged: bool
+    velocity: np.ndarray  # tow point velocity [m/s, global]
+    q: np.ndarray  # generalized coordinates
+    nodes: np.ndarray  # [N+1, 3] node positions [m]
+    tension: np.ndarray  # [N] element tensions [N]
+    body_position: np.ndarray  # [3] CG (or end node) [m]
+    body_euler: np.ndarray  # [3] roll, pitch, yaw [rad]
+    iterations: int  # Newton iterations over all continuation stages
+    residual: float  # final |residual|_inf [N]
+    message: str = ""
+    tow_point: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    @property
+    def speed(self) -> float:
+        """Tow speed [m/s]."""
+        return float(np.linalg.norm(self.velocity))
+
+    @property
+    def depth(self) -> float:
+        """Body depth [m] (Z of the CG, or of the end node)."""
+        return float(self.body_position[2])
+
+    @property
+    def layback(self) -> float:
+        """Horizontal distance of the body astern of the tow point, along the tow [m]."""
+        rel = self.body_position[:2] - self.tow_point[:2]
+        u = self.velocity[:2]
+        if np.linalg.norm(u) == 0:
+            return float(np.linalg.norm(rel))
+        return float(-rel @ u / np.linalg.norm(u))
+
+    @property
+    def tension_tow_point(self) -> float:
+        """Tension of the top element, at the ship [N]."""
+        return float(self.tension[0])
+
+    @property
+    def tension_body(self) -> float:
+        """Tension of the lowest element, at the body [N]."""
+        return float(self.tension[-1])
+
+    def to_dict(self) -> dict:
+        """Plain-JSON view (SI units, angles in degrees where named _deg)."""
+        return {
+            "converged": self.converged,
+            "message": self.message,
+            "speed": self.speed,
+            "velocity": self.velocity.tolist(),
+            "body": {
+                "position": self.body_position.tolist(),
+                "depth": self.depth,
+                "euler_deg": np.degrees(self.body_euler).tolist(),
+            },
+            "layback": self.layback,
+            "tension": {
+                "tow_point": self.tension_tow_point,
+                "body": self.tension_body,
+                "elements": self.tension.tolist(),
+            },
+            "nodes": self.nodes.tolist(),
+            "iterations": self.iterations,
+            "residual": self.residual,
+        }
+
+
+class SteadySolver:
+    """Newton on the steady straight-tow equations of one built system (build once, reuse)."""
+
+    def __init__(self, system: System):
+        self.system = system
+        lay = system.layout
+        q = ca.MX.sym("q", lay.nq)
+        x0, U = ca.MX.sym("tow_point", 3), ca.MX.sym("U", 3)
+        p = ca.MX.sym("p", system.parameters.size)
+        anchor = ca.MX.sym("yaw_anchor", 2)  # stiffness [N m/rad], reference yaw [rad]
+        v = ca.repmat(U, lay.n_free_nodes, 1)
+        if lay.is_rigid:
+            v = ca.vertcat(v, U, ca.MX.zeros(3))
+        R = system.residual(q, v, ca.MX.zeros(lay.nq), ca.vertcat(x0, U, ca.MX.zeros(3)), p)
+        if lay.is_rigid:  # yaw is undetermined with no flow past the body: anchor it then
+            iy = lay.nq - 1
+            R = R + anchor[0] * (q[iy] - anchor[1]) * ca.DM(np.eye(lay.nq)[iy])
+        J = ca.jacobian(R, q)
+        args, names = [q, x0, U, p, anchor], ["q", "tow_point", "U", "p", "yaw_anchor"]
+        inner = ca.Function("steady_rj", args, [R, J], names, ["R", "J"])
+        if system.residual.is_a("SXFunction"):
+            inner = inner.expand()
+        Rn, Jn = inner(*args)
+        self.newton_step = ca.Function(
+            "steady_newton", args, [Rn, -ca.solve(Jn, Rn, "csparse")], names, ["R", "dq"]
+        )
+        self.residual = ca.Function("steady_residual", args, [Rn], names, ["R"])
+        self.jacobian = ca.Function("steady_jacobian", args, [Jn], names, ["J"])
+
+        L0s = [s.length / s.elements for s in system.scenario.cable.sections]
+        L0 = min(L0s)
+        step = np.full(lay.nq, 0.25 * L0)  # [m]: a quarter of the shortest element
+        if lay.is_rigid:
+            step[-3:] = 0.25  # [rad]
+        self.max_step = step
+        self.elements = [section_element(system.scenario, i) for i in range(len(L0s))]
+
+    def force_scale(self, p: np.ndarray) -> float:
+        """A force [N] against which residuals are judged: total wet weight plus EA 1e-6."""
+        sys = self.system
+        rho, g = p[0], p[1]
+        scale = 1.0
+        for s, _ in enumerate(sys.scenario.cable.sections):
+            get = lambda f, s=s: p[sys.parameter_index(f"cable.sections.{s}.{f}")]  # noqa: E731
+            area = math.pi * get("diameter") ** 2 / 4
+            scale += abs(get("mass_per_length") - rho * area) * g * get("length")
+            scale += 1e-6 * get("axial_stiffness")
+        if "body.mass" in sys.parameter_names:
+            scale += p[sys.parameter_index("body.mass")] * g
+        return float(scale)
+
+
+def hanging_guess(system: System, tow_point, heading: float = 0.0, stretch: float = 1e-4):
+    """Initial guess: the cable hanging straight down from the tow point (or sagging to a
+    fixed anchor), slightly stretched, the body level under it with the given yaw [rad]."""
+    sc, lay = system.scenario, system.layout
+    x0 = np.asarray(tow_point, float)
+    L0 = np.concatenate([[0.0]] + [np.full(s.elements, s.length / s.elements)
+                                   for s in sc.cable.sections])  # fmt: skip
+    s = np.cumsum(L0) * (1 + stretch)
+    total = s[-1]
+    if lay.end == "fixed":
+        anchor = np.asarray(sc.body.position, float)
+        chord = anchor - x0
+        c = np.linalg.norm(chord)
+        sag = c * math.sqrt(max(3 / 8 * (total / c - 1), 0.0)) if c > 0 else total / 2
+        xi = s / total
+        nodes = x0 + np.outer(xi, chord) + np.outer(4 * sag * xi * (1 - xi), [0, 0, 1])
+    else:
+        nodes = x0 + np.outer(s, [0, 0, 1])
+    q = nodes[1 : 1 + lay.n_free_nodes].ravel()
+    if lay.is_rigid:
+        rt = np.asarray(sc.body.tow_point, float)
+        if lay.end == "pinned":
+            T = np.array(ca.DM(global_to_body(ca.DM([0, 0, heading]))))
+            cg = nodes[-1] - T.T @ rt
+        else:
+            cg = nodes[-1] + np.array([0, 0, np.linalg.norm(rt)])
+        q = np.concatenate([q, cg, [0.0, 0.0, heading]])
+    return q
+
+
+def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
+    """Initial guess for a towed cable: march the equilibrium up from the body.
+
+    At the body the cable must balance the body's wet weight and drag (rigid body: CD0 S at
+    zero incidence); each element above lies along the force it transmits and adds its own
+    weight and drag, evaluated by the element law itself. Exact for a point body in the
+    limit of short elements; a rigid body's attitude is taken level.
+    """
+    system = solver.system
+    sc, lay = system.scenario, system.layout
+    P = dict(zip(system.parameter_names, p, strict=True))
+    rho, g = P["environment.water_density"], P["environment.gravity"]
+    flow = np.asarray(velocity, float) - p[2:5]  # body velocity through the water [m/s]
+    ez = np.array([0.0, 0.0, 1.0])
+    body = sc.body
+    if body.type in ("rigid", "point"):
+        area = P["body.drag_area"] if body.type == "point" else (
+            P["body.reference_area"] * P["body.CD0"])  # fmt: skip
+        weight = (P["body.mass"] - rho * P["body.volume"]) * g
+        F = -(weight * ez - 0.5 * rho * area * np.linalg.norm(flow) * flow)
+    else:
+        F = np.zeros(3)
+    P["cable.damping.mass"] = 0.0
+    env = p[:5]
+    blend = 2 * sc.cable.slack_blend if sc.cable.compression == "none" else 0.0
+    V = np.tile(velocity, 2)
+    spans = []
+    for s in reversed(range(len(sc.cable.sections))):
+        n = sc.cable.sections[s].elements
+        pe = np.array(section_parameters(P, s, n)).ravel()
+        L0, EA = pe[0], pe[1]
+        for _ in range(n):
+            t = F / np.linalg.norm(F) if np.linalg.norm(F) > 0 else -ez
+            for _ in range(3):
+                X = np.concatenate([np.zeros(3), L0 * (1 - blend) * t])
+                r = np.array(solver.elements[s](X, V, np.zeros(6), pe, env)[0]).ravel()
+                G = -(r[:3] + r[3:])  # weight + drag on the element [N]
+                mid = F - G / 2
+                t = mid / np.linalg.norm(mid) if np.linalg.norm(mid) > 0 else -ez
+            spans.append(L0 * (1 + np.linalg.norm(mid) / EA) * t)
+            F = F - G
+    spans = np.array(spans[::-1])  # element vectors from the top, pointing up the cable
+    nodes = np.asarray(tow_point, float) + np.vstack([np.zeros(3), -np.cumsum(spans, axis=0)])
+    q = nodes[1 : 1 + lay.n_free_nodes].ravel()
+    if lay.is_rigid:
+        rt = np.asarray(body.tow_point, float)
+        if lay.end == "pinned":
+            T = np.array(ca.DM(global_to_body(ca.DM([0, 0, heading]))))
+            cg = nodes[-1] - T.T @ rt
+        else:
+            cg = nodes[-1] - np.linalg.norm(rt) * spans[-1] / np.linalg.norm(spans[-1])
+        q = np.concatenate([q, cg, [0.0, 0.0, heading]])
+    return q
+
+
+def _newton(solver, q, args, tol, max_step, max_iter=40):
+    """Newton with a step cap (max_step per coordinate, m or rad) and backtracking on |R|.
+
+    Returns (q, converged, iterations, |R|_inf).
+    """
+    R, dq = (np.asarray(w).ravel() for w in solver.newton_step(q, *args))
+    norm = np.linalg.norm(R, np.inf)
+    for it in range(1, max_iter + 1):
+        if not np.all(np.isfinite(dq)):
+            return q, False, it, norm
+        step, merit = min(1.0, 1.0 / np.max(np.abs(dq) / max_step)), np.linalg.norm(R)
+        for _ in range(10):
+            trial = q + step * dq
+            Rt, dqt = (np.asarray(w).ravel() for w in solver.newton_step(trial, *args))
+            if np.all(np.isfinite(Rt)) and np.linalg.norm(Rt) < (1 - 1e-4 * step) * merit:
+                break
+            step /= 2
+        else:
+            return q, False, it, norm
+        q, R, dq = trial, Rt, dqt
+        norm = np.linalg.norm(R, np.inf)
+        if norm <= tol:
+            return q, True, it, norm
+    return q, False, max_iter, norm
+
+
+def solve_steady(
+    system: System,
+    velocity=None,
+    p: np.ndarray | None = None,
+    guess: np.ndarray | None = None,
+    solver: SteadySolver | None = None,
+    tow_point=None,
+    raise_on_failure: bool = False,
+) -> SteadyResult:
+    """Steady straight tow at tow point velocity `velocity` [m/s, global, default: the
+    scenario's initial tow velocity]; p: parameters (default the scenario's).
+
+    Starts from `guess` if given, else from the hanging cable with continuation in the flow.
+    """
+    solver = solver or SteadySolver(system)
+    sc = system.scenario
+    p = system.parameters if p is None else np.asarray(p, float)
+    U = np.asarray(sc.initial_tow_velocity if velocity is None else velocity, float)
+    if tow_point is None:
+        tow_point = sc.tow.position if sc.tow.type == "fixed" else (0.0, 0.0, 0.0)
+    x0 = np.asarray(tow_point, float)
+    tol = TOLERANCE * solver.force_scale(p)
+    current = p[2:5].copy()
+    flow = U - current
+    heading = math.atan2(flow[1], flow[0]) if np.linalg.norm(flow[:2]) > 0 else 0.0
+    if sc.tow.type == "straight" and np.linalg.norm(flow[:2]) == 0:
+        heading = math.radians(sc.tow.heading_deg)
+
+    def stage(lam, q):
+        pl = p.copy()
+        pl[2:5] = lam * current
+        still = lam * np.linalg.norm(flow) < 1e-9
+        args = (x0, lam * U, pl, [1.0 if still else 0.0, heading])
+        return _newton(solver, q, args, tol, solver.max_step)
+
+    total_it, lam_ok = 0, None
+    if guess is None and system.layout.end != "fixed" and np.linalg.norm(flow) > 0:
+        guess = towed_guess(solver, x0, U, p, heading)
+    if guess is not None:
+        q, ok, total_it, res = stage(1.0, np.asarray(guess, float))
+        lam_ok = 1.0 if ok else None
+    if lam_ok is None:
+        q, ok, it, res = stage(0.0, hanging_guess(system, x0, heading))
+        total_it += it
+        if not ok:
+            return _fail(system, q, U, p, x0, total_it, res, raise_on_failure,
+                         "static (no-flow) equilibrium did not converge")  # fmt: skip
+        lam_ok, dlam = 0.0, 1.0
+        while lam_ok < 1.0:
+            lam = min(1.0, lam_ok + dlam)
+            q_try, ok, it, res = stage(lam, q)
+            total_it += it
+            if ok:
+                q, lam_ok, dlam = q_try, lam, dlam * 2
+            else:
+                dlam /= 4
+                if dlam < 1e-3:
+                    return _fail(system, q, U, p, x0, total_it, res, raise_on_failure,
+                                 f"continuation stalled at {lam_ok:.3f} of the flow")  # fmt: skip
+    result = _result(system, q, U, p, x0, True, total_it, res)
+    if sc.cable.compression == "bilateral" and result.tension.min() < 0:
+        result.message = (f"converged to a compressed configuration (min tension "
+                          f"{result.tension.min():.1f} N): likely a spurious root")  # fmt: skip
+        result.converged = False
+        if raise_on_failure:
+            raise SteadyError(result.message)
+    return result
+
+
+def _result(system, q, U, p, x0, converged, iterations, residual, message=""):
+    lay = system.layout
+    v = system.translation_velocity(U)
+    tow = np.concatenate([x0, U, np.zeros(3)])
+    nodes, _, tension, _, pos, euler = system.observe(q, v, np.zeros(lay.nq), tow, p)
+    return SteadyResult(
+        converged=converged,
+        velocity=U,
+        q=np.asarray(q, float),
+        nodes=np.array(nodes).T,
+        tension=np.array(tension).ravel(),
+        body_position=np.array(pos).ravel(),
+        body_euler=np.array(euler).ravel(),
+        iterations=iterations,
+        residual=float(residual),
+        message=message,
+        tow_point=x0,
+    )
+
+
+def _fail(system, q, U, p, x0, iterations, residual, raise_on_failure, why):
+    msg = (f"steady solve failed at speed {np.linalg.norm(U):.3f} m/s: {why}; "
+           f"|residual| = {residual:.3e} N after {iterations} Newton iterations")  # fmt: skip
+    if raise_on_failure:
+        raise SteadyError(msg)
+    return _result(system, q, U, p, x0, False, iterations, residual, msg)
