@@ -1,6 +1,5 @@
 """The NPFEM element (MODEL.md 2.1, 12): rigid motions carry no strain and no force."""
 
-import casadi as ca
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -23,7 +22,12 @@ axis = st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda a: np.li
 
 
 @settings(max_examples=60, deadline=None)
-@given(shift=vec, ax=axis, angle=st.floats(-np.pi, np.pi), compression=st.sampled_from(["none", "bilateral"]))
+@given(
+    shift=vec,
+    ax=axis,
+    angle=st.floats(-np.pi, np.pi),
+    compression=st.sampled_from(["none", "bilateral"]),
+)
 def test_rigid_motion_gives_zero_strain_energy_and_force(shift, ax, angle, compression):
     # drag and weight switched off (zero density, gravity), so r is the elastic force only
     f = element_function(DragLaw("crossflow"), compression=compression)

@@ -37,10 +37,12 @@ def test_residual_jacobians_match_finite_differences(body):
     p = system.parameters
     F = system.residual
     qs, vs, as_ = (ca.MX.sym(s, n) for s in "qva")
-    jac = ca.Function("j", [qs, vs, as_], [ca.jacobian(F(qs, vs, as_, tow, p), ca.vertcat(qs, vs, as_))])
+    jac = ca.Function(
+        "j", [qs, vs, as_], [ca.jacobian(F(qs, vs, as_, tow, p), ca.vertcat(qs, vs, as_))]
+    )
     J = np.array(jac(q, v, a))
     x = np.concatenate([q, v, a])
-    Jfd = _fd(lambda z: np.array(F(z[:n], z[n:2*n], z[2*n:], tow, p)).ravel(), x, 1e-6)
+    Jfd = _fd(lambda z: np.array(F(z[:n], z[n : 2 * n], z[2 * n :], tow, p)).ravel(), x, 1e-6)
     scale = np.abs(J).max(axis=1, keepdims=True) + 1.0
     assert np.abs(J - Jfd).max() / 1.0 < 1e-4 * np.abs(J).max()
     assert np.all(np.abs(J - Jfd) <= 1e-5 * scale + 1e-6 * np.abs(J).max())

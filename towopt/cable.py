@@ -126,12 +126,19 @@ def element_function(
     elastic = ca.gradient(energy, X)
 
     area = np.pi * D**2 / 4
-    eye = ca.SX.eye(3)
-    normal_proj = eye - t @ t.T
-    pair = ca.DM([[2, 1], [1, 2]]) / 6
-    mass = ca.kron(pair, mu * L0 * eye) + ca.kron(pair, Cm * rho * area * L0 * normal_proj)
-    axial = ca.kron(ca.DM([[1, -1], [-1, 1]]), slope / L0 * (t @ t.T))  # tangent EA_t/L0
-    damping = b_damp * mass + c_damp * axial
+    m_struct, m_added = mu * L0 / 6, Cm * rho * area * L0 / 6
+
+    def mass_times(W):
+        """(M + Ma) W without forming the matrices: M = mu L0/6 [[2I, I], [I, 2I]],
+        Ma the same with Cm rho A L0 and the normal projector P = I - t t^T."""
+        w1, w2 = 2 * W[:3] + W[3:], W[:3] + 2 * W[3:]
+        return ca.vertcat(
+            m_struct * w1 + m_added * (w1 - t * ca.dot(t, w1)),
+            m_struct * w2 + m_added * (w2 - t * ca.dot(t, w2)),
+        )
+
+    strain_rate_force = slope / L0 * ca.dot(t, V[:3] - V[3:]) * ca.vertcat(t, -t)  # K V
+    damped = b_damp * mass_times(V) + c_damp * strain_rate_force
 
     # drag: Gauss-Legendre quadrature of N^T f(zeta) L along the element
     zeta, weight = np.polynomial.legendre.leggauss(quadrature)
@@ -152,7 +159,7 @@ def element_function(
 
     wet_weight = (mu - rho * area) * g  # [N/m]
     gravity = wet_weight * L0 / 2 * ca.DM([0, 0, 1, 0, 0, 1])
-    r = mass @ A + damping @ V + elastic - drag_force - gravity
+    r = mass_times(A) + damped + elastic - drag_force - gravity
     return ca.Function(
         "cable_element",
         [X, V, A, pe, env],

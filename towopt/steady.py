@@ -99,34 +99,33 @@ class SteadySolver:
     def __init__(self, system: System):
         self.system = system
         lay = system.layout
-        q = ca.MX.sym("q", lay.nq)
-        x0, U = ca.MX.sym("tow_point", 3), ca.MX.sym("U", 3)
-        p = ca.MX.sym("p", system.parameters.size)
-        anchor = ca.MX.sym("yaw_anchor", 2)  # stiffness [N m/rad], reference yaw [rad]
+        F, S = system.symbolic_residual()
+        q = S.sym("q", lay.nq)
+        x0, U = S.sym("tow_point", 3), S.sym("U", 3)
+        p = S.sym("p", system.parameters.size)
+        anchor = S.sym("yaw_anchor", 2)  # stiffness [N m/rad], reference yaw [rad]
         v = ca.repmat(U, lay.n_free_nodes, 1)
         if lay.is_rigid:
-            v = ca.vertcat(v, U, ca.MX.zeros(3))
-        R = system.residual(q, v, ca.MX.zeros(lay.nq), ca.vertcat(x0, U, ca.MX.zeros(3)), p)
+            v = ca.vertcat(v, U, S.zeros(3))
+        R = F(q, v, S.zeros(lay.nq), ca.vertcat(x0, U, S.zeros(3)), p)
         if lay.is_rigid:  # yaw is undetermined with no flow past the body: anchor it then
             iy = lay.nq - 1
             R = R + anchor[0] * (q[iy] - anchor[1]) * ca.DM(np.eye(lay.nq)[iy])
         J = ca.jacobian(R, q)
-        args, names = [q, x0, U, p, anchor], ["q", "tow_point", "U", "p", "yaw_anchor"]
-        inner = ca.Function("steady_rj", args, [R, J], names, ["R", "J"])
-        if system.residual.is_a("SXFunction"):
-            inner = inner.expand()
+        names = ["q", "tow_point", "U", "p", "yaw_anchor"]
+        inner = ca.Function("steady_rj", [q, x0, U, p, anchor], [R, J], names, ["R", "J"])
+        args = [ca.MX.sym(n, inner.size1_in(i)) for i, n in enumerate(names)]
         Rn, Jn = inner(*args)
         self.newton_step = ca.Function(
             "steady_newton", args, [Rn, -ca.solve(Jn, Rn, "csparse")], names, ["R", "dq"]
         )
         self.residual = ca.Function("steady_residual", args, [Rn], names, ["R"])
         self.jacobian = ca.Function("steady_jacobian", args, [Jn], names, ["J"])
-
         L0s = [s.length / s.elements for s in system.scenario.cable.sections]
         L0 = min(L0s)
-        step = np.full(lay.nq, 0.25 * L0)  # [m]: a quarter of the shortest element
+        step = np.full(lay.nq, 2.0 * L0)  # [m]: two of the shortest elements
         if lay.is_rigid:
-            step[-3:] = 0.25  # [rad]
+            step[-3:] = 1.0  # [rad]
         self.max_step = step
         self.elements = [section_element(system.scenario, i) for i in range(len(L0s))]
 
@@ -145,6 +144,31 @@ class SteadySolver:
         return float(scale)
 
 
+def _sagging_nodes(x0, x1, lengths, stretch):
+    """Nodes on a parabola from x0 to x1 sagging in +Z, spaced by arc length, with the sag
+    chosen (bisection) so that every element is stretched by at least `stretch`."""
+    chord = x1 - x0
+    bounds = np.concatenate([[0.0], np.cumsum(lengths)]) / np.sum(lengths)
+    xi = np.linspace(0, 1, 2001)
+
+    def nodes(sag):
+        curve = x0 + np.outer(xi, chord) + np.outer(4 * sag * xi * (1 - xi), [0, 0, 1])
+        arc = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(curve, axis=0), axis=1))])
+        at = np.interp(bounds * arc[-1], arc, xi)
+        return x0 + np.outer(at, chord) + np.outer(4 * sag * at * (1 - at), [0, 0, 1])
+
+    def slack(sag):
+        return np.min(np.linalg.norm(np.diff(nodes(sag), axis=0), axis=1) / lengths) - 1 - stretch
+
+    if slack(0.0) >= 0:  # taut: a straight line already stretches every element
+        return nodes(0.0)
+    lo, hi = 0.0, np.sum(lengths)
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if slack(mid) >= 0 else (mid, hi)
+    return nodes(hi)
+
+
 def hanging_guess(system: System, tow_point, heading: float = 0.0, stretch: float = 1e-4):
     """Initial guess: the cable hanging straight down from the tow point (or sagging to a
     fixed anchor), slightly stretched, the body level under it with the given yaw [rad]."""
@@ -153,14 +177,8 @@ def hanging_guess(system: System, tow_point, heading: float = 0.0, stretch: floa
     L0 = np.concatenate([[0.0]] + [np.full(s.elements, s.length / s.elements)
                                    for s in sc.cable.sections])  # fmt: skip
     s = np.cumsum(L0) * (1 + stretch)
-    total = s[-1]
     if lay.end == "fixed":
-        anchor = np.asarray(sc.body.position, float)
-        chord = anchor - x0
-        c = np.linalg.norm(chord)
-        sag = c * math.sqrt(max(3 / 8 * (total / c - 1), 0.0)) if c > 0 else total / 2
-        xi = s / total
-        nodes = x0 + np.outer(xi, chord) + np.outer(4 * sag * xi * (1 - xi), [0, 0, 1])
+        nodes = _sagging_nodes(x0, np.asarray(sc.body.position, float), L0[1:], stretch)
     else:
         nodes = x0 + np.outer(s, [0, 0, 1])
     q = nodes[1 : 1 + lay.n_free_nodes].ravel()
@@ -230,20 +248,32 @@ def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
     return q
 
 
+def _evaluate(solver, q, args):
+    """Residual and Newton step at q; a singular Jacobian gives a non-finite step."""
+    try:
+        R, dq = solver.newton_step(q, *args)
+    except RuntimeError:  # singular factorization
+        R = solver.residual(q, *args)
+        return np.asarray(R).ravel(), np.full(q.size, np.nan)
+    return np.asarray(R).ravel(), np.asarray(dq).ravel()
+
+
 def _newton(solver, q, args, tol, max_step, max_iter=40):
     """Newton with a step cap (max_step per coordinate, m or rad) and backtracking on |R|.
 
     Returns (q, converged, iterations, |R|_inf).
     """
-    R, dq = (np.asarray(w).ravel() for w in solver.newton_step(q, *args))
+    R, dq = _evaluate(solver, q, args)
     norm = np.linalg.norm(R, np.inf)
+    if norm <= tol:
+        return q, True, 0, norm
     for it in range(1, max_iter + 1):
         if not np.all(np.isfinite(dq)):
             return q, False, it, norm
         step, merit = min(1.0, 1.0 / np.max(np.abs(dq) / max_step)), np.linalg.norm(R)
         for _ in range(10):
             trial = q + step * dq
-            Rt, dqt = (np.asarray(w).ravel() for w in solver.newton_step(trial, *args))
+            Rt, dqt = _evaluate(solver, trial, args)
             if np.all(np.isfinite(Rt)) and np.linalg.norm(Rt) < (1 - 1e-4 * step) * merit:
                 break
             step /= 2
@@ -292,18 +322,23 @@ def solve_steady(
         return _newton(solver, q, args, tol, solver.max_step)
 
     total_it, lam_ok = 0, None
-    if guess is None and system.layout.end != "fixed" and np.linalg.norm(flow) > 0:
-        guess = towed_guess(solver, x0, U, p, heading)
-    if guess is not None:
-        q, ok, total_it, res = stage(1.0, np.asarray(guess, float))
-        lam_ok = 1.0 if ok else None
+    starts = [] if guess is None else [np.asarray(guess, float)]
+    if system.layout.end != "fixed" and np.linalg.norm(flow) > 0:
+        # the shape marched up from the body is usually closer than a neighbouring solution
+        starts.insert(0, towed_guess(solver, x0, U, p, heading))
+    for start in starts:
+        q, ok, it, res = stage(1.0, start)
+        total_it += it
+        if ok:
+            lam_ok = 1.0
+            break
     if lam_ok is None:
         q, ok, it, res = stage(0.0, hanging_guess(system, x0, heading))
         total_it += it
         if not ok:
             return _fail(system, q, U, p, x0, total_it, res, raise_on_failure,
                          "static (no-flow) equilibrium did not converge")  # fmt: skip
-        lam_ok, dlam = 0.0, 1.0
+        lam_ok, dlam = (0.0, 1.0) if np.linalg.norm(flow) > 0 else (1.0, 0.0)
         while lam_ok < 1.0:
             lam = min(1.0, lam_ok + dlam)
             q_try, ok, it, res = stage(lam, q)

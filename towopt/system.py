@@ -15,6 +15,7 @@ one built model serves sweeps, calibration and design by changing p, not by rebu
 """
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import casadi as ca
 import numpy as np
@@ -25,10 +26,12 @@ from .frames import euler_rate_matrix, global_to_body
 from .scenario import Scenario
 
 SECTION_FIELDS = ELEMENT_PARAMETERS[1:7]  # per-section values; element length = length / n
-RIGID_LINK_STIFFNESS = 100.0
-"""EA of the rigid-link bar as a multiple of the lowest section's EA."""
+RIGID_LINK_STIFFNESS = 10.0
+"""EA of the rigid-link bar as a multiple of the lowest section's EA: stiff enough that the
+bar stretches by microns, soft enough that its force stays resolvable in double precision."""
 EXPAND_LIMIT = 400
-"""Models with at most this many elements are expanded to SX (about 2x faster to evaluate)."""
+"""Solvers expand models with at most this many elements to SX: a compact symbolic Jacobian,
+fast to evaluate, but its construction grows with the model (~0.5 s at 200 elements)."""
 
 
 @dataclass(frozen=True)
@@ -77,6 +80,21 @@ class System:
     @property
     def nq(self) -> int:
         return self.layout.nq
+
+    @cached_property
+    def residual_sx(self) -> ca.Function:
+        """`residual` expanded to one SX expression graph (built on first use, then cached)."""
+        return self.residual.expand()
+
+    @property
+    def prefers_sx(self) -> bool:
+        """Whether solvers should work on `residual_sx` (small and medium models)."""
+        return self.layout.n_elements <= EXPAND_LIMIT
+
+    def symbolic_residual(self):
+        """(residual Function, symbol class) for building derived Functions: SX when
+        `prefers_sx`, else the MX graph with the mapped element Function."""
+        return (self.residual_sx, ca.SX) if self.prefers_sx else (self.residual, ca.MX)
 
     def parameter_index(self, name: str) -> int:
         """Index of a named parameter in p (e.g. 'cable.sections.0.length')."""
@@ -185,7 +203,7 @@ def _rigid_link(x_end, qb, pb, stiffness):
     return force_on_body, body
 
 
-def build_system(scenario: Scenario, expand: bool | None = None) -> System:
+def build_system(scenario: Scenario) -> System:
     """Assemble the scenario's model into CasADi Functions (one element Function, mapped)."""
     sc = scenario
     cab = sc.cable
@@ -265,6 +283,4 @@ def build_system(scenario: Scenario, expand: bool | None = None) -> System:
         arg_names,
         ["nodes", "node_velocity", "tension", "energy", "body_position", "body_euler"],
     )
-    if expand if expand is not None else N <= EXPAND_LIMIT:
-        res_f, obs_f = res_f.expand(), obs_f.expand()
     return System(sc, layout, res_f, obs_f, tuple(names), np.array(values))

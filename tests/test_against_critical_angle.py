@@ -1,0 +1,30 @@
+"""A long cable with normal drag only lies at the critical angle far from its ends (MODEL.md 12):
+w cos(phi_c) = R sin^2(phi_c), R = 1/2 rho D Cn U^2, phi_c measured from the flow."""
+
+import numpy as np
+from scipy.optimize import brentq
+
+from towopt import build_system, solve_steady
+
+from .conftest import make
+
+RHO, G, D, MU, CN, U = 1025.0, 9.81, 0.0411, 5.2, 1.5, 2.0
+
+
+def test_long_cable_with_normal_drag_reaches_the_critical_angle():
+    section = {
+        "length": 1000.0, "elements": 80, "diameter": D, "mass_per_length": MU,
+        "axial_stiffness": 2.625e7, "drag": {"law": "crossflow", "normal": CN, "tangential": 0.0},
+    }  # fmt: skip
+    sc = make(cable={"sections": [section]}, body={"type": "free"},
+              tow={"type": "straight", "speed_knots": U / 0.514444})  # fmt: skip
+    res = solve_steady(build_system(sc))
+    assert res.converged, res.message
+    w = (MU - RHO * np.pi * D**2 / 4) * G
+    R = 0.5 * RHO * D * CN * U**2
+    phi_c = brentq(lambda f: w * np.cos(f) - R * np.sin(f) ** 2, 1e-6, np.pi / 2)
+    d = np.diff(res.nodes, axis=0)
+    phi = np.arctan2(d[:, 2], -d[:, 0])
+    middle = phi[10:-10]
+    np.testing.assert_allclose(middle, phi_c, atol=np.radians(0.05))
+    assert np.all(np.abs(res.nodes[:, 1]) < 1e-9)

@@ -1,0 +1,49 @@
+"""The command line: JSON contract, plots, and clean failures."""
+
+import json
+import subprocess
+import sys
+
+SCENARIO = "scenarios/paper/cable460_straight.toml"
+
+
+def _run(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "towopt.cli", *args], capture_output=True, text=True
+    )
+
+
+def test_steady_json_has_the_documented_fields(tmp_path):
+    plot = tmp_path / "profile.png"
+    out = _run("steady", SCENARIO, "--json", "--speed-knots", "5", "--plot", str(plot))
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["converged"] is True
+    assert abs(data["speed"] - 5 * 0.514444) < 1e-9
+    assert len(data["body"]["position"]) == 3 and len(data["body"]["euler_deg"]) == 3
+    assert data["body"]["depth"] == data["body"]["position"][2]
+    assert data["layback"] > 0
+    assert len(data["tension"]["elements"]) == 12 and len(data["nodes"]) == 13
+    assert data["tension"]["tow_point"] == data["tension"]["elements"][0]
+    assert plot.stat().st_size > 10_000
+
+
+def test_steady_table_is_readable():
+    out = _run("steady", SCENARIO)
+    assert out.returncode == 0 and "body depth" in out.stdout and "tension at body" in out.stdout
+
+
+def test_bad_scenario_exits_nonzero_with_one_line_and_no_traceback(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(open(SCENARIO).read().replace("elements = 9", "elements = -9"))
+    out = _run("steady", str(bad))
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr
+    assert (
+        "cable.sections.0.elements = -9" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+    )
+
+
+def test_negative_speed_override_is_rejected():
+    out = _run("steady", SCENARIO, "--speed-knots", "-3")
+    assert out.returncode == 2 and "--speed-knots" in out.stderr
