@@ -1,4 +1,9 @@
-"""Command line: `towopt steady SCENARIO.toml [--speed-knots U] [--json] [--plot FILE]`."""
+"""towopt command line.
+
+towopt steady SCENARIO.toml [--speed-knots U] [--json] [--plot FILE.png]
+towopt run SCENARIO.toml [-o results.nc] [--plot DIR] [--duration T] [--dt DT]
+towopt plot results.nc [--out DIR]
+"""
 
 import argparse
 import json
@@ -7,6 +12,7 @@ import sys
 
 import numpy as np
 
+from .codegen import CompilerError
 from .frames import KNOT
 from .scenario import ScenarioError, load_scenario
 from .steady import SteadyError, solve_steady
@@ -61,6 +67,69 @@ def _cmd_steady(args) -> int:
     return 0
 
 
+def _positive(name):
+    def parse(text):
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} = {text!r}: not a number") from None
+        if not math.isfinite(value) or value <= 0:
+            raise argparse.ArgumentTypeError(f"{name} = {text}: must be a number > 0")
+        return value
+
+    return parse
+
+
+def _cmd_run(args) -> int:
+    from pathlib import Path
+
+    from .simulate import SimulationError, simulate
+
+    scenario = load_scenario(args.scenario)
+    system = build_system(scenario)
+    output = args.output or Path(args.scenario).with_suffix(".nc").name
+    try:
+        result = simulate(system, duration=args.duration, dt=args.dt, backend=args.backend,
+                          progress=not args.quiet, output=output)  # fmt: skip
+        status = 0
+    except SimulationError as exc:
+        result, status = exc.result, 3
+        print(f"towopt: error: {exc}", file=sys.stderr)
+        if result is None:
+            return status
+        print(f"towopt: partial result (marked incomplete) written to {output}", file=sys.stderr)
+    d, tb = result.body_depth, result.tension_body
+    print(f"{scenario.name}: {result.time[-1]:.1f} s simulated in {result.attrs['wall_time']:.2f} s "
+          f"({result.attrs['backend']}, {result.attrs['steps']} steps)")  # fmt: skip
+    print(f"  body depth   start {d[0]:9.2f}  min {d.min():9.2f}  max {d.max():9.2f}  m")
+    print(f"  body tension start {tb[0]:9.0f}  min {tb.min():9.0f}  max {tb.max():9.0f}  N")
+    print(f"  results: {output}")
+    if args.plot:
+        from .plotting import plot_run
+
+        for path in plot_run(result, args.plot):
+            print(f"  figure: {path}")
+    return status
+
+
+def _cmd_plot(args) -> int:
+    from pathlib import Path
+
+    from .plotting import plot_run
+    from .results import load_result
+
+    path = Path(args.results)
+    if not path.exists():
+        raise ScenarioError(f"{path}: no such results file")
+    try:
+        ds = load_result(path)
+    except (OSError, ValueError) as exc:
+        raise ScenarioError(f"{path}: not a towopt results file ({exc})") from None
+    for fig in plot_run(ds, args.out or path.with_suffix("")):
+        print(f"figure: {fig}")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="towopt", description=__doc__)
     sub = ap.add_subparsers(dest="command", required=True)
@@ -70,6 +139,20 @@ def parser() -> argparse.ArgumentParser:
     st.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     st.add_argument("--plot", metavar="FILE.png", help="write the cable profile figure")
     st.set_defaults(run=_cmd_steady)
+    rn = sub.add_parser("run", help="time-domain simulation of the scenario's manoeuvre")
+    rn.add_argument("scenario", help="scenario TOML file")
+    rn.add_argument("-o", "--output", help="results NetCDF file (default: SCENARIO.nc here)")
+    rn.add_argument("--plot", metavar="DIR", help="write figures into DIR")
+    rn.add_argument("--duration", type=_positive("--duration"), help="override [s]")
+    rn.add_argument("--dt", type=_positive("--dt"), help="override the time step [s]")
+    rn.add_argument("--backend", choices=["auto", "vm", "compiled"], default="auto",
+                    help="step evaluation: CasADi VM, or compiled C (default: auto)")  # fmt: skip
+    rn.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    rn.set_defaults(run=_cmd_run)
+    pl = sub.add_parser("plot", help="figures of a saved run")
+    pl.add_argument("results", help="results NetCDF file from `towopt run`")
+    pl.add_argument("--out", help="folder for the figures (default: next to the file)")
+    pl.set_defaults(run=_cmd_plot)
     return ap
 
 
@@ -77,7 +160,7 @@ def main(argv=None) -> int:
     args = parser().parse_args(argv)
     try:
         return args.run(args)
-    except (ScenarioError, SteadyError) as exc:
+    except (ScenarioError, SteadyError, CompilerError) as exc:
         print(f"towopt: error: {exc}", file=sys.stderr)
         return 2
 

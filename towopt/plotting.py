@@ -1,4 +1,4 @@
-"""Figures: steady cable profiles (more plots arrive with the simulation)."""
+"""Figures: steady cable profiles, and plan views, time histories and snapshots of runs."""
 
 from pathlib import Path
 
@@ -27,9 +27,88 @@ def plot_profiles(results, labels, path: str | Path, title: str = "") -> Path:
     ax.grid(True, alpha=0.3)
     ax.legend()
     ax.set_title(title or "steady cable profile (squares: body)")
-    fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
+    return _save(fig, path)
+
+
+def _dataset(run):
+    return run.to_dataset() if hasattr(run, "to_dataset") else run
+
+
+def plot_run(run, folder: str | Path) -> list[Path]:
+    """Figures of a run (a SimulationResult or its saved Dataset) into `folder`:
+    plan view of ship and body tracks, time histories, cable shape snapshots."""
+    ds = _dataset(run)
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    t = ds["time"].values
+    ship, body = ds["tow_point_position"].values, ds["body_position"].values
+    title = ds.attrs.get("scenario_name", "")
+    note = "" if int(ds.attrs.get("complete", 1)) else "  [INCOMPLETE RUN]"
+    paths = []
+
+    fig, ax = plt.subplots(figsize=(6.5, 6))
+    ax.plot(ship[:, 1], ship[:, 0], label="ship tow point")
+    ax.plot(body[:, 1], body[:, 0], label="towed body")
+    every = max(1, len(t) // 8)
+    for i in range(0, len(t), every):
+        ax.plot([ship[i, 1], body[i, 1]], [ship[i, 0], body[i, 0]], color="0.7", lw=0.6)
+    ax.set_xlabel("Y, starboard [m]")
+    ax.set_ylabel("X, forward [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    ax.set_title(f"plan view {title}{note}")
+    paths.append(_save(fig, folder / "plan_view.png"))
+
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    axes[0].plot(t, ds["body_depth"].values)
+    axes[0].set_ylabel("body depth [m]")
+    axes[0].invert_yaxis()
+    euler = ds["body_euler"].values
+    for i, name in enumerate(("roll", "pitch")):
+        axes[1].plot(t, euler[:, i], label=name)
+    axes[1].set_ylabel("angle [deg]")
+    axes[1].legend()
+    axes[2].plot(t, ds["tension_tow_point"].values / 1e3, label="at tow point")
+    axes[2].plot(t, ds["tension_body"].values / 1e3, label="at body")
+    axes[2].set_ylabel("tension [kN]")
+    axes[2].set_xlabel("time [s]")
+    axes[2].legend()
+    for a in axes:
+        a.grid(True, alpha=0.3)
+    axes[0].set_title(f"time histories {title}{note}")
+    paths.append(_save(fig, folder / "time_histories.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(t, np.unwrap(np.radians(euler[:, 2])) * 180 / np.pi, label="body yaw")
+    heading = np.degrees(np.unwrap(np.arctan2(ds["tow_point_velocity"].values[:, 1],
+                                              ds["tow_point_velocity"].values[:, 0])))  # fmt: skip
+    ax.plot(t, heading, "--", label="ship heading")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("[deg]")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    paths.append(_save(fig, folder / "yaw.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 5))
+    nodes = ds["node_position"].values
+    for i in np.linspace(0, len(t) - 1, min(6, len(t))).astype(int):
+        rel = nodes[i] - nodes[i, 0]
+        ax.plot(np.hypot(rel[:, 0], rel[:, 1]), rel[:, 2], ".-", label=f"t = {t[i]:.0f} s")
+    ax.set_xlabel("horizontal distance from the tow point [m]")
+    ax.set_ylabel("depth [m]")
+    ax.invert_yaxis()
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    ax.set_title("cable shape snapshots")
+    paths.append(_save(fig, folder / "cable_snapshots.png"))
+    return paths
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

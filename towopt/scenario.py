@@ -202,7 +202,78 @@ class StraightTow(_Model):
     heading_deg: Finite = 0.0  # [deg], from X towards Y (starboard)
 
 
-TowPath = Annotated[FixedTow | StraightTow, Field(discriminator="type")]
+class TurnTow(_Model):
+    """Straight run of `turn_start` seconds, then an arc of `radius` through `angle_deg`,
+    then straight on."""
+
+    type: Literal["turn"]
+    speed_knots: Positive
+    heading_deg: Finite = 0.0
+    radius: Positive  # [m]
+    angle_deg: Positive  # [deg]
+    turn_start: NonNegative = 0.0  # [s] of straight run before the turn
+    direction: Literal["starboard", "port"] = "starboard"
+
+
+class UTurnTow(_Model):
+    """The paper's manoeuvre: straight, a 180 deg turn of `radius`, straight back."""
+
+    type: Literal["uturn"]
+    speed_knots: Positive
+    heading_deg: Finite = 0.0
+    radius: Positive = 1000.0  # [m]
+    turn_start: NonNegative = 0.0  # [s] of straight run before the turn
+    direction: Literal["starboard", "port"] = "starboard"
+
+
+class StraightLeg(_Model):
+    type: Literal["straight"]
+    length: Positive  # [m]
+    speed_knots: NonNegative | None = None  # new speed, ramped on entering the leg
+
+
+class ArcLeg(_Model):
+    type: Literal["arc"]
+    radius: Positive  # [m]
+    angle_deg: Positive  # [deg]
+    direction: Literal["starboard", "port"] = "starboard"
+    speed_knots: NonNegative | None = None  # new speed, ramped on entering the leg
+
+
+class LegsTow(_Model):
+    """A sequence of straight runs and arcs; the last leg continues straight."""
+
+    type: Literal["legs"]
+    speed_knots: Positive  # initial speed
+    heading_deg: Finite = 0.0
+    ramp_time: Positive = 60.0  # [s] over which each speed change is ramped
+    legs: Annotated[
+        list[Annotated[StraightLeg | ArcLeg, Field(discriminator="type")]], Field(min_length=1)
+    ]
+
+
+class TrackTow(_Model):
+    """A recorded track: CSV of time [s], x [m], y [m], optionally z [m], relative to the
+    scenario file; interpolated by quintic B-splines."""
+
+    type: Literal["track"]
+    file: str
+
+
+TowPath = Annotated[
+    FixedTow | StraightTow | TurnTow | UTurnTow | LegsTow | TrackTow, Field(discriminator="type")
+]
+
+
+class Simulation(_Model):
+    duration: Positive = 600.0  # [s]
+    dt: Annotated[float, Strict(), Field(gt=0, le=100, allow_inf_nan=False)] = 0.1  # [s]
+    output_every: Annotated[int, Field(ge=1, le=100_000)] = 10  # [steps]
+    integrator: Literal["newmark", "generalized-alpha"] = "newmark"
+    beta: Annotated[float, Strict(), Field(gt=0, le=0.5)] = 0.25  # Newmark beta
+    gamma: Annotated[float, Strict(), Field(ge=0.5, le=1)] = 0.5  # Newmark gamma
+    rho_inf: Annotated[float, Strict(), Field(ge=0, le=1)] = 0.8  # generalized-alpha
+    max_halvings: Annotated[int, Field(ge=0, le=10)] = 4  # step retries on failure
 
 
 class Scenario(_Model):
@@ -212,12 +283,18 @@ class Scenario(_Model):
     cable: Cable
     body: Body
     tow: TowPath
+    simulation: Simulation = Simulation()
+    source: str = Field(default="", exclude=True)  # directory of the file it came from
 
     @property
     def initial_tow_velocity(self) -> tuple[float, float, float]:
-        """Tow point velocity at t = 0 [m/s, global]."""
+        """Tow point velocity at t = 0 [m/s, global] (a recorded track: its spline's)."""
         if self.tow.type == "fixed":
             return (0.0, 0.0, 0.0)
+        if self.tow.type == "track":
+            from .towpath import build_tow_path
+
+            return tuple(build_tow_path(self.tow, Path(self.source)).state(0.0)[1])
         u = self.tow.speed_knots * KNOT
         psi = math.radians(self.tow.heading_deg)
         return (u * math.cos(psi), u * math.sin(psi), 0.0)
@@ -237,10 +314,13 @@ def _describe(err: dict) -> str:
     return f"{where}{shown}: {msg}"
 
 
-def parse_scenario(data: dict, source: str = "<scenario>") -> Scenario:
-    """Validate a scenario mapping; raise ScenarioError naming the field and what is allowed."""
+def parse_scenario(data: dict, source: str = "<scenario>", base_dir: str = ".") -> Scenario:
+    """Validate a scenario mapping; raise ScenarioError naming the field and what is allowed.
+    base_dir: where relative file names in the scenario (tow tracks) are looked up."""
+    if isinstance(data, dict) and "source" in data:
+        raise ScenarioError(f"{source}: source: unknown key")
     try:
-        return Scenario.model_validate(data)
+        return Scenario.model_validate({**data, "source": str(base_dir)})
     except ValidationError as exc:
         lines = [_describe(e) for e in exc.errors(include_url=False)]
         raise ScenarioError(f"{source}: " + "; ".join(lines)) from None
@@ -263,4 +343,4 @@ def load_scenario(path: str | Path) -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
-    return parse_scenario(data, str(path))
+    return parse_scenario(data, str(path), str(path.parent))

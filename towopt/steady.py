@@ -129,20 +129,6 @@ class SteadySolver:
         self.max_step = step
         self.elements = [section_element(system.scenario, i) for i in range(len(L0s))]
 
-    def force_scale(self, p: np.ndarray) -> float:
-        """A force [N] against which residuals are judged: total wet weight plus EA 1e-6."""
-        sys = self.system
-        rho, g = p[0], p[1]
-        scale = 1.0
-        for s, _ in enumerate(sys.scenario.cable.sections):
-            get = lambda f, s=s: p[sys.parameter_index(f"cable.sections.{s}.{f}")]  # noqa: E731
-            area = math.pi * get("diameter") ** 2 / 4
-            scale += abs(get("mass_per_length") - rho * area) * g * get("length")
-            scale += 1e-6 * get("axial_stiffness")
-        if "body.mass" in sys.parameter_names:
-            scale += p[sys.parameter_index("body.mass")] * g
-        return float(scale)
-
 
 def _sagging_nodes(x0, x1, lengths, stretch):
     """Nodes on a parabola from x0 to x1 sagging in +Z, spaced by arc length, with the sag
@@ -307,7 +293,7 @@ def solve_steady(
     if tow_point is None:
         tow_point = sc.tow.position if sc.tow.type == "fixed" else (0.0, 0.0, 0.0)
     x0 = np.asarray(tow_point, float)
-    tol = TOLERANCE * solver.force_scale(p)
+    tol = TOLERANCE * system.force_scale(p)
     current = p[2:5].copy()
     flow = U - current
     heading = math.atan2(flow[1], flow[0]) if np.linalg.norm(flow[:2]) > 0 else 0.0

@@ -111,6 +111,19 @@ class System:
             p[self.parameter_index(name.replace("__", "."))] = value
         return p
 
+    def force_scale(self, p: np.ndarray | None = None) -> float:
+        """A force [N] against which residuals are judged: the system's total wet weight
+        plus 1e-6 EA of each section (so that a weightless cable still has a scale)."""
+        p = self.parameters if p is None else p
+        P = dict(zip(self.parameter_names, p, strict=True))
+        rho, g = P["environment.water_density"], P["environment.gravity"]
+        scale = 1.0
+        for s in range(len(self.layout.section_elements)):
+            get = lambda f, s=s: P[f"cable.sections.{s}.{f}"]  # noqa: E731
+            wet = abs(get("mass_per_length") - rho * np.pi * get("diameter") ** 2 / 4) * g
+            scale += wet * get("length") + 1e-6 * get("axial_stiffness")
+        return float(scale + P.get("body.mass", 0.0) * g)
+
     def translation_velocity(self, velocity) -> np.ndarray:
         """Generalized velocity v of the whole system translating at `velocity` [m/s]."""
         v = np.tile(np.asarray(velocity, float), self.layout.n_free_nodes)

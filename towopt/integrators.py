@@ -1,0 +1,117 @@
+"""Implicit time integrators on R(q, v, a, tow(t), p) = 0 (MODEL.md 7), as CasADi Functions.
+
+Generalized-alpha (Chung & Hulbert 1993) in the form
+  q1 = q0 + dt v0 + dt^2 ((1/2 - beta) a0 + beta a1),  v1 = v0 + dt ((1 - gamma) a0 + gamma a1),
+  R((1 - af) q1 + af q0, (1 - af) v1 + af v0, (1 - am) a1 + am a0, tow(t0 + (1 - af) dt)) = 0,
+solved for a1 by Newton with the exact sparse Jacobian (M + gamma dt C + beta dt^2 K appears
+by differentiation). Newmark is the case am = af = 0.
+"""
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+from .system import System
+
+
+@dataclass(frozen=True)
+class Newmark:
+    """Newmark-beta; beta = 1/4, gamma = 1/2 is average acceleration (second order,
+    unconditionally stable and non-dissipative for linear systems)."""
+
+    beta: float = 0.25
+    gamma: float = 0.5
+
+    @property
+    def coefficients(self) -> tuple[float, float, float, float]:
+        """(alpha_m, alpha_f, beta, gamma)."""
+        return 0.0, 0.0, self.beta, self.gamma
+
+
+@dataclass(frozen=True)
+class GeneralizedAlpha:
+    """Chung-Hulbert generalized-alpha with spectral radius rho_inf at infinite frequency
+    (1: no dissipation; 0: asymptotic annihilation). Second order for any rho_inf."""
+
+    rho_inf: float = 0.8
+
+    @property
+    def coefficients(self) -> tuple[float, float, float, float]:
+        r = self.rho_inf
+        am, af = (2 * r - 1) / (r + 1), r / (r + 1)
+        return am, af, 0.25 * (1 - am + af) ** 2, 0.5 - am + af
+
+
+def integrator_from(settings) -> Newmark | GeneralizedAlpha:
+    """The integrator a scenario's [simulation] table asks for."""
+    if settings.integrator == "generalized-alpha":
+        return GeneralizedAlpha(settings.rho_inf)
+    return Newmark(settings.beta, settings.gamma)
+
+
+def step_function(
+    system: System,
+    tow_path: ca.Function,
+    integrator,
+    tolerance: float,
+    max_iter: int = 25,
+    method: str = "newton",
+) -> ca.Function:
+    """One step: (q0, v0, a0, t0, dt, p) -> (q1, v1, a1, residual), residual = |R|_inf [N] at
+    the returned state. Newton failures are not raised: the caller checks the residual.
+
+    method "newton": CasADi's Newton with a sparse LU (csparse), evaluated in CasADi's virtual
+    machine; "fast_newton": the same exact-Jacobian Newton iteration with CasADi's sparse QR,
+    which can be exported as C (it reports nothing on failure: hence the residual output).
+    """
+    am, af, beta, gamma = integrator.coefficients
+    F, S = system.symbolic_residual()
+    n, n_p = system.nq, system.parameters.size
+    q0, v0, a0, a1 = (S.sym(s, n) for s in ("q0", "v0", "a0", "a1"))
+    t0, dt, p = S.sym("t0"), S.sym("dt"), S.sym("p", n_p)
+    q1 = q0 + dt * v0 + dt**2 * ((0.5 - beta) * a0 + beta * a1)
+    v1 = v0 + dt * ((1 - gamma) * a0 + gamma * a1)
+    x, v, a = tow_path(t0 + (1 - af) * dt)
+    tow = ca.vertcat(x, v, a)
+    R = F((1 - af) * q1 + af * q0, (1 - af) * v1 + af * v0, (1 - am) * a1 + am * a0, tow, p)
+    g = ca.Function("step_residual", [a1, ca.vertcat(q0, v0, a0, t0, dt, p)], [R])
+    options = {"abstol": tolerance, "abstolStep": 1e-14, "max_iter": max_iter}
+    if method == "newton":
+        options |= {"linear_solver": "csparse", "error_on_fail": False, "show_eval_warnings": False}
+    newton = ca.rootfinder("newton_step", method, g, options)
+    M = [ca.MX.sym(s, n) for s in ("q0", "v0", "a0")]
+    T0, DT, P = ca.MX.sym("t0"), ca.MX.sym("dt"), ca.MX.sym("p", n_p)
+    params = ca.vertcat(*M, T0, DT, P)
+    A1 = newton(M[2], params)
+    Q1 = M[0] + DT * M[1] + DT**2 * ((0.5 - beta) * M[2] + beta * A1)
+    V1 = M[1] + DT * ((1 - gamma) * M[2] + gamma * A1)
+    res = ca.norm_inf(g(A1, params))
+    return ca.Function(
+        "step",
+        [*M, T0, DT, P],
+        [Q1, V1, A1, res],
+        ["q0", "v0", "a0", "t0", "dt", "p"],
+        ["q1", "v1", "a1", "residual"],
+    )
+
+
+def chunk_function(step: ca.Function, steps: int, pitch_index: int | None) -> ca.Function:
+    """`steps` fixed steps in one call (less Python overhead): (q, v, a, t0, dt, p) ->
+    (q, v, a, residual [steps, N], pitch [steps, rad]: the body pitch after each step, or 0).
+    Checks (residual, finiteness, pitch) are left to the caller, on these outputs."""
+    n = step.size1_in(0)
+    q, v, a = (ca.MX.sym(s, n) for s in "qva")
+    t0, dt, p = ca.MX.sym("t0"), ca.MX.sym("dt"), ca.MX.sym("p", step.size1_in(5))
+    residuals, pitch = [], []
+    x = (q, v, a)
+    for i in range(steps):
+        *x, r = step(*x, t0 + i * dt, dt, p)
+        residuals.append(r)
+        pitch.append(x[0][pitch_index] if pitch_index is not None else ca.MX(0))
+    return ca.Function(
+        f"chunk{steps}",
+        [q, v, a, t0, dt, p],
+        [*x, ca.vertcat(*residuals), ca.vertcat(*pitch)],
+        ["q", "v", "a", "t0", "dt", "p"],
+        ["q1", "v1", "a1", "residual", "pitch"],
+    )

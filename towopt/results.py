@@ -1,0 +1,150 @@
+"""Simulation results: the in-memory result object and its NetCDF file (MODEL.md 8)."""
+
+import json
+import os
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+UNITS = {
+    "body_position": "m",
+    "body_depth": "m",
+    "body_euler": "deg",
+    "body_velocity": "m/s",
+    "tension_tow_point": "N",
+    "tension_body": "N",
+    "element_tension": "N",
+    "node_position": "m",
+    "tow_point_position": "m",
+    "tow_point_velocity": "m/s",
+    "state_q": "m, rad",
+    "state_v": "m/s, rad/s",
+    "state_a": "m/s^2, rad/s^2",
+}
+
+
+@dataclass
+class SimulationResult:
+    """Output samples of a run; positions global [m], Z down, angles in rad.
+
+    `complete` is False when the run stopped early (`message` says why); every sample up to
+    the stop is kept.
+    """
+
+    time: np.ndarray  # [n] s
+    q: np.ndarray  # [n, nq] generalized coordinates
+    v: np.ndarray  # [n, nq]
+    a: np.ndarray  # [n, nq] (for generalized-alpha: the algorithm's acceleration variable)
+    nodes: np.ndarray  # [n, N+1, 3] m
+    tension: np.ndarray  # [n, N] element tensions, N
+    body_position: np.ndarray  # [n, 3] m
+    body_euler: np.ndarray  # [n, 3] rad (roll, pitch, yaw)
+    body_velocity: np.ndarray  # [n, 3] m/s
+    tow_point: np.ndarray  # [n, 3] m
+    tow_point_velocity: np.ndarray  # [n, 3] m/s
+    complete: bool = True
+    message: str = ""
+    attrs: dict = field(default_factory=dict)
+
+    @property
+    def body_depth(self) -> np.ndarray:
+        return self.body_position[:, 2]
+
+    @property
+    def tension_tow_point(self) -> np.ndarray:
+        return self.tension[:, 0]
+
+    @property
+    def tension_body(self) -> np.ndarray:
+        return self.tension[:, -1]
+
+    def to_dataset(self) -> xr.Dataset:
+        """xarray Dataset with coordinates time [s], node, element, xyz, angle."""
+        n_nodes = self.nodes.shape[1]
+        ds = xr.Dataset(
+            {
+                "body_position": (("time", "xyz"), self.body_position),
+                "body_depth": (("time",), self.body_depth),
+                "body_euler": (("time", "angle"), np.degrees(self.body_euler)),
+                "body_velocity": (("time", "xyz"), self.body_velocity),
+                "tension_tow_point": (("time",), self.tension_tow_point),
+                "tension_body": (("time",), self.tension_body),
+                "element_tension": (("time", "element"), self.tension),
+                "node_position": (("time", "node", "xyz"), self.nodes),
+                "tow_point_position": (("time", "xyz"), self.tow_point),
+                "tow_point_velocity": (("time", "xyz"), self.tow_point_velocity),
+                "state_q": (("time", "q"), self.q),
+                "state_v": (("time", "q"), self.v),
+                "state_a": (("time", "q"), self.a),
+            },
+            coords={
+                "time": ("time", self.time, {"units": "s"}),
+                "node": np.arange(n_nodes),
+                "element": np.arange(n_nodes - 1),
+                "xyz": ["x", "y", "z"],
+                "angle": ["roll", "pitch", "yaw"],
+            },
+        )
+        for name, unit in UNITS.items():
+            ds[name].attrs["units"] = unit
+        ds.attrs.update(
+            {
+                "complete": int(self.complete),
+                "message": self.message,
+                "frame": "global: X forward, Y starboard, Z down; tow point at t = 0 at origin",
+                **{
+                    k: v if isinstance(v, (str, int, float)) else json.dumps(v)
+                    for k, v in self.attrs.items()
+                },  # fmt: skip
+            }
+        )
+        return ds
+
+    def write(self, path: str | Path) -> Path:
+        """Write NetCDF atomically: a temporary file in the same folder, then renamed."""
+        return write_dataset(self.to_dataset(), path)
+
+
+def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.parent / f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp"
+    try:
+        ds.to_netcdf(tmp, engine="h5netcdf")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def load_result(path: str | Path) -> xr.Dataset:
+    """Open a saved run (fully loaded, file closed)."""
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        return ds.load()
+
+
+def observe_samples(system, time, q, v, a, tow_path, p) -> dict:
+    """Derived outputs at the samples: nodes, tensions, body position, attitude, velocity."""
+    n = len(time)
+    tow = np.array([np.concatenate(tow_path.state(t)) for t in time]).T  # 9 x n
+    f = system.observe.map(n)
+    p = system.parameters if p is None else p
+    nodes, node_v, tension, _, pos, euler = f(q.T, v.T, a.T, tow, p)
+    N1 = system.layout.n_elements + 1
+    nodes = np.array(nodes).reshape(3, N1, n, order="F").transpose(2, 1, 0)
+    node_v = np.array(node_v).reshape(3, N1, n, order="F").transpose(2, 1, 0)
+    lay = system.layout
+    body_v = v[:, lay.body_slice][:, :3] if lay.is_rigid else node_v[:, -1, :]
+    return {
+        "nodes": nodes,
+        "tension": np.array(tension).reshape(n, lay.n_elements),
+        "body_position": np.array(pos).T,
+        "body_euler": np.array(euler).T,
+        "body_velocity": body_v,
+        "tow_point": tow[:3].T,
+        "tow_point_velocity": tow[3:6].T,
+    }

@@ -1,0 +1,272 @@
+"""Time-domain simulation driver: steady start, fixed steps, checked Newton, outputs.
+
+The run starts from the steady straight tow at the tow path's initial velocity and advances
+with fixed steps dt, `output_every` steps per call of a compiled chunk Function. Every step's
+Newton residual is checked; a chunk with a failed step is replayed step by step, a failed
+step retried with up to `max_halvings` halvings of dt; if that fails too the run stops with a
+SimulationError naming the time and residual, and the result so far is kept (and written,
+when an output file is given) marked incomplete. The same happens on Ctrl-C.
+"""
+
+import math
+import time as wallclock
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .codegen import compiled, find_compiler
+from .integrators import GeneralizedAlpha, Newmark, chunk_function, integrator_from, step_function
+from .results import SimulationResult, observe_samples
+from .steady import SteadySolver, solve_steady
+from .system import System
+from .towpath import TowPath, build_tow_path
+
+TOLERANCE = 1e-9
+"""Newton converged when |R|_inf <= TOLERANCE * force scale (see System.force_scale)."""
+ACCEPT = 100.0
+"""A step is accepted when its residual is within ACCEPT x the Newton tolerance."""
+AUTO_COMPILE_STEPS = 5000
+AUTO_COMPILE_ELEMENTS = 60
+"""backend="auto" compiles runs of at least this many steps of models this small: compiling
+costs seconds (about 4 s at 12 elements, growing with the model), each step then ~6x less."""
+PITCH_LIMIT = math.radians(85.0)
+"""The Euler-angle body is singular at |pitch| = 90 deg: runs stop before this."""
+
+
+class SimulationError(RuntimeError):
+    """A run that could not go on; `result` holds the samples up to the stop."""
+
+    def __init__(self, message: str, result: SimulationResult | None = None):
+        super().__init__(message)
+        self.result = result
+
+
+class _StepFailure(Exception):
+    def __init__(self, t, residual, reason):
+        super().__init__(reason)
+        self.t, self.residual, self.reason = t, residual, reason
+
+
+@dataclass
+class _Stats:
+    steps: int = 0
+    replayed_chunks: int = 0
+    halvings: int = 0
+
+
+class Simulator:
+    """A system, a tow path and an integrator compiled into step Functions (build once).
+
+    backend "vm": steps evaluated in CasADi's virtual machine; "compiled": the chunk of
+    `output_every` steps generated as C, compiled (cached on disk) and loaded. Failed steps
+    are always replayed with the virtual-machine Newton (sparse LU), a different solver.
+    """
+
+    def __init__(
+        self,
+        system: System,
+        tow_path: TowPath,
+        integrator: Newmark | GeneralizedAlpha = Newmark(),  # noqa: B008 (frozen)
+        output_every: int = 10,
+        p: np.ndarray | None = None,
+        backend: str = "vm",
+    ):
+        if backend not in ("vm", "compiled"):
+            raise ValueError(f"backend must be 'vm' or 'compiled', not {backend!r}")
+        self.system, self.tow_path, self.integrator = system, tow_path, integrator
+        self.backend = backend
+        self.p = system.parameters if p is None else np.asarray(p, float)
+        self.tolerance = TOLERANCE * system.force_scale(self.p)
+        self.output_every = output_every
+        self.step = step_function(system, tow_path.function, integrator, self.tolerance)
+        lay = system.layout
+        self.pitch_index = lay.nq - 2 if lay.is_rigid else None
+        if backend == "compiled":
+            fast = step_function(system, tow_path.function, integrator, self.tolerance,
+                                 method="fast_newton")  # fmt: skip
+            chunk = chunk_function(fast, output_every, self.pitch_index)
+            self.chunk = compiled([chunk], "towopt_chunk")[chunk.name()]
+        else:
+            self.chunk = chunk_function(self.step, output_every, self.pitch_index)
+
+    def initial_state(self, steady_solver: SteadySolver | None = None):
+        """(q, v, a) of the steady straight tow at the path's t = 0 state."""
+        x0, v0, a0 = self.tow_path.state(0.0)
+        res = solve_steady(self.system, v0, p=self.p, solver=steady_solver, tow_point=x0)
+        if not res.converged:
+            raise SimulationError(f"initial steady state: {res.message}")
+        v = self.system.translation_velocity(v0)
+        return res.q, v, np.zeros(self.system.nq)
+
+    def _ok(self, residuals, pitch, q):
+        return (
+            np.all(np.isfinite(residuals))
+            and np.all(residuals <= ACCEPT * self.tolerance)
+            and np.all(np.isfinite(q))
+            and np.all(np.abs(pitch) < PITCH_LIMIT)
+        )
+
+    def _check_pitch(self, t, q):
+        if self.pitch_index is not None and abs(q[self.pitch_index]) >= PITCH_LIMIT:
+            deg = math.degrees(q[self.pitch_index])
+            raise _StepFailure(t, 0.0, f"body pitch reached {deg:.1f} deg at t = {t:.3f} s: the "
+                               "Euler-angle body is singular at 90 deg (such states are "
+                               "outside the model)")  # fmt: skip
+
+    def _robust_step(self, x, t, dt, halvings, stats):
+        q1, v1, a1, r = (np.array(w).ravel() for w in self.step(*x, t, dt, self.p))
+        if np.all(np.isfinite(q1)) and np.isfinite(r[0]) and r[0] <= ACCEPT * self.tolerance:
+            self._check_pitch(t + dt, q1)
+            return q1, v1, a1
+        if halvings <= 0:
+            reason = (
+                "non-finite state" if not np.all(np.isfinite(q1)) else "Newton did not converge"
+            )
+            raise _StepFailure(t, float(r[0]), reason)
+        stats.halvings += 1
+        x = self._robust_step(x, t, dt / 2, halvings - 1, stats)
+        return self._robust_step(x, t + dt / 2, dt / 2, halvings - 1, stats)
+
+    def run(
+        self,
+        duration: float,
+        dt: float,
+        initial=None,
+        max_halvings: int = 4,
+        progress: bool = False,
+        output: str | Path | None = None,
+        t0: float = 0.0,
+        attrs: dict | None = None,
+    ) -> SimulationResult:
+        """Simulate `duration` [s] from t0 with step dt [s]; initial (q, v, a) default: steady.
+
+        Returns the result; on failure raises SimulationError carrying the partial result.
+        `output`: NetCDF path written (atomically) at the end, complete or not.
+        """
+        k = self.output_every
+        x = (
+            self.initial_state()
+            if initial is None
+            else tuple(np.asarray(w, float) for w in initial)
+        )
+        n_steps = int(round(duration / dt))
+        times, states = [t0], [x]
+        stats, message = _Stats(), ""
+        start = wallclock.perf_counter()
+        bar = _progress(duration, progress)
+        step_i = 0
+        try:
+            while step_i < n_steps:
+                t = t0 + step_i * dt
+                m = min(k, n_steps - step_i)
+                if m == k:
+                    q1, v1, a1, res, pitch = (
+                        np.array(w).ravel() for w in self.chunk(*x, t, dt, self.p)
+                    )
+                    if not self._ok(res, pitch, q1):
+                        stats.replayed_chunks += 1
+                        q1, v1, a1 = self._replay(x, t, dt, m, max_halvings, stats)
+                else:
+                    q1, v1, a1 = self._replay(x, t, dt, m, max_halvings, stats)
+                x = (q1, v1, a1)
+                step_i += m
+                stats.steps += m
+                times.append(t0 + step_i * dt)
+                states.append(x)
+                if bar is not None:
+                    wall = wallclock.perf_counter() - start
+                    bar.update(m * dt)
+                    bar.set_postfix_str(f"wall {wall:.1f} s, {times[-1] - t0:.0f} s simulated, "
+                                        f"{(times[-1] - t0) / max(wall, 1e-9):.0f}x real time")  # fmt: skip
+        except _StepFailure as fail:
+            message = (f"stopped at t = {fail.t:.4f} s: {fail.reason}; |residual| = "
+                       f"{fail.residual:.3e} N (tolerance {self.tolerance:.1e} N) after "
+                       f"{max_halvings} halvings of dt = {dt} s")  # fmt: skip
+            if "pitch" in fail.reason:
+                message = f"stopped: {fail.reason}"
+        except KeyboardInterrupt:
+            message = f"interrupted at t = {times[-1]:.4f} s"
+        finally:
+            if bar is not None:
+                bar.close()
+        wall = wallclock.perf_counter() - start
+        result = self._result(np.array(times), states, message, dt, wall, stats, attrs or {})
+        if output is not None:
+            result.write(output)
+        if message:
+            raise SimulationError(message, result)
+        return result
+
+    def _replay(self, x, t, dt, m, max_halvings, stats):
+        for i in range(m):
+            x = self._robust_step(x, t + i * dt, dt, max_halvings, stats)
+        return x
+
+    def _result(self, times, states, message, dt, wall, stats, attrs):
+        q, v, a = (np.array([s[i] for s in states]) for i in range(3))
+        derived = observe_samples(self.system, times, q, v, a, self.tow_path, self.p)
+        info = {
+            "integrator": type(self.integrator).__name__,
+            "backend": self.backend,
+            "integrator_coefficients": list(self.integrator.coefficients),
+            "dt": dt,
+            "output_every": self.output_every,
+            "steps": stats.steps,
+            "replayed_chunks": stats.replayed_chunks,
+            "halvings": stats.halvings,
+            "wall_time": wall,
+            "tow_path": self.tow_path.description,
+            "newton_tolerance": self.tolerance,
+            **attrs,
+        }
+        return SimulationResult(time=times, q=q, v=v, a=a, complete=not message,
+                                message=message, attrs=info, **derived)  # fmt: skip
+
+
+def _progress(duration, enabled):
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=duration, unit="s", desc="simulated", mininterval=1.0, leave=True)
+
+
+def simulate(
+    system: System,
+    tow_path: TowPath | None = None,
+    duration: float | None = None,
+    dt: float | None = None,
+    integrator: Newmark | GeneralizedAlpha | None = None,
+    output_every: int | None = None,
+    backend: str = "auto",
+    **run_options,
+) -> SimulationResult:
+    """Simulate a built system; every argument left None comes from its scenario.
+
+    tow_path: the ship's tow point (default: the scenario's [tow]); duration, dt [s];
+    integrator: Newmark(beta, gamma) or GeneralizedAlpha(rho_inf); output_every [steps];
+    backend "vm", "compiled" or "auto" (compiled for long runs of models up to
+    AUTO_COMPILE_ELEMENTS elements when a C compiler is found).
+    run_options go to Simulator.run (initial, max_halvings, progress, output, ...).
+    """
+    sc = system.scenario
+    settings = sc.simulation
+    duration, dt = duration or settings.duration, dt or settings.dt
+    if backend == "auto":
+        long_run = duration / dt >= AUTO_COMPILE_STEPS
+        small = system.layout.n_elements <= AUTO_COMPILE_ELEMENTS
+        backend = "compiled" if long_run and small and find_compiler() else "vm"
+    sim = Simulator(
+        system,
+        tow_path or build_tow_path(sc.tow, Path(sc.source or ".")),
+        integrator or integrator_from(settings),
+        output_every or settings.output_every,
+        run_options.pop("p", None),
+        backend,
+    )
+    run_options.setdefault("max_halvings", settings.max_halvings)
+    run_options.setdefault(
+        "attrs", {"scenario": sc.model_dump(mode="json"), "scenario_name": sc.name}
+    )
+    return sim.run(duration, dt, **run_options)

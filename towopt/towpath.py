@@ -1,0 +1,229 @@
+"""The ship's tow point as a prescribed moving boundary (MODEL.md 5).
+
+Every path is a CasADi Function t [s] -> (x [m], v [m/s], a [m/s^2]), global frame, built from
+closed-form expressions (so it can be differentiated, and exported as C). Analytic paths
+(`straight`, `turn`, `uturn`, `legs`) are a chain of straight runs and circular arcs, with a
+speed profile U(t) whose changes are ramped by the C2 polynomial 6x^5 - 15x^4 + 10x^3;
+position and velocity are continuous everywhere, and acceleration too except for the
+centripetal step U^2/R where a straight run meets an arc. A recorded `track` (CSV of time,
+X, Y[, Z]) is fitted with a quintic B-spline, so x, v, a are continuous.
+"""
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import brentq
+
+from .frames import KNOT
+from .scenario import ScenarioError
+
+
+@dataclass(frozen=True)
+class Leg:
+    """A straight run (`radius` = 0) of `length` [m], or an arc of `radius` [m] through
+    `angle` [rad] to starboard (`turn` = +1) or port (-1); `speed` [m/s] is the speed the
+    ship ramps to on entering the leg (None: keep the current speed)."""
+
+    length: float
+    radius: float = 0.0
+    turn: int = 1
+    speed: float | None = None
+
+
+class TowPath:
+    """A tow path: `function(t) -> (x, v, a)`, plus its numeric evaluation `state(t)`."""
+
+    def __init__(self, function: ca.Function, description: str):
+        self.function = function
+        self.description = description
+
+    def state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position [m], velocity [m/s], acceleration [m/s^2]) at time t [s]."""
+        x, v, a = self.function(t)
+        return (np.array(x).ravel(), np.array(v).ravel(), np.array(a).ravel())
+
+    def sample(self, times) -> np.ndarray:
+        """Positions [len(times), 3] at the given times [s]."""
+        f = self.function.map(len(times))
+        return np.array(f(np.asarray(times, float).reshape(1, -1))[0]).T
+
+
+def _from_position(x_of_t, t, name, description) -> TowPath:
+    v = ca.jacobian(x_of_t, t)
+    a = ca.jacobian(v, t)
+    return TowPath(ca.Function(name, [t], [x_of_t, v, a], ["t"], ["x", "v", "a"]), description)
+
+
+def _ramp_integral(x):
+    """Integral from 0 to x of the C2 smoothstep (0 for x <= 0, x - 1/2 for x >= 1)."""
+    return ca.if_else(x <= 0, 0, ca.if_else(x >= 1, x - 0.5, x**4 * (2.5 - 3 * x + x**2)))
+
+
+def _ramp_integral_np(x):
+    x = np.asarray(x, float)
+    inside = x**4 * (2.5 - 3 * x + x**2)
+    return np.where(x <= 0, 0.0, np.where(x >= 1, x - 0.5, inside))
+
+
+def legs_path(
+    legs: list[Leg], speed: float, heading: float, ramp_time: float, origin=(0.0, 0.0, 0.0)
+) -> TowPath:
+    """The tow point running the legs in order from `origin` at initial `speed` [m/s] and
+    `heading` [rad from X towards Y]; the last leg is extended straight for ever."""
+    if ramp_time <= 0:
+        raise ValueError("ramp_time must be > 0")
+    # geometry by arc length s: start point and heading of each leg
+    starts, psis, s_starts = [np.asarray(origin, float)[:2]], [heading], [0.0]
+    for leg in legs:
+        p, psi = starts[-1], psis[-1]
+        if leg.radius == 0:
+            end, psi_end = p + leg.length * np.array([math.cos(psi), math.sin(psi)]), psi
+        else:
+            n = np.array([-math.sin(psi), math.cos(psi)])
+            centre = p + leg.turn * leg.radius * n
+            psi_end = psi + leg.turn * leg.length / leg.radius
+            end = centre - leg.turn * leg.radius * np.array([-math.sin(psi_end), math.cos(psi_end)])
+        starts.append(end)
+        psis.append(psi_end)
+        s_starts.append(s_starts[-1] + leg.length)
+
+    # speed profile: ramps start when the ship enters a leg with a new speed
+    ramps = []  # (start time, speed change)
+
+    def distance(t):
+        return speed * t + sum(du * ramp_time * _ramp_integral_np((t - t0) / ramp_time)
+                               for t0, du in ramps)  # fmt: skip
+
+    current = speed
+    for leg, s0 in zip(legs, s_starts[:-1], strict=True):
+        if leg.speed is None or leg.speed == current:
+            continue
+        if s0 == 0:
+            t0 = 0.0
+        else:
+            final = current  # speed once all earlier ramps have ended
+            if final <= 0:
+                break  # the ship has stopped before reaching this leg
+            hi = max(ramps[-1][0] + ramp_time if ramps else 0.0, 1.0)
+            while distance(hi) < s0:
+                hi *= 2
+            t0 = brentq(lambda t, s0=s0: distance(t) - s0, 0.0, hi, xtol=1e-12)
+        ramps.append((t0, leg.speed - current))
+        current = leg.speed
+
+    t = ca.SX.sym("t")
+    s = speed * t + sum(du * ramp_time * _ramp_integral((t - t0) / ramp_time) for t0, du in ramps)
+    pieces = []
+    for leg, p, psi, s0 in zip(legs, starts, psis, s_starts, strict=False):
+        ds = s - s0
+        if leg.radius == 0:
+            xy = ca.vertcat(p[0] + ds * math.cos(psi), p[1] + ds * math.sin(psi))
+        else:
+            n = np.array([-math.sin(psi), math.cos(psi)])
+            c = p + leg.turn * leg.radius * n
+            ang = psi + leg.turn * ds / leg.radius
+            xy = ca.vertcat(c[0] + leg.turn * leg.radius * ca.sin(ang),
+                            c[1] - leg.turn * leg.radius * ca.cos(ang))  # fmt: skip
+        pieces.append(xy)
+    p, psi = starts[-1], psis[-1]
+    ds = s - s_starts[-1]
+    xy = ca.vertcat(p[0] + ds * math.cos(psi), p[1] + ds * math.sin(psi))
+    for piece, s_end in zip(reversed(pieces), reversed(s_starts[1:]), strict=True):
+        xy = ca.if_else(s < s_end, piece, xy)
+    x = ca.vertcat(xy, origin[2])
+    return _from_position(x, t, "tow_path", f"{len(legs)} legs from {speed / KNOT:.2f} kn")
+
+
+def fixed_path(position) -> TowPath:
+    t = ca.SX.sym("t")
+    x = ca.DM(np.asarray(position, float)) + 0 * t
+    return _from_position(x, t, "tow_path", "fixed tow point")
+
+
+def read_track(path: Path) -> np.ndarray:
+    """A recorded track: CSV with columns time [s], x [m], y [m] and optionally z [m]
+    (a header row is allowed). Returns [n, 4] with z = 0 when absent."""
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such track file") from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{path}: track file is not UTF-8 text") from None
+    rows = [r for r in csv.reader(text.splitlines()) if r and any(c.strip() for c in r)]
+    if rows and not _is_number(rows[0][0]):
+        rows = rows[1:]
+    data = []
+    for i, row in enumerate(rows, start=1):
+        if len(row) not in (3, 4) or not all(_is_number(c) for c in row):
+            raise ScenarioError(f"{path}: row {i} = {row!r}: need 3 or 4 numbers "
+                                "(time [s], x [m], y [m], optional z [m])")  # fmt: skip
+        vals = [float(c) for c in row] + ([0.0] if len(row) == 3 else [])
+        if not all(math.isfinite(v) for v in vals):
+            raise ScenarioError(f"{path}: row {i} = {row!r}: NaN or infinite value")
+        data.append(vals)
+    if len(data) < 6:
+        raise ScenarioError(f"{path}: {len(data)} track points; at least 6 are needed")
+    arr = np.array(data)
+    bad = np.nonzero(np.diff(arr[:, 0]) <= 0)[0]
+    if bad.size:
+        raise ScenarioError(f"{path}: time must increase strictly; row {bad[0] + 2} has "
+                            f"t = {arr[bad[0] + 1, 0]} after t = {arr[bad[0], 0]}")  # fmt: skip
+    return arr
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+def track_path(data: np.ndarray) -> TowPath:
+    """Smooth interpolation of a recorded track (time, x, y, z) by quintic B-splines; the
+    path starts at t = 0 at the first point. Outside the record it extrapolates the spline."""
+    t = ca.SX.sym("t")
+    times = data[:, 0] - data[0, 0]
+    splines = [
+        ca.interpolant(
+            f"track_{c}", "bspline", [times.tolist()], data[:, i + 1].tolist(), {"degree": [5]}
+        )  # fmt: skip
+        for i, c in enumerate("xyz")
+    ]
+    x = ca.vertcat(*(s(t) for s in splines))
+    return _from_position(x, t, "tow_path", f"recorded track of {len(data)} points")
+
+
+def build_tow_path(tow, base_dir: Path | None = None) -> TowPath:
+    """The TowPath for a scenario's [tow] table."""
+    kind = tow.type
+    if kind == "fixed":
+        return fixed_path(tow.position)
+    if kind == "track":
+        return track_path(read_track((base_dir or Path(".")) / tow.file))
+    speed = tow.speed_knots * KNOT
+    heading = math.radians(tow.heading_deg)
+    if kind == "straight":
+        legs = []
+    elif kind in ("turn", "uturn"):
+        angle = math.pi if kind == "uturn" else math.radians(tow.angle_deg)
+        turn = 1 if tow.direction == "starboard" else -1
+        legs = [Leg(speed * tow.turn_start), Leg(tow.radius * angle, tow.radius, turn)]
+    elif kind == "legs":
+        legs = []
+        for leg in tow.legs:
+            u = None if leg.speed_knots is None else leg.speed_knots * KNOT
+            if leg.type == "straight":
+                legs.append(Leg(leg.length, speed=u))
+            else:
+                turn = 1 if leg.direction == "starboard" else -1
+                length = leg.radius * math.radians(leg.angle_deg)
+                legs.append(Leg(length, leg.radius, turn, u))
+        return legs_path(legs, speed, heading, tow.ramp_time)
+    else:
+        raise ValueError(f"unknown tow type {kind!r}")
+    return legs_path(legs, speed, heading, 60.0)
