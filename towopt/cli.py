@@ -99,8 +99,9 @@ def _cmd_run(args) -> int:
             return status
         print(f"towopt: partial result (marked incomplete) written to {output}", file=sys.stderr)
     d, tb = result.body_depth, result.tension_body
-    print(f"{scenario.name}: {result.time[-1]:.1f} s simulated in {result.attrs['wall_time']:.2f} s "
-          f"({result.attrs['backend']}, {result.attrs['steps']} steps)")  # fmt: skip
+    info = result.attrs
+    print(f"{scenario.name}: {result.time[-1]:.1f} s simulated in {info['wall_time']:.2f} s "
+          f"({info['backend']}, {info['steps']} steps)")  # fmt: skip
     print(f"  body depth   start {d[0]:9.2f}  min {d.min():9.2f}  max {d.max():9.2f}  m")
     print(f"  body tension start {tb[0]:9.0f}  min {tb.min():9.0f}  max {tb.max():9.0f}  N")
     print(f"  results: {output}")

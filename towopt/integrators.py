@@ -49,6 +49,32 @@ def integrator_from(settings) -> Newmark | GeneralizedAlpha:
     return Newmark(settings.beta, settings.gamma)
 
 
+def step_residual(system: System, tow_path: ca.Function, integrator) -> ca.Function:
+    """The equation one step solves: g(a1, [q0; v0; a0; t0; dt; p]) = R at the step's
+    collocation point, a function of the unknown end acceleration a1 (SX when small)."""
+    am, af, beta, gamma = integrator.coefficients
+    F, S = system.symbolic_residual()
+    n, n_p = system.nq, system.parameters.size
+    q0, v0, a0, a1 = (S.sym(s, n) for s in ("q0", "v0", "a0", "a1"))
+    t0, dt, p = S.sym("t0"), S.sym("dt"), S.sym("p", n_p)
+    q1 = q0 + dt * v0 + dt**2 * ((0.5 - beta) * a0 + beta * a1)
+    v1 = v0 + dt * ((1 - gamma) * a0 + gamma * a1)
+    x, v, a = tow_path(t0 + (1 - af) * dt)
+    R = F((1 - af) * q1 + af * q0, (1 - af) * v1 + af * v0, (1 - am) * a1 + am * a0,
+          ca.vertcat(x, v, a), p)  # fmt: skip
+    return ca.Function("step_residual", [a1, ca.vertcat(q0, v0, a0, t0, dt, p)], [R])
+
+
+def newton_solver(g: ca.Function, tolerance: float, method: str = "newton", max_iter: int = 25):
+    """Rootfinder on g (a1, params). method "newton": CasADi's Newton with a sparse LU
+    (csparse) in CasADi's virtual machine; "fast_newton": the same exact-Jacobian iteration
+    with CasADi's sparse QR, exportable as C (it reports nothing on failure)."""
+    options = {"abstol": tolerance, "abstolStep": 1e-14, "max_iter": max_iter}
+    if method == "newton":
+        options |= {"linear_solver": "csparse", "error_on_fail": False, "show_eval_warnings": False}
+    return ca.rootfinder("newton_step", method, g, options)
+
+
 def step_function(
     system: System,
     tow_path: ca.Function,
@@ -58,27 +84,11 @@ def step_function(
     method: str = "newton",
 ) -> ca.Function:
     """One step: (q0, v0, a0, t0, dt, p) -> (q1, v1, a1, residual), residual = |R|_inf [N] at
-    the returned state. Newton failures are not raised: the caller checks the residual.
-
-    method "newton": CasADi's Newton with a sparse LU (csparse), evaluated in CasADi's virtual
-    machine; "fast_newton": the same exact-Jacobian Newton iteration with CasADi's sparse QR,
-    which can be exported as C (it reports nothing on failure: hence the residual output).
-    """
+    the returned state. Newton failures are not raised: the caller checks the residual."""
     am, af, beta, gamma = integrator.coefficients
-    F, S = system.symbolic_residual()
+    g = step_residual(system, tow_path, integrator)
+    newton = newton_solver(g, tolerance, method, max_iter)
     n, n_p = system.nq, system.parameters.size
-    q0, v0, a0, a1 = (S.sym(s, n) for s in ("q0", "v0", "a0", "a1"))
-    t0, dt, p = S.sym("t0"), S.sym("dt"), S.sym("p", n_p)
-    q1 = q0 + dt * v0 + dt**2 * ((0.5 - beta) * a0 + beta * a1)
-    v1 = v0 + dt * ((1 - gamma) * a0 + gamma * a1)
-    x, v, a = tow_path(t0 + (1 - af) * dt)
-    tow = ca.vertcat(x, v, a)
-    R = F((1 - af) * q1 + af * q0, (1 - af) * v1 + af * v0, (1 - am) * a1 + am * a0, tow, p)
-    g = ca.Function("step_residual", [a1, ca.vertcat(q0, v0, a0, t0, dt, p)], [R])
-    options = {"abstol": tolerance, "abstolStep": 1e-14, "max_iter": max_iter}
-    if method == "newton":
-        options |= {"linear_solver": "csparse", "error_on_fail": False, "show_eval_warnings": False}
-    newton = ca.rootfinder("newton_step", method, g, options)
     M = [ca.MX.sym(s, n) for s in ("q0", "v0", "a0")]
     T0, DT, P = ca.MX.sym("t0"), ca.MX.sym("dt"), ca.MX.sym("p", n_p)
     params = ca.vertcat(*M, T0, DT, P)

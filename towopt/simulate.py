@@ -13,6 +13,7 @@ import time as wallclock
 from dataclasses import dataclass
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
 from .codegen import compiled, find_compiler
@@ -99,6 +100,15 @@ class Simulator:
         v = self.system.translation_velocity(v0)
         return res.q, v, np.zeros(self.system.nq)
 
+    def consistent_acceleration(self, q, v, t: float = 0.0) -> np.ndarray:
+        """The acceleration a with R(q, v, a, tow(t)) = 0 (R is linear in a: one solve)."""
+        tow = np.concatenate(self.tow_path.state(t))
+        n = self.system.nq
+        a = ca.MX.sym("a", n)
+        R = self.system.residual(q, v, a, tow, self.p)
+        f = ca.Function("accel", [a], [-ca.solve(ca.jacobian(R, a), R, "csparse")])
+        return np.array(f(np.zeros(n))).ravel()
+
     def _ok(self, residuals, pitch, q):
         return (
             np.all(np.isfinite(residuals))
@@ -115,7 +125,7 @@ class Simulator:
                                "outside the model)")  # fmt: skip
 
     def _robust_step(self, x, t, dt, halvings, stats):
-        q1, v1, a1, r = (np.array(w).ravel() for w in self.step(*x, t, dt, self.p))
+        q1, v1, a1, r = _evaluate(self.step, *x, t, dt, self.p)
         if np.all(np.isfinite(q1)) and np.isfinite(r[0]) and r[0] <= ACCEPT * self.tolerance:
             self._check_pitch(t + dt, q1)
             return q1, v1, a1
@@ -139,17 +149,19 @@ class Simulator:
         t0: float = 0.0,
         attrs: dict | None = None,
     ) -> SimulationResult:
-        """Simulate `duration` [s] from t0 with step dt [s]; initial (q, v, a) default: steady.
+        """Simulate `duration` [s] from t0 with step dt [s]. initial: (q, v, a), or (q, v) with
+        the consistent acceleration, default the steady straight tow.
 
         Returns the result; on failure raises SimulationError carrying the partial result.
         `output`: NetCDF path written (atomically) at the end, complete or not.
         """
         k = self.output_every
-        x = (
-            self.initial_state()
-            if initial is None
-            else tuple(np.asarray(w, float) for w in initial)
-        )
+        if initial is None:
+            x = self.initial_state()
+        else:
+            x = tuple(np.asarray(w, float) for w in initial)
+            if len(x) == 2:
+                x = (*x, self.consistent_acceleration(*x, t0))
         n_steps = int(round(duration / dt))
         times, states = [t0], [x]
         stats, message = _Stats(), ""
@@ -161,9 +173,7 @@ class Simulator:
                 t = t0 + step_i * dt
                 m = min(k, n_steps - step_i)
                 if m == k:
-                    q1, v1, a1, res, pitch = (
-                        np.array(w).ravel() for w in self.chunk(*x, t, dt, self.p)
-                    )
+                    q1, v1, a1, res, pitch = _evaluate(self.chunk, *x, t, dt, self.p)
                     if not self._ok(res, pitch, q1):
                         stats.replayed_chunks += 1
                         q1, v1, a1 = self._replay(x, t, dt, m, max_halvings, stats)
@@ -175,10 +185,10 @@ class Simulator:
                 times.append(t0 + step_i * dt)
                 states.append(x)
                 if bar is not None:
-                    wall = wallclock.perf_counter() - start
+                    wall = max(wallclock.perf_counter() - start, 1e-9)
                     bar.update(m * dt)
-                    bar.set_postfix_str(f"wall {wall:.1f} s, {times[-1] - t0:.0f} s simulated, "
-                                        f"{(times[-1] - t0) / max(wall, 1e-9):.0f}x real time")  # fmt: skip
+                    done = times[-1] - t0
+                    bar.set_postfix_str(f"wall {wall:.1f} s, {done / wall:.0f}x real time")
         except _StepFailure as fail:
             message = (f"stopped at t = {fail.t:.4f} s: {fail.reason}; |residual| = "
                        f"{fail.residual:.3e} N (tolerance {self.tolerance:.1e} N) after "
@@ -222,6 +232,15 @@ class Simulator:
         }
         return SimulationResult(time=times, q=q, v=v, a=a, complete=not message,
                                 message=message, attrs=info, **derived)  # fmt: skip
+
+
+def _evaluate(function, *args):
+    """Outputs of a step or chunk Function as flat arrays; a linear solver that refuses a
+    non-finite Jacobian (an exception inside CasADi) gives NaN outputs: a failed step."""
+    try:
+        return [np.array(w).ravel() for w in function(*args)]
+    except RuntimeError:
+        return [np.full(function.size1_out(i), np.nan) for i in range(function.n_out())]
 
 
 def _progress(duration, enabled):

@@ -267,7 +267,8 @@ def _newton(solver, q, args, tol, max_step, max_iter=40):
             return q, False, it, norm
         q, R, dq = trial, Rt, dqt
         norm = np.linalg.norm(R, np.inf)
-        if norm <= tol:
+        # converged on the residual, or at round-off: the next Newton step is negligible
+        if norm <= tol or np.max(np.abs(dq)) <= 1e-12 * (1 + np.max(np.abs(q))):
             return q, True, it, norm
     return q, False, max_iter, norm
 
