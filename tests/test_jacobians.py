@@ -53,7 +53,7 @@ def test_steady_jacobian_matches_finite_differences():
     system = build_system(sc)
     solver = SteadySolver(system)
     res = solve_steady(system, solver=solver)
-    args = ([0, 0, 0], res.velocity, system.parameters, [0, 0])
+    args = ([0, 0, 0], res.velocity, system.parameters, [0, 0], 0.01)  # turning
     J = np.array(solver.jacobian(res.q, *args))
     Jfd = _fd(lambda z: np.array(solver.residual(z, *args)).ravel(), res.q, 1e-6)
     np.testing.assert_allclose(J, Jfd, atol=1e-5 * np.abs(J).max())

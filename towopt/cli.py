@@ -15,16 +15,23 @@ import numpy as np
 from .codegen import CompilerError
 from .frames import KNOT
 from .scenario import ScenarioError, load_scenario
-from .steady import SteadyError, solve_steady
+from .steady import SteadyError, solve_steady, solve_steady_turn
 from .system import build_system
 
 
 def _steady_table(res, scenario) -> str:
+    turn = ""
+    if res.turn_rate:
+        side = "starboard" if res.turn_rate > 0 else "port"
+        turn = (f"  steady {side} turn, radius {res.speed / abs(res.turn_rate):.1f} m; body on radius "
+                f"{res.body_turning_radius:.1f} m")  # fmt: skip
     lines = [
         f"{scenario.name}",
+        *([turn] if turn else []),
         f"  tow speed            {res.speed:10.3f} m/s  ({res.speed / KNOT:.2f} kn)",
         f"  body depth           {res.depth:10.2f} m",
         f"  layback              {res.layback:10.2f} m",
+        f"  body speed in water  {res.body_speed_through_water:10.3f} m/s",
         f"  body position        {np.array2string(res.body_position, precision=2)} m",
         "  roll, pitch, yaw     "
         + "  ".join(f"{a:7.2f}" for a in np.degrees(res.body_euler))
@@ -51,7 +58,12 @@ def _cmd_steady(args) -> int:
         heading = math.radians(getattr(scenario.tow, "heading_deg", 0.0))
         u = args.speed_knots * KNOT
         velocity = (u * math.cos(heading), u * math.sin(heading), 0.0)
-    res = solve_steady(system, velocity)
+    if args.turn_radius is not None:
+        if not math.isfinite(args.turn_radius) or args.turn_radius <= 0:
+            raise ScenarioError(f"--turn-radius = {args.turn_radius}: must be a number > 0 [m]")
+        res = solve_steady_turn(system, args.turn_radius, args.turn, velocity)
+    else:
+        res = solve_steady(system, velocity)
     if args.json:
         print(json.dumps(res.to_dict(), allow_nan=False))
     elif res.converged:
@@ -139,6 +151,10 @@ def parser() -> argparse.ArgumentParser:
     st.add_argument("--speed-knots", type=float, help="override the tow speed [kn]")
     st.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     st.add_argument("--plot", metavar="FILE.png", help="write the cable profile figure")
+    st.add_argument("--turn-radius", type=float, metavar="R",
+                    help="steady turn of the tow point on a circle of radius R [m]")  # fmt: skip
+    st.add_argument("--turn", choices=["starboard", "port"], default="starboard",
+                    help="turn direction (with --turn-radius)")  # fmt: skip
     st.set_defaults(run=_cmd_steady)
     rn = sub.add_parser("run", help="time-domain simulation of the scenario's manoeuvre")
     rn.add_argument("scenario", help="scenario TOML file")

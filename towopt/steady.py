@@ -39,6 +39,28 @@ class SteadyResult:
     residual: float  # final |residual|_inf [N]
     message: str = ""
     tow_point: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    turn_rate: float = 0.0  # [rad/s], + to starboard; 0: straight tow
+    body_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [m/s] global
+    current: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [m/s] global
+
+    @property
+    def turning_centre(self) -> np.ndarray | None:
+        """Centre of the ship's turning circle [m], None in straight tow."""
+        if self.turn_rate == 0:
+            return None
+        u = self.velocity
+        return self.tow_point + np.array([-u[1], u[0], 0.0]) / self.turn_rate
+
+    @property
+    def body_turning_radius(self) -> float | None:
+        """Horizontal distance of the body from the turning centre [m], None if straight."""
+        c = self.turning_centre
+        return None if c is None else float(np.linalg.norm(self.body_position[:2] - c[:2]))
+
+    @property
+    def body_speed_through_water(self) -> float:
+        """[m/s]"""
+        return float(np.linalg.norm(self.body_velocity - self.current))
 
     @property
     def speed(self) -> float:
@@ -82,6 +104,10 @@ class SteadyResult:
                 "euler_deg": np.degrees(self.body_euler).tolist(),
             },
             "layback": self.layback,
+            "turn_rate": self.turn_rate,
+            "turn_radius": None if self.turn_rate == 0 else self.speed / abs(self.turn_rate),
+            "body_turning_radius": self.body_turning_radius,
+            "body_speed_through_water": self.body_speed_through_water,
             "tension": {
                 "tow_point": self.tension_tow_point,
                 "body": self.tension_body,
@@ -94,7 +120,8 @@ class SteadyResult:
 
 
 class SteadySolver:
-    """Newton on the steady straight-tow equations of one built system (build once, reuse)."""
+    """Newton on the steady equations of one built system (build once, reuse): straight
+    tow, or a steady turn in the frame rotating with the ship (`turn_rate` input)."""
 
     def __init__(self, system: System):
         self.system = system
@@ -104,16 +131,16 @@ class SteadySolver:
         x0, U = S.sym("tow_point", 3), S.sym("U", 3)
         p = S.sym("p", system.parameters.size)
         anchor = S.sym("yaw_anchor", 2)  # stiffness [N m/rad], reference yaw [rad]
-        v = ca.repmat(U, lay.n_free_nodes, 1)
-        if lay.is_rigid:
-            v = ca.vertcat(v, U, S.zeros(3))
-        R = F(q, v, S.zeros(lay.nq), ca.vertcat(x0, U, S.zeros(3)), p)
+        omega = S.sym("turn_rate")  # [rad/s], + to starboard; 0 for straight tow
+        v, a = system.rigid_motion(q, x0, U, omega)
+        R = F(q, v, a, ca.vertcat(x0, U, ca.cross(ca.vertcat(0, 0, omega), U)), p)
         if lay.is_rigid:  # yaw is undetermined with no flow past the body: anchor it then
             iy = lay.nq - 1
             R = R + anchor[0] * (q[iy] - anchor[1]) * ca.DM(np.eye(lay.nq)[iy])
         J = ca.jacobian(R, q)
-        names = ["q", "tow_point", "U", "p", "yaw_anchor"]
-        inner = ca.Function("steady_rj", [q, x0, U, p, anchor], [R, J], names, ["R", "J"])
+        names = ["q", "tow_point", "U", "p", "yaw_anchor", "turn_rate"]
+        inner = ca.Function("steady_rj", [q, x0, U, p, anchor, omega], [R, J], names, ["R", "J"])
+        self.motion = ca.Function("steady_motion", [q, x0, U, omega], [v, a])
         args = [ca.MX.sym(n, inner.size1_in(i)) for i, n in enumerate(names)]
         Rn, Jn = inner(*args)
         self.newton_step = ca.Function(
@@ -281,11 +308,14 @@ def solve_steady(
     solver: SteadySolver | None = None,
     tow_point=None,
     raise_on_failure: bool = False,
+    turn_rate: float = 0.0,
 ) -> SteadyResult:
     """Steady straight tow at tow point velocity `velocity` [m/s, global, default: the
-    scenario's initial tow velocity]; p: parameters (default the scenario's).
+    scenario's initial tow velocity]; p: parameters (default the scenario's). With a
+    `turn_rate` [rad/s, + starboard], the steady turn (see `solve_steady_turn`).
 
-    Starts from `guess` if given, else from the hanging cable with continuation in the flow.
+    Starts from the shape marched up from the body (or `guess`), falling back on the hanging
+    cable with continuation in the flow.
     """
     solver = solver or SteadySolver(system)
     sc = system.scenario
@@ -305,7 +335,7 @@ def solve_steady(
         pl = p.copy()
         pl[2:5] = lam * current
         still = lam * np.linalg.norm(flow) < 1e-9
-        args = (x0, lam * U, pl, [1.0 if still else 0.0, heading])
+        args = (x0, lam * U, pl, [1.0 if still else 0.0, heading], lam * turn_rate)
         return _newton(solver, q, args, tol, solver.max_step)
 
     total_it, lam_ok = 0, None
@@ -323,7 +353,7 @@ def solve_steady(
         q, ok, it, res = stage(0.0, hanging_guess(system, x0, heading))
         total_it += it
         if not ok:
-            return _fail(system, q, U, p, x0, total_it, res, raise_on_failure,
+            return _fail(solver, q, U, p, x0, total_it, res, raise_on_failure,
                          "static (no-flow) equilibrium did not converge")  # fmt: skip
         lam_ok, dlam = (0.0, 1.0) if np.linalg.norm(flow) > 0 else (1.0, 0.0)
         while lam_ok < 1.0:
@@ -335,9 +365,9 @@ def solve_steady(
             else:
                 dlam /= 4
                 if dlam < 1e-3:
-                    return _fail(system, q, U, p, x0, total_it, res, raise_on_failure,
+                    return _fail(solver, q, U, p, x0, total_it, res, raise_on_failure,
                                  f"continuation stalled at {lam_ok:.3f} of the flow")  # fmt: skip
-    result = _result(system, q, U, p, x0, True, total_it, res)
+    result = _result(solver, q, U, p, x0, True, total_it, res, turn_rate=turn_rate)
     if sc.cable.compression == "bilateral" and result.tension.min() < 0:
         result.message = (f"converged to a compressed configuration (min tension "
                           f"{result.tension.min():.1f} N): likely a spurious root")  # fmt: skip
@@ -347,11 +377,18 @@ def solve_steady(
     return result
 
 
-def _result(system, q, U, p, x0, converged, iterations, residual, message=""):
+def _result(solver, q, U, p, x0, converged, iterations, residual, message="", turn_rate=0.0):
+    system = solver.system
+    v, a = (np.array(w).ravel() for w in solver.motion(q, x0, U, turn_rate))
+    tow = np.concatenate([x0, U, np.cross([0, 0, turn_rate], U)])
+    nodes, _, tension, _, pos, euler = system.observe(q, v, a, tow, p)
     lay = system.layout
-    v = system.translation_velocity(U)
-    tow = np.concatenate([x0, U, np.zeros(3)])
-    nodes, _, tension, _, pos, euler = system.observe(q, v, np.zeros(lay.nq), tow, p)
+    if lay.is_rigid:
+        body_v = v[lay.body_slice][:3]
+    elif lay.end == "fixed":
+        body_v = np.zeros(3)
+    else:  # the body is the last free node
+        body_v = v[3 * lay.n_free_nodes - 3 : 3 * lay.n_free_nodes]
     return SteadyResult(
         converged=converged,
         velocity=U,
@@ -364,12 +401,58 @@ def _result(system, q, U, p, x0, converged, iterations, residual, message=""):
         residual=float(residual),
         message=message,
         tow_point=x0,
+        turn_rate=turn_rate,
+        body_velocity=body_v,
+        current=p[2:5].copy(),
     )
 
 
-def _fail(system, q, U, p, x0, iterations, residual, raise_on_failure, why):
+def _fail(solver, q, U, p, x0, iterations, residual, raise_on_failure, why):
     msg = (f"steady solve failed at speed {np.linalg.norm(U):.3f} m/s: {why}; "
            f"|residual| = {residual:.3e} N after {iterations} Newton iterations")  # fmt: skip
     if raise_on_failure:
         raise SteadyError(msg)
-    return _result(system, q, U, p, x0, False, iterations, residual, msg)
+    return _result(solver, q, U, p, x0, False, iterations, residual, msg)
+
+
+def solve_steady_turn(
+    system: System,
+    radius: float,
+    direction: str = "starboard",
+    velocity=None,
+    p: np.ndarray | None = None,
+    solver: SteadySolver | None = None,
+    straight: SteadyResult | None = None,
+    raise_on_failure: bool = False,
+) -> SteadyResult:
+    """Steady turn (MODEL.md 6): the tow point on a circle of `radius` [m] at the speed of
+    `velocity` [m/s, its direction the instantaneous heading]; equilibrium in the frame
+    rotating with the ship, by continuation in 1/R from the straight tow."""
+    if not (radius > 0 and math.isfinite(radius)):
+        raise ValueError(f"turn radius must be a number > 0, not {radius!r}")
+    if direction not in ("starboard", "port"):
+        raise ValueError(f"direction must be 'starboard' or 'port', not {direction!r}")
+    solver = solver or SteadySolver(system)
+    straight = straight or solve_steady(system, velocity, p=p, solver=solver)
+    if not straight.converged:
+        return straight
+    U = straight.velocity
+    target = (1 if direction == "starboard" else -1) * np.linalg.norm(U) / radius
+    done, step, res, iterations = 0.0, 1.0, straight, straight.iterations
+    while done < 1.0:
+        frac = min(1.0, done + step)
+        trial = solve_steady(system, U, p=p, solver=solver, guess=res.q,
+                             tow_point=straight.tow_point, turn_rate=frac * target)  # fmt: skip
+        iterations += trial.iterations
+        if trial.converged:
+            res, done, step = trial, frac, step * 2
+        else:
+            step /= 4
+            if step < 1e-3:
+                trial.message = (f"steady turn of radius {radius} m: continuation in 1/R stalled "
+                                 f"at R = {radius / max(done, 1e-12):.1f} m; {trial.message}")  # fmt: skip
+                if raise_on_failure:
+                    raise SteadyError(trial.message)
+                return trial
+    res.iterations = iterations
+    return res

@@ -124,6 +124,30 @@ class System:
             scale += wet * get("length") + 1e-6 * get("axial_stiffness")
         return float(scale + P.get("body.mass", 0.0) * g)
 
+    def rigid_motion(self, q, tow_point, velocity, turn_rate):
+        """Generalized (v, a) of the whole system moving rigidly with the tow point: translating
+        at `velocity` [m/s] and turning at `turn_rate` [rad/s, + to starboard] about the vertical
+        through the turning centre. Every point then moves at v = U + W x (x - x0) and
+        accelerates at W x v, W = (0, 0, turn_rate); the body's Euler rates are (0, 0,
+        turn_rate). Symbolic or numeric; turn_rate = 0 is the straight tow."""
+        lay = self.layout
+        points = ca.reshape(q[: 3 * lay.n_free_nodes], 3, lay.n_free_nodes)
+        if lay.is_rigid:
+            points = ca.horzcat(points, q[lay.body_slice][:3])
+        ez = ca.DM([0, 0, 1])
+
+        def turn(w):
+            return turn_rate * ca.vertcat(-w[1, :], w[0, :], ca.DM.zeros(1, w.shape[1]))
+
+        U = ca.repmat(ca.vertcat(*[velocity[i] for i in range(3)]), 1, points.shape[1])
+        vel = U + turn(points - ca.repmat(tow_point, 1, points.shape[1]))
+        acc = turn(vel)
+        v, a = ca.vec(vel), ca.vec(acc)
+        if lay.is_rigid:  # after the CG velocity: Euler rates (0, 0, turn rate), constant
+            v = ca.vertcat(v, turn_rate * ez)
+            a = ca.vertcat(a, 0 * ez)
+        return v, a
+
     def translation_velocity(self, velocity) -> np.ndarray:
         """Generalized velocity v of the whole system translating at `velocity` [m/s]."""
         v = np.tile(np.asarray(velocity, float), self.layout.n_free_nodes)
