@@ -4,8 +4,8 @@ from .frames import KNOT
 from .integrators import GeneralizedAlpha, Newmark
 from .results import SimulationResult, load_result
 from .scenario import Scenario, ScenarioError, load_scenario, parse_scenario
-from .steady import SteadyError, SteadyResult, SteadySolver, solve_steady
 from .simulate import SimulationError, Simulator, simulate
+from .steady import SteadyError, SteadyResult, SteadySolver, solve_steady
 from .system import System, build_system
 from .towpath import TowPath, build_tow_path
 

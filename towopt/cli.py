@@ -23,7 +23,8 @@ def _steady_table(res, scenario) -> str:
     turn = ""
     if res.turn_rate:
         side = "starboard" if res.turn_rate > 0 else "port"
-        turn = (f"  steady {side} turn, radius {res.speed / abs(res.turn_rate):.1f} m; body on radius "
+        radius = res.speed / abs(res.turn_rate)
+        turn = (f"  steady {side} turn, radius {radius:.1f} m; body on radius "
                 f"{res.body_turning_radius:.1f} m")  # fmt: skip
     lines = [
         f"{scenario.name}",

@@ -53,7 +53,7 @@ def step_residual(system: System, tow_path: ca.Function, integrator) -> ca.Funct
     """The equation one step solves: g(a1, [q0; v0; a0; t0; dt; p]) = R at the step's
     collocation point, a function of the unknown end acceleration a1 (SX when small)."""
     am, af, beta, gamma = integrator.coefficients
-    F, S = system.symbolic_residual()
+    F, S = system.symbolic_residual(sx=True)
     n, n_p = system.nq, system.parameters.size
     q0, v0, a0, a1 = (S.sym(s, n) for s in ("q0", "v0", "a0", "a1"))
     t0, dt, p = S.sym("t0"), S.sym("dt"), S.sym("p", n_p)

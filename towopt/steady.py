@@ -449,8 +449,9 @@ def solve_steady_turn(
         else:
             step /= 4
             if step < 1e-3:
+                reached = radius / max(done, 1e-12)
                 trial.message = (f"steady turn of radius {radius} m: continuation in 1/R stalled "
-                                 f"at R = {radius / max(done, 1e-12):.1f} m; {trial.message}")  # fmt: skip
+                                 f"at R = {reached:.1f} m; {trial.message}")  # fmt: skip
                 if raise_on_failure:
                     raise SteadyError(trial.message)
                 return trial

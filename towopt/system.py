@@ -91,10 +91,12 @@ class System:
         """Whether solvers should work on `residual_sx` (small and medium models)."""
         return self.layout.n_elements <= EXPAND_LIMIT
 
-    def symbolic_residual(self):
-        """(residual Function, symbol class) for building derived Functions: SX when
-        `prefers_sx`, else the MX graph with the mapped element Function."""
-        return (self.residual_sx, ca.SX) if self.prefers_sx else (self.residual, ca.MX)
+    def symbolic_residual(self, sx: bool | None = None):
+        """(residual Function, symbol class) for building derived Functions: SX when `sx`
+        (default `prefers_sx`), else the MX graph with the mapped element Function. Time
+        steppers always take SX: its Jacobian is several times cheaper per step."""
+        sx = self.prefers_sx if sx is None else sx
+        return (self.residual_sx, ca.SX) if sx else (self.residual, ca.MX)
 
     def parameter_index(self, name: str) -> int:
         """Index of a named parameter in p (e.g. 'cable.sections.0.length')."""
