@@ -128,29 +128,36 @@ class Coefficients(_Model):
     CNr: Finite = 0.0
 
 
-# Provisional paper body (Table 2 mass, inertia, offsets). The paper does not publish its
-# coefficients and its 6.25 m^3 cannot be the displaced volume (MODEL.md 3): volume and drag
-# area are set from the paper's body tensions (wet weight ~31.6 kN, CD0*S ~0.62 m^2), the
-# other coefficients are round, statically stable values (CZa, CYb, CMa < 0, CNb > 0,
-# damping < 0). To be replaced by a calibration to MODEL.md 9.
-PAPER_BODY = {
+# The paper's body (Table 2: mass, inertia, offsets). The paper does not publish its body
+# coefficients, and its 6.25 m^3 cannot be the displaced volume (MODEL.md 3). The volume, the
+# drag CD0 (S = 1 m^2) and the normal-force offset CZ0 are calibrated by least squares to the
+# nine steady depths and body tensions of MODEL.md 9 (studies/paper/run_paper.py, IPOPT on
+# the steady equations, sigma 2 m / 200 N): "paper" with the component drag-speed
+# convention (which reproduces the paper's depths within +-16 m), "paper-total" with the
+# total-speed convention (whose cable is too draggy: CD0 falls to its 0.01 bound and the
+# 460 m depths stay 20-36 m short). The remaining coefficients are round, statically stable
+# values (CZa, CYb, CMa < 0; CNb > 0; rate damping < 0), not fitted.
+_PAPER_TABLE2 = {
     "mass": 3250.0,
-    "volume": 0.03,
     "inertia": (3804.0, 10363.0, 8375.0),
     "centre_of_buoyancy": (-0.11, 0.0, 0.01),
     "tow_point": (0.25, 0.0, -1.468),
     "reference_area": 1.0,
     "reference_length": 3.81,
-    "coefficients": {
-        "CD0": 0.62, "CDa2": 0.5, "CDb2": 0.5, "CYb": -1.0, "CZa": -1.0,
-        "CKp": -0.1, "CMa": -1.0, "CMq": -1.0, "CNb": 0.5, "CNr": -1.0,
-    },
+}
+_STABLE = {"CDa2": 0.5, "CDb2": 0.5, "CYb": -1.0, "CZa": -1.0, "CKp": -0.1, "CMa": -1.0,
+           "CMq": -1.0, "CNb": 0.5, "CNr": -1.0}  # fmt: skip
+PRESETS = {
+    "paper": {**_PAPER_TABLE2, "volume": 0.0180,
+              "coefficients": {**_STABLE, "CD0": 0.6260, "CZ0": -0.1191}},
+    "paper-total": {**_PAPER_TABLE2, "volume": 0.1216,
+                    "coefficients": {**_STABLE, "CD0": 0.0100, "CZ0": 0.2084}},
 }  # fmt: skip
 
 
 class RigidBody(_Model):
     type: Literal["rigid"]
-    preset: Literal["paper"] | None = None
+    preset: Literal["paper", "paper-total"] | None = None
     mass: Positive  # [kg]
     volume: NonNegative  # displaced [m^3]
     inertia: PositiveTriple  # Ixx, Iyy, Izz about G, body axes [kg m^2]
@@ -164,9 +171,10 @@ class RigidBody(_Model):
     @model_validator(mode="before")
     @classmethod
     def _apply_preset(cls, data):
-        if isinstance(data, dict) and data.get("preset") == "paper":
-            merged = {**PAPER_BODY, **data}
-            merged["coefficients"] = {**PAPER_BODY["coefficients"], **data.get("coefficients", {})}
+        if isinstance(data, dict) and data.get("preset") in PRESETS:
+            preset = PRESETS[data["preset"]]
+            merged = {**preset, **data}
+            merged["coefficients"] = {**preset["coefficients"], **data.get("coefficients", {})}
             return merged
         return data
 

@@ -1,0 +1,302 @@
+"""Reproduce Sun, Zhu & LaRosa (2011): body calibration, steady tows, steady turns, the nine
+U-turns and the sea-trial turn, for both drag speed conventions.
+
+Run: python studies/paper/run_paper.py [--quick]
+Writes studies/paper/REPORT.md, studies/paper/calibration.json and figures in
+studies/paper/figures/. --quick: calibration and steady results only (no time runs).
+"""
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from towopt import KNOT, build_system, load_scenario, simulate  # noqa: E402
+from towopt.calibration import Observation, calibrate  # noqa: E402
+from towopt.steady import SteadySolver, solve_steady, solve_steady_turn  # noqa: E402
+
+HERE = Path(__file__).parent
+SCENARIOS = HERE.parents[1] / "scenarios" / "paper"
+FIGURES = HERE / "figures"
+CABLES = (125, 293, 460)
+SPEEDS = (5, 10, 15)
+# MODEL.md 9: read off the paper's figures (approximate)
+PAPER = {
+    (460, 5): (381, 31700, "deeper by ~2-3 m"), (460, 10): (272, 32600, "deeper"),
+    (460, 15): (220, 36800, "deeper"), (293, 5): (270, 31680, "deeper by < 1 m"),
+    (293, 10): (210, 32600, "deeper"), (293, 15): (174, 36800, "deeper"),
+    (125, 5): (126, 31676, "shallower"), (125, 10): (118, 32620, "shallower"),
+    (125, 15): (104, 36900, "shallower"),
+}  # fmt: skip
+FIT = {"body.volume": (0.03, 0.0, 2.0), "body.CD0": (0.62, 0.01, 5.0), "body.CZ0": (0.0, -2.0, 2.0)}
+
+
+DISCUSSION = [
+    "## Discussion: what matches, what does not, and why",
+    "",
+    "- **Total-speed convention (the paper's printed Eq. 12).** The cable alone is too draggy",
+    "  to reach the paper's depths: even with the body drag driven to its lower bound",
+    "  (CD0 = 0.01) the 293 m and 460 m bodies stay 4-36 m shallower than the paper's, and the",
+    "  fit degenerates (large standard errors, CD0 on its bound). This supports MODEL.md 2.3:",
+    "  the paper's published results were most likely computed with the coefficient applied",
+    "  to the squared velocity *components*.",
+    "- **Component convention.** Depths agree within about +-5 m except the 125 m cable at",
+    "  10-15 kn (5-11 m too shallow) and the 460 m cable at 10-15 kn (about 16 m too deep);",
+    "  no body with a U^2 drag can match both the short and the long cable, since the same",
+    "  body and cable physics serve all nine cases. Body tensions agree within about 500 N:",
+    "  the paper's tensions imply a body drag rising 3.2x from 5 to 10 kn (not 4x as U^2),",
+    "  which a quasi-steady drag cannot follow, so 10 kn is under- and 5 kn over-predicted.",
+    "- **Turns.** The long (460 m) body dives by about 1.6-2.7 m and runs inside the ship's",
+    "  circle, slower than the ship, and roll grows with speed (0.06-0.6 deg; the paper shows",
+    "  about 1-2 deg: its body's unpublished roll coefficients differ from our round values).",
+    "  The mid-turn depth of every U-turn run equals the steady-turn equilibrium in the",
+    "  rotating frame within 3 cm: two independent computations agree.",
+    "- **The short cable does not rise.** The paper reports the 125 m body rising and running",
+    "  outside the circle, faster than the ship. In towopt the 125 m body stays within 0.15 m",
+    "  of its depth and within 2.5 m of the ship's radius; its small outward push (centrifugal",
+    "  force on the 3.3 t body, ~0.2 kN at 15 kn) is smaller than the inward pull of the cable.",
+    "  Reproducing the paper's rise would need body hydrodynamics the paper does not give",
+    "  (e.g. lift from sideslip or yaw rate); we do not invent them. The paper's rigid-link",
+    "  coupling (Eq. 30) differs from our pinned default by < 0.5 m in steady depth (tested).",
+    "- **Sea trial.** The ship track is reconstructed from the paper's Fig. 4, not measured:",
+    "  only the character of the response (a dive of a few metres in the 270 deg turn,",
+    "  tension dropping slightly) can be compared, not time histories.",
+    "",
+]
+
+
+def with_convention(scenario, convention, body=None):
+    cable = scenario.cable.model_copy(update={"drag_speed": convention})
+    update = {"cable": cable}
+    if body is not None:
+        coefficients = scenario.body.coefficients.model_copy(
+            update={k.split(".")[1]: v for k, v in body.items() if k != "body.volume"}
+        )
+        update["body"] = scenario.body.model_copy(
+            update={"volume": body["body.volume"], "coefficients": coefficients}
+        )
+    return scenario.model_copy(update=update)
+
+
+def straight(L):
+    return load_scenario(SCENARIOS / f"cable{L}_straight.toml")
+
+
+def run_calibration(convention):
+    systems = [build_system(with_convention(straight(L), convention)) for L in CABLES]
+    obs = [Observation(i, kn * KNOT, PAPER[(L, kn)][0], PAPER[(L, kn)][1], f"{L} m, {kn} kn")
+           for i, L in enumerate(CABLES) for kn in SPEEDS]  # fmt: skip
+    t0 = time.perf_counter()
+    fit = calibrate(systems, obs, FIT, sigma_depth=2.0, sigma_tension=200.0)
+    return fit, time.perf_counter() - t0
+
+
+def steady_table(convention, body):
+    rows = {}
+    for L in CABLES:
+        system = build_system(with_convention(straight(L), convention, body))
+        solver = SteadySolver(system)
+        for kn in SPEEDS:
+            s = solve_steady(system, [kn * KNOT, 0, 0], solver=solver)
+            turn = solve_steady_turn(system, 1000.0, "starboard", solver=solver, straight=s)
+            rows[(L, kn)] = (s, turn)
+    return rows
+
+
+def uturn_runs(convention, body):
+    runs = {}
+    for L in CABLES:
+        for kn in SPEEDS:
+            sc = with_convention(
+                load_scenario(SCENARIOS / f"cable{L}_uturn_{kn}kn.toml"), convention, body
+            )
+            runs[(L, kn)] = simulate(build_system(sc), backend="compiled")
+            print(f"  U-turn {L} m {kn} kn: {runs[(L, kn)].attrs['wall_time']:.2f} s", flush=True)
+    sc = with_convention(
+        load_scenario(SCENARIOS / "cable460_seatrial_270deg_12kn.toml"), convention, body
+    )
+    runs["seatrial"] = simulate(build_system(sc), backend="compiled")
+    return runs
+
+
+def turn_metrics(run, kn):
+    """Depth change mid-turn, body radius and speed ratio mid-turn (U-turn from t = 200 s)."""
+    u = kn * KNOT
+    t_mid = 200.0 + np.pi * 1000.0 / u / 2
+    i = int(np.argmin(np.abs(run.time - t_mid)))
+    centre = np.array([200.0 * u, 1000.0])
+    radius = float(np.hypot(*(run.body_position[i, :2] - centre)))
+    speed = float(np.linalg.norm(run.body_velocity[i]))
+    return {
+        "depth_change": float(run.body_depth[i] - run.body_depth[0]),
+        "extreme_change": float(run.body_depth.max() - run.body_depth[0]),
+        "min_change": float(run.body_depth.min() - run.body_depth[0]),
+        "mid_depth": float(run.body_depth[i]),
+        "radius": radius,
+        "speed_ratio": speed / u,
+        "roll_max": float(np.degrees(np.abs(run.body_euler[:, 0])).max()),
+        "tension_mid": float(run.tension_body[i]),
+        "tension_start": float(run.tension_body[0]),
+    }
+
+
+def figures(convention, steady, runs):
+    FIGURES.mkdir(parents=True, exist_ok=True)
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.5), sharey=True)
+    for ax, L in zip(axes, CABLES, strict=True):
+        for kn in SPEEDS:
+            s = steady[(L, kn)][0]
+            ax.plot(-s.nodes[:, 0], s.nodes[:, 2], ".-", label=f"{kn} kn")
+            ax.plot(-s.body_position[0], s.body_position[2], "ks", ms=4)
+            ax.plot(-s.body_position[0], PAPER[(L, kn)][0], "rx")
+        ax.set_title(f"{L} m cable")
+        ax.set_xlabel("layback [m]")
+        ax.grid(alpha=0.3)
+        ax.legend()
+    axes[0].set_ylabel("depth [m] (red x: paper's body depth)")
+    axes[0].invert_yaxis()
+    fig.suptitle(f"steady straight tow, drag speed '{convention}' (paper Fig. 6)")
+    fig.tight_layout()
+    fig.savefig(FIGURES / f"steady_profiles_{convention}.png", dpi=110)
+    plt.close(fig)
+    if not runs:
+        return
+    fig, axes = plt.subplots(3, 3, figsize=(13, 10), sharex="col")
+    for j, L in enumerate(CABLES):
+        for kn in SPEEDS:
+            r = runs[(L, kn)]
+            axes[0, j].plot(r.time, r.body_depth - r.body_depth[0], label=f"{kn} kn")
+            axes[1, j].plot(r.time, r.tension_body / 1e3, label=f"{kn} kn")
+            axes[2, j].plot(r.time, np.degrees(r.body_euler[:, 0]), label=f"{kn} kn")
+        axes[0, j].set_title(f"{L} m cable, U-turn R = 1000 m")
+        axes[0, j].invert_yaxis()
+        axes[2, j].set_xlabel("time [s]")
+        for a in axes[:, j]:
+            a.grid(alpha=0.3)
+            a.legend(fontsize=8)
+    axes[0, 0].set_ylabel("depth change [m] (down)")
+    axes[1, 0].set_ylabel("tension at body [kN]")
+    axes[2, 0].set_ylabel("roll [deg]")
+    fig.suptitle(f"U-turns, drag speed '{convention}' (paper Figs. 8-14)")
+    fig.tight_layout()
+    fig.savefig(FIGURES / f"uturn_histories_{convention}.png", dpi=110)
+    plt.close(fig)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.5))
+    for L in CABLES:
+        r = runs[(L, 10)]
+        axes[0].plot(r.body_position[:, 1], r.body_position[:, 0], label=f"body, {L} m")
+    axes[0].plot(r.tow_point[:, 1], r.tow_point[:, 0], "k--", label="ship")
+    axes[0].set_title("U-turn at 10 kn, plan view (paper Fig. 7)")
+    s = runs["seatrial"]
+    axes[1].plot(s.tow_point[:, 1], s.tow_point[:, 0], "k--", label="ship (reconstructed track)")
+    axes[1].plot(s.body_position[:, 1], s.body_position[:, 0], label="body, 460 m")
+    axes[1].set_title("sea-trial 270 deg turn at 12 kn (paper Fig. 4)")
+    for a in axes:
+        a.set_aspect("equal", adjustable="datalim")
+        a.set_xlabel("Y [m]")
+        a.set_ylabel("X [m]")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(FIGURES / f"tracks_{convention}.png", dpi=110)
+    plt.close(fig)
+
+
+def main():
+    quick = "--quick" in sys.argv
+    report = ["# Reproducing Sun, Zhu & LaRosa (2011) with towopt", ""]
+    report += [
+        "Generated by `python studies/paper/run_paper.py`. Paper values are read off its",
+        "figures (MODEL.md 9): approximate. Cable physics is as published (Table 1, Eq. 32-33);",
+        "only the body's displaced volume, drag (CD0, with S = 1 m^2) and normal-force offset CZ0",
+        "are fitted, by least squares on the nine depths and nine body tensions",
+        "(sigma 2 m, 200 N), all nine steady configurations in one IPOPT NLP with exact derivatives.",
+        "",
+    ]
+    results = {}
+    for convention in ("total", "component"):
+        fit, wall = run_calibration(convention)
+        body = fit.parameters
+        results[convention] = {"parameters": body, "standard_errors": fit.standard_errors,
+                               "depth_residual": fit.depth_residual.tolist(),
+                               "tension_residual": fit.tension_residual.tolist(),
+                               "iterations": fit.iterations, "status": fit.status, "wall": wall}  # fmt: skip
+        print(convention, body, flush=True)
+        steady = steady_table(convention, body)
+        runs = {} if quick else uturn_runs(convention, body)
+        figures(convention, steady, runs)
+        report += [f"## Drag speed convention `{convention}`", "", "### Calibrated body", ""]
+        report += ["| parameter | value | standard error |", "|---|---:|---:|"]
+        for k, v in body.items():
+            report.append(f"| {k} | {v:.4f} | {fit.standard_errors[k]:.4f} |")
+        corr = np.array2string(fit.correlation, precision=2)
+        report += ["", f"IPOPT: {fit.status}, {fit.iterations} iterations, {wall:.1f} s. "
+                   f"Parameter correlation:", "", "```", corr, "```", ""]  # fmt: skip
+        report += ["### Steady straight tow: paper | towopt | difference", "",
+                   "| cable | speed | depth paper [m] | depth towopt [m] | diff [m] | tension paper [N] |"
+                   " tension towopt [N] | diff [N] | layback [m] |",
+                   "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+        for L in CABLES:
+            for kn in SPEEDS:
+                s = steady[(L, kn)][0]
+                d, T, _ = PAPER[(L, kn)]
+                report.append(f"| {L} m | {kn} kn | {d} | {s.depth:.1f} | {s.depth - d:+.1f} | {T} |"
+                              f" {s.tension_body:.0f} | {s.tension_body - T:+.0f} | {s.layback:.1f} |")  # fmt: skip
+        report += ["", "### Turning: steady turn (R = 1000 m) and the U-turn runs", "",
+                   "| cable | speed | paper | steady-turn depth change [m] | U-turn mid-turn change [m] |"
+                   " mid-turn depth run vs steady turn [m] | body radius mid-turn [m] | body/ship speed |"
+                   " max roll [deg] |",
+                   "|---|---:|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+        findings = {k: [] for k in ("long cable dives", "short cable rises", "long: inside the circle",
+                                    "short: outside the circle", "tension falls as depth grows",
+                                    "roll grows with speed")}  # fmt: skip
+        for L in CABLES:
+            rolls = []
+            for kn in SPEEDS:
+                s, turn = steady[(L, kn)]
+                dz = turn.depth - s.depth
+                if not runs:
+                    report.append(f"| {L} m | {kn} kn | {PAPER[(L, kn)][2]} | {dz:+.2f} | - | - | "
+                                  f"{turn.body_turning_radius:.1f} | - | - |")  # fmt: skip
+                    continue
+                m = turn_metrics(runs[(L, kn)], kn)
+                rolls.append(m["roll_max"])
+                report.append(f"| {L} m | {kn} kn | {PAPER[(L, kn)][2]} | {dz:+.2f} | {m['depth_change']:+.2f} |"
+                              f" {m['mid_depth'] - turn.depth:+.3f} | {m['radius']:.1f} | {m['speed_ratio']:.3f} |"
+                              f" {m['roll_max']:.2f} |")  # fmt: skip
+                # a finding counts only beyond 1 cm in depth and 0.5 m in radius
+                if L == 460:
+                    findings["long cable dives"].append(m["depth_change"] > 0.01)
+                    findings["long: inside the circle"].append(m["radius"] < 999.5)
+                if L == 125:
+                    findings["short cable rises"].append(m["depth_change"] < -0.01)
+                    findings["short: outside the circle"].append(m["radius"] > 1000.5)
+                change = (m["tension_mid"] - m["tension_start"]) * m["depth_change"]
+                findings["tension falls as depth grows"].append(change <= 0)
+            if rolls:
+                findings["roll grows with speed"].append(bool(np.all(np.diff(rolls) > 0)))
+        if runs:
+            report += ["", "### The paper's qualitative findings", "",
+                       "| finding | reproduced (cases) |", "|---|---|"]  # fmt: skip
+            for k, v in findings.items():
+                report.append(f"| {k} | {sum(v)} of {len(v)} |")
+            s = runs["seatrial"]
+            report += ["", f"Sea-trial 270 deg turn (reconstructed track): depth {s.body_depth[0]:.1f} m "
+                       f"before, {s.body_depth.max():.1f} m deepest, body tension "
+                       f"{s.tension_body.min():.0f}-{s.tension_body.max():.0f} N.", ""]  # fmt: skip
+        report += ["", f"Figures: `figures/steady_profiles_{convention}.png`, "
+                   f"`figures/uturn_histories_{convention}.png`, `figures/tracks_{convention}.png`.", ""]  # fmt: skip
+    report += DISCUSSION
+    (HERE / "calibration.json").write_text(json.dumps(results, indent=2))
+    (HERE / "REPORT.md").write_text("\n".join(report) + "\n")
+    print("\n".join(report))
+
+
+if __name__ == "__main__":
+    main()
