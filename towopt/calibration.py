@@ -106,14 +106,11 @@ def calibrate(
 
     # sensitivity of every output to theta along the steady manifold (implicit function)
     rows = []
-    offset = len(names)
-    for obs, g_j, out_j, q_j in zip(observations, g_parts, outputs, x_parts[1:], strict=True):
-        n = q_j.numel()
-        f = ca.Function("sens", [x], [ca.jacobian(g_j, q_j), ca.jacobian(g_j, theta),
-                                      ca.jacobian(out_j, q_j), ca.jacobian(out_j, theta)])  # fmt: skip
-        Rq, Rt, Yq, Yt = (np.array(m) for m in f(xs))
+    for g_j, out_j, q_j in zip(g_parts, outputs, x_parts[1:], strict=True):
+        blocks = [ca.jacobian(g_j, q_j), ca.jacobian(g_j, theta)]
+        blocks += [ca.jacobian(out_j, q_j), ca.jacobian(out_j, theta)]
+        Rq, Rt, Yq, Yt = (np.array(m) for m in ca.Function("sens", [x], blocks)(xs))
         rows.append(Yt - Yq @ np.linalg.solve(Rq, Rt))
-        offset += n
     S = np.vstack(rows)  # [2 n_obs, k]: depth, tension alternating
     W = np.tile([1 / sigma_depth, 1 / sigma_tension], len(observations))[:, None]
     r = (y.ravel() - np.ravel([[o.depth, o.tension] for o in observations])) * W.ravel()
