@@ -144,6 +144,20 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _cmd_codegen(args) -> int:
+    from .codegen import build_program, generate_program
+
+    scenario = load_scenario(args.scenario)
+    out = generate_program(build_system(scenario), args.out)
+    print(f"generated C for {scenario.name} in {out}")
+    if args.build:
+        exe = build_program(out)
+        print(f"built {exe}: run `{exe} --help`")
+    else:
+        print(f"build with: make -C {out}")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="towopt", description=__doc__)
     sub = ap.add_subparsers(dest="command", required=True)
@@ -163,10 +177,15 @@ def parser() -> argparse.ArgumentParser:
     rn.add_argument("--plot", metavar="DIR", help="write figures into DIR")
     rn.add_argument("--duration", type=_positive("--duration"), help="override [s]")
     rn.add_argument("--dt", type=_positive("--dt"), help="override the time step [s]")
-    rn.add_argument("--backend", choices=["auto", "vm", "compiled"], default="auto",
+    rn.add_argument("--backend", choices=["auto", "vm", "compiled", "c"], default="auto",
                     help="step evaluation: CasADi VM, or compiled C (default: auto)")  # fmt: skip
     rn.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     rn.set_defaults(run=_cmd_run)
+    cg = sub.add_parser("codegen", help="write self-contained C for the scenario's simulation")
+    cg.add_argument("scenario", help="scenario TOML file")
+    cg.add_argument("--out", required=True, help="folder for the generated sources")
+    cg.add_argument("--build", action="store_true", help="also run make (needs a C compiler)")
+    cg.set_defaults(run=_cmd_codegen)
     pl = sub.add_parser("plot", help="figures of a saved run")
     pl.add_argument("results", help="results NetCDF file from `towopt run`")
     pl.add_argument("--out", help="folder for the figures (default: next to the file)")

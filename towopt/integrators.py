@@ -49,20 +49,25 @@ def integrator_from(settings) -> Newmark | GeneralizedAlpha:
     return Newmark(settings.beta, settings.gamma)
 
 
-def step_residual(system: System, tow_path: ca.Function, integrator) -> ca.Function:
-    """The equation one step solves: g(a1, [q0; v0; a0; t0; dt; p]) = R at the step's
-    collocation point, a function of the unknown end acceleration a1 (SX when small)."""
+def step_residual(system: System, tow_path: ca.Function | None, integrator) -> ca.Function:
+    """The equation one step solves: g(a1, params) = R at the step's collocation point, a
+    function of the unknown end acceleration a1 (SX). params = [q0; v0; a0; t0; dt; p] with
+    the tow point from `tow_path(t)`, or, with tow_path None, [q0; v0; a0; tow; dt; p] with
+    the tow point state tow = (x, v, a) [9] at t0 + (1 - alpha_f) dt given by the caller."""
     am, af, beta, gamma = integrator.coefficients
     F, S = system.symbolic_residual(sx=True)
     n, n_p = system.nq, system.parameters.size
     q0, v0, a0, a1 = (S.sym(s, n) for s in ("q0", "v0", "a0", "a1"))
-    t0, dt, p = S.sym("t0"), S.sym("dt"), S.sym("p", n_p)
+    dt, p = S.sym("dt"), S.sym("p", n_p)
+    if tow_path is None:
+        when = tow = S.sym("tow", 9)
+    else:
+        when = S.sym("t0")
+        tow = ca.vertcat(*tow_path(when + (1 - af) * dt))
     q1 = q0 + dt * v0 + dt**2 * ((0.5 - beta) * a0 + beta * a1)
     v1 = v0 + dt * ((1 - gamma) * a0 + gamma * a1)
-    x, v, a = tow_path(t0 + (1 - af) * dt)
-    R = F((1 - af) * q1 + af * q0, (1 - af) * v1 + af * v0, (1 - am) * a1 + am * a0,
-          ca.vertcat(x, v, a), p)  # fmt: skip
-    return ca.Function("step_residual", [a1, ca.vertcat(q0, v0, a0, t0, dt, p)], [R])
+    R = F((1 - af) * q1 + af * q0, (1 - af) * v1 + af * v0, (1 - am) * a1 + am * a0, tow, p)
+    return ca.Function("step_residual", [a1, ca.vertcat(q0, v0, a0, when, dt, p)], [R])
 
 
 def newton_solver(g: ca.Function, tolerance: float, method: str = "newton", max_iter: int = 25):
@@ -77,30 +82,33 @@ def newton_solver(g: ca.Function, tolerance: float, method: str = "newton", max_
 
 def step_function(
     system: System,
-    tow_path: ca.Function,
+    tow_path: ca.Function | None,
     integrator,
     tolerance: float,
     max_iter: int = 25,
     method: str = "newton",
+    name: str = "step",
 ) -> ca.Function:
     """One step: (q0, v0, a0, t0, dt, p) -> (q1, v1, a1, residual), residual = |R|_inf [N] at
-    the returned state. Newton failures are not raised: the caller checks the residual."""
+    the returned state; with tow_path None the fourth input is the tow state [9] instead of
+    t0 (see step_residual). Newton failures are not raised: the caller checks the residual."""
     am, af, beta, gamma = integrator.coefficients
     g = step_residual(system, tow_path, integrator)
     newton = newton_solver(g, tolerance, method, max_iter)
     n, n_p = system.nq, system.parameters.size
     M = [ca.MX.sym(s, n) for s in ("q0", "v0", "a0")]
-    T0, DT, P = ca.MX.sym("t0"), ca.MX.sym("dt"), ca.MX.sym("p", n_p)
-    params = ca.vertcat(*M, T0, DT, P)
+    when = ca.MX.sym("t0") if tow_path is not None else ca.MX.sym("tow", 9)
+    DT, P = ca.MX.sym("dt"), ca.MX.sym("p", n_p)
+    params = ca.vertcat(*M, when, DT, P)
     A1 = newton(M[2], params)
     Q1 = M[0] + DT * M[1] + DT**2 * ((0.5 - beta) * M[2] + beta * A1)
     V1 = M[1] + DT * ((1 - gamma) * M[2] + gamma * A1)
     res = ca.norm_inf(g(A1, params))
     return ca.Function(
-        "step",
-        [*M, T0, DT, P],
+        name,
+        [*M, when, DT, P],
         [Q1, V1, A1, res],
-        ["q0", "v0", "a0", "t0", "dt", "p"],
+        ["q0", "v0", "a0", "t0" if tow_path is not None else "tow", "dt", "p"],
         ["q1", "v1", "a1", "residual"],
     )
 

@@ -265,13 +265,14 @@ def simulate(
 
     tow_path: the ship's tow point (default: the scenario's [tow]); duration, dt [s];
     integrator: Newmark(beta, gamma) or GeneralizedAlpha(rho_inf); output_every [steps];
-    backend "vm", "compiled" or "auto" (compiled for long runs of models up to
+    backend "vm", "compiled" (alias "c") or "auto" (compiled for long runs of models up to
     AUTO_COMPILE_ELEMENTS elements when a C compiler is found).
     run_options go to Simulator.run (initial, max_halvings, progress, output, ...).
     """
     sc = system.scenario
     settings = sc.simulation
     duration, dt = duration or settings.duration, dt or settings.dt
+    backend = "compiled" if backend == "c" else backend
     if backend == "auto":
         long_run = duration / dt >= AUTO_COMPILE_STEPS
         small = system.layout.n_elements <= AUTO_COMPILE_ELEMENTS

@@ -1,0 +1,92 @@
+"""Simulation through generated C (MODEL.md 11): the standalone program, the embedding API
+and the Python backend give the same run."""
+
+import csv
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from towopt import build_system, load_scenario, simulate
+from towopt.codegen import build_program, find_compiler, generate_program
+
+UTURN = "scenarios/paper/cable460_uturn_15kn.toml"
+pytestmark = pytest.mark.skipif(find_compiler() is None or shutil.which("make") is None,
+                                reason="needs a C compiler and make")  # fmt: skip
+
+HOST = r"""
+#include <math.h>
+#include <stdio.h>
+#include "towopt_api.h"
+#include "towopt_data.h"
+/* drive the tow point from the host (here: the built-in path evaluated by the host), and
+   run the built-in path alongside; print the largest difference in the outputs */
+int main(void) {
+  towopt_sim *host = towopt_alloc(), *own = towopt_alloc();
+  double tow[9], a[TOWOPT_N_OUTPUTS], b[TOWOPT_N_OUTPUTS], worst = 0.0, dt = 0.1;
+  int i, k;
+  for (i = 0; i < 3000; ++i) {
+    towopt_tow_state(towopt_time(host) + (1.0 - TOWOPT_ALPHA_F) * dt, tow);
+    if (towopt_step_with_tow(host, dt, tow) || towopt_step(own, dt)) return 3;
+    towopt_outputs(host, a);
+    towopt_outputs(own, b);
+    for (k = 0; k < TOWOPT_N_OUTPUTS; ++k)
+      if (fabs(a[k] - b[k]) / (1.0 + fabs(b[k])) > worst) worst = fabs(a[k] - b[k]) / (1.0 + fabs(b[k]));
+  }
+  printf("%.3e %.6f\n", worst, b[2]);
+  towopt_free(host);
+  towopt_free(own);
+  return 0;
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def program(tmp_path_factory):
+    out = tmp_path_factory.mktemp("generated")
+    generate_program(build_system(load_scenario(UTURN)), out)
+    return build_program(out)  # the Makefile builds with -Wall -Werror
+
+
+def _read(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def test_generated_program_matches_the_python_backend(program, tmp_path):
+    out = tmp_path / "run.csv"
+    run = subprocess.run(
+        [str(program), "--duration", "300", "--output", str(out)], capture_output=True, text=True
+    )
+    assert run.returncode == 0, run.stderr
+    c = _read(out)
+    py = simulate(build_system(load_scenario(UTURN)), duration=300.0, backend="vm")
+    np.testing.assert_allclose(c["time_s"], py.time, atol=1e-9)
+    np.testing.assert_allclose(c["body_depth_m"], py.body_depth, rtol=1e-8)
+    np.testing.assert_allclose(c["tension_body_N"], py.tension_body, rtol=1e-8)
+    np.testing.assert_allclose(c["tension_tow_point_N"], py.tension_tow_point, rtol=1e-8)
+    assert c["body_depth_m"].max() > c["body_depth_m"][0] + 1.0  # the turn happened
+
+
+def test_program_help_and_bad_arguments(program):
+    help_ = subprocess.run([str(program), "--help"], capture_output=True, text=True)
+    assert help_.returncode == 0 and "CSV" in help_.stdout and "tension" in help_.stdout
+    bad = subprocess.run([str(program), "--dt", "-1"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "bad argument" in bad.stderr
+
+
+def test_host_driven_run_through_the_embedding_api_matches_the_built_in_path(program, tmp_path):
+    folder = program.parent
+    src = tmp_path / "host.c"
+    src.write_text(HOST)
+    exe = tmp_path / "host"
+    cc = find_compiler()
+    build = subprocess.run([cc, "-O1", "-Wall", "-Werror", "-I", str(folder), str(src), str(folder / "libtowopt.a"),
+                            "-lm", "-o", str(exe)], capture_output=True, text=True)  # fmt: skip
+    assert build.returncode == 0, build.stderr
+    run = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert run.returncode == 0
+    worst, depth = (float(x) for x in run.stdout.split())
+    assert worst < 1e-9 and depth > 100.0  # the host sums time without compensation
