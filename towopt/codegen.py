@@ -122,7 +122,7 @@ def generate_program(system, out_dir: str | Path, tow_path=None, integrator=None
 
     lay = system.layout
     pitch_index = lay.nq - 2 if lay.is_rigid else -1
-    _, _, tow_iw, tow_w = path.sz_arg(), path.sz_res(), path.sz_iw(), path.sz_w()
+    tow_iw, tow_w = path.sz_iw(), path.sz_w()
     settings = sc.simulation
     data = [
         f"/* towopt generated data: {c_string(sc.name)} */\n",
@@ -133,7 +133,8 @@ def generate_program(system, out_dir: str | Path, tow_path=None, integrator=None
         f"#define TOWOPT_OUTPUT_EVERY {settings.output_every}\n",
         f"#define TOWOPT_MAX_HALVINGS {settings.max_halvings}\n",
         f"#define TOWOPT_ACCEPT_RESIDUAL {ACCEPT * tolerance!r} /* [N] */\n",
-        f"#define TOWOPT_PITCH_INDEX {pitch_index}\n#define TOWOPT_PITCH_LIMIT_RAD {PITCH_LIMIT!r}\n",
+        f"#define TOWOPT_PITCH_INDEX {pitch_index}\n",
+        f"#define TOWOPT_PITCH_LIMIT_RAD {PITCH_LIMIT!r}\n",
         f"#define TOWOPT_ALPHA_F {integrator.coefficients[1]!r}\n",
         f"#define TOWOPT_TOW_IW {tow_iw}\n#define TOWOPT_TOW_W {tow_w}\n",
         _array("TOWOPT_Q0", q0),
