@@ -96,14 +96,20 @@ def _positive(name):
 def _cmd_run(args) -> int:
     from pathlib import Path
 
-    from .simulate import SimulationError, simulate
+    from .simulate import SimulationError, resume, simulate
 
     scenario = load_scenario(args.scenario)
     system = build_system(scenario)
     output = args.output or Path(args.scenario).with_suffix(".nc").name
     try:
-        result = simulate(system, duration=args.duration, dt=args.dt, backend=args.backend,
-                          progress=not args.quiet, output=output)  # fmt: skip
+        if args.resume:
+            if not Path(output).exists():
+                raise ScenarioError(f"--resume: no results file {output} to continue")
+            result = resume(system, output, args.duration, backend=args.backend,
+                            progress=not args.quiet)  # fmt: skip
+        else:
+            result = simulate(system, duration=args.duration, dt=args.dt, backend=args.backend,
+                              progress=not args.quiet, output=output)  # fmt: skip
         status = 0
     except SimulationError as exc:
         result, status = exc.result, 3
@@ -180,6 +186,8 @@ def parser() -> argparse.ArgumentParser:
     rn.add_argument("--backend", choices=["auto", "vm", "compiled", "c"], default="auto",
                     help="step evaluation: CasADi VM, or compiled C (default: auto)")  # fmt: skip
     rn.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    rn.add_argument("--resume", action="store_true",
+                    help="continue the interrupted run saved in the -o file")  # fmt: skip
     rn.set_defaults(run=_cmd_run)
     cg = sub.add_parser("codegen", help="write self-contained C for the scenario's simulation")
     cg.add_argument("scenario", help="scenario TOML file")

@@ -103,6 +103,36 @@ class SimulationResult:
         )
         return ds
 
+    @classmethod
+    def from_dataset(cls, ds: xr.Dataset) -> "SimulationResult":
+        """The result a saved file holds (see `to_dataset`)."""
+        attrs = {k: v for k, v in ds.attrs.items() if k not in ("complete", "message", "frame")}
+        return cls(
+            time=ds["time"].values,
+            q=ds["state_q"].values,
+            v=ds["state_v"].values,
+            a=ds["state_a"].values,
+            nodes=ds["node_position"].values,
+            tension=ds["element_tension"].values,
+            body_position=ds["body_position"].values,
+            body_euler=np.radians(ds["body_euler"].values),
+            body_velocity=ds["body_velocity"].values,
+            tow_point=ds["tow_point_position"].values,
+            tow_point_velocity=ds["tow_point_velocity"].values,
+            complete=bool(ds.attrs.get("complete", 1)),
+            message=str(ds.attrs.get("message", "")),
+            attrs=attrs,
+        )
+
+    def followed_by(self, later: "SimulationResult") -> "SimulationResult":
+        """This run continued by `later`, which starts at this run's last sample."""
+        join = {}
+        for name in ("time", "q", "v", "a", "nodes", "tension", "body_position", "body_euler",
+                     "body_velocity", "tow_point", "tow_point_velocity"):  # fmt: skip
+            join[name] = np.concatenate([getattr(self, name), getattr(later, name)[1:]])
+        attrs = {**self.attrs, **later.attrs, "resumed_at": float(self.time[-1])}
+        return SimulationResult(**join, complete=later.complete, message=later.message, attrs=attrs)
+
     def write(self, path: str | Path) -> Path:
         """Write NetCDF atomically: a temporary file in the same folder, then renamed."""
         return write_dataset(self.to_dataset(), path)

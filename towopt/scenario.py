@@ -248,8 +248,15 @@ class ArcLeg(_Model):
     speed_knots: NonNegative | None = None  # new speed, ramped on entering the leg
 
 
+class SpeedChange(_Model):
+    time: NonNegative  # [s] when the ramp starts
+    speed_knots: NonNegative  # speed reached ramp_time later
+
+
 class LegsTow(_Model):
-    """A sequence of straight runs and arcs; the last leg continues straight."""
+    """A sequence of straight runs and arcs; the last leg continues straight. Speed changes
+    happen on entering a leg (`speed_knots` of the leg) or at given times (`speed_changes`),
+    each ramped smoothly over `ramp_time`."""
 
     type: Literal["legs"]
     speed_knots: Positive  # initial speed
@@ -258,6 +265,7 @@ class LegsTow(_Model):
     legs: Annotated[
         list[Annotated[StraightLeg | ArcLeg, Field(discriminator="type")]], Field(min_length=1)
     ]
+    speed_changes: list[SpeedChange] = []
 
 
 class TrackTow(_Model):

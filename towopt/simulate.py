@@ -9,6 +9,8 @@ when an output file is given) marked incomplete. The same happens on Ctrl-C.
 """
 
 import math
+import signal
+import threading
 import time as wallclock
 from dataclasses import dataclass
 from pathlib import Path
@@ -168,8 +170,11 @@ class Simulator:
         start = wallclock.perf_counter()
         bar = _progress(duration, progress)
         step_i = 0
+        interrupt = _Interrupt()
         try:
             while step_i < n_steps:
+                if interrupt.requested:
+                    raise KeyboardInterrupt
                 t = t0 + step_i * dt
                 m = min(k, n_steps - step_i)
                 if m == k:
@@ -198,6 +203,7 @@ class Simulator:
         except KeyboardInterrupt:
             message = f"interrupted at t = {times[-1]:.4f} s"
         finally:
+            interrupt.restore()
             if bar is not None:
                 bar.close()
         wall = wallclock.perf_counter() - start
@@ -232,6 +238,66 @@ class Simulator:
         }
         return SimulationResult(time=times, q=q, v=v, a=a, complete=not message,
                                 message=message, attrs=info, **derived)  # fmt: skip
+
+
+def resume(
+    system: System,
+    path: str | Path,
+    duration: float | None = None,
+    output: str | Path | None = None,
+    backend: str = "auto",
+    progress: bool = False,
+) -> SimulationResult:
+    """Continue an interrupted run saved in `path` (marked incomplete) from its last sample
+    to `duration` [s, default the scenario's], with the same step; writes `output` (default
+    `path`) atomically with every sample, old and new."""
+    import json
+
+    from .results import load_result
+
+    ds = load_result(path)
+    saved = SimulationResult.from_dataset(ds)
+    sc = system.scenario
+    if saved.complete:
+        raise SimulationError(f"{path}: the run is complete; nothing to resume")
+    if json.loads(ds.attrs.get("scenario", "null")) != sc.model_dump(mode="json"):
+        raise SimulationError(f"{path}: was run from a different scenario than {sc.name!r}")
+    duration = duration or sc.simulation.duration
+    dt = float(saved.attrs["dt"])
+    t_last = float(saved.time[-1])
+    remaining = round((duration - t_last) / dt) * dt
+    if remaining <= 0:
+        raise SimulationError(f"{path}: already at t = {t_last} s >= duration {duration} s")
+    initial = (saved.q[-1], saved.v[-1], saved.a[-1])
+    output = path if output is None else output
+    try:
+        later = simulate(system, duration=remaining, dt=dt, backend=backend, initial=initial,
+                         t0=t_last, progress=progress)  # fmt: skip
+    except SimulationError as exc:
+        merged = saved.followed_by(exc.result)
+        merged.write(output)
+        raise SimulationError(str(exc), merged) from None
+    merged = saved.followed_by(later)
+    merged.write(output)
+    return merged
+
+
+class _Interrupt:
+    """Ctrl-C (SIGINT) noted between chunks, so that the run stops cleanly at a sample
+    (CasADi would otherwise swallow the signal inside its own calls)."""
+
+    def __init__(self):
+        self.requested = False
+        self._previous = None
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._note)
+
+    def _note(self, *_):
+        self.requested = True
+
+    def restore(self):
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
 
 
 def _evaluate(function, *args):

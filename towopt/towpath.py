@@ -63,6 +63,11 @@ def _ramp_integral(x):
     return ca.if_else(x <= 0, 0, ca.if_else(x >= 1, x - 0.5, x**4 * (2.5 - 3 * x + x**2)))
 
 
+def _smoothstep_np(x):
+    x = np.clip(np.asarray(x, float), 0.0, 1.0)
+    return x**3 * (10 - 15 * x + 6 * x**2)
+
+
 def _ramp_integral_np(x):
     x = np.asarray(x, float)
     inside = x**4 * (2.5 - 3 * x + x**2)
@@ -70,10 +75,16 @@ def _ramp_integral_np(x):
 
 
 def legs_path(
-    legs: list[Leg], speed: float, heading: float, ramp_time: float, origin=(0.0, 0.0, 0.0)
+    legs: list[Leg],
+    speed: float,
+    heading: float,
+    ramp_time: float,
+    origin=(0.0, 0.0, 0.0),
+    speed_changes: tuple[tuple[float, float], ...] = (),
 ) -> TowPath:
     """The tow point running the legs in order from `origin` at initial `speed` [m/s] and
-    `heading` [rad from X towards Y]; the last leg is extended straight for ever."""
+    `heading` [rad from X towards Y]; the last leg is extended straight for ever.
+    speed_changes: (time [s], speed [m/s]) ramps at given times, e.g. a stop and restart."""
     if ramp_time <= 0:
         raise ValueError("ramp_time must be > 0")
     # geometry by arc length s: start point and heading of each leg
@@ -91,29 +102,33 @@ def legs_path(
         psis.append(psi_end)
         s_starts.append(s_starts[-1] + leg.length)
 
-    # speed profile: ramps start when the ship enters a leg with a new speed
-    ramps = []  # (start time, speed change)
+    # speed profile U(t) = speed + sum du S((t - t0)/ramp_time): timed changes as given,
+    # leg changes starting when the ship enters the leg (found by root finding on s(t))
+    ramps = [(t0, 0.0) for t0, _ in speed_changes]  # (start time, speed change)
+    level = speed
+    for k, (t0, target) in enumerate(sorted(speed_changes)):
+        ramps[k] = (t0, target - level)
+        level = target
 
     def distance(t):
         return speed * t + sum(du * ramp_time * _ramp_integral_np((t - t0) / ramp_time)
                                for t0, du in ramps)  # fmt: skip
 
-    current = speed
+    def speed_at(t):
+        return speed + sum(du * _smoothstep_np((t - t0) / ramp_time) for t0, du in ramps)
+
     for leg, s0 in zip(legs, s_starts[:-1], strict=True):
-        if leg.speed is None or leg.speed == current:
+        if leg.speed is None:
             continue
-        if s0 == 0:
-            t0 = 0.0
-        else:
-            final = current  # speed once all earlier ramps have ended
-            if final <= 0:
-                break  # the ship has stopped before reaching this leg
-            hi = max(ramps[-1][0] + ramp_time if ramps else 0.0, 1.0)
-            while distance(hi) < s0:
-                hi *= 2
-            t0 = brentq(lambda t, s0=s0: distance(t) - s0, 0.0, hi, xtol=1e-12)
-        ramps.append((t0, leg.speed - current))
-        current = leg.speed
+        if speed + sum(du for _, du in ramps) <= 0:
+            break  # the ship stops for good before reaching this leg
+        hi = max([r[0] + ramp_time for r in ramps] + [1.0])
+        while distance(hi) < s0:
+            hi *= 2
+        t0 = 0.0 if s0 == 0 else brentq(lambda t, s0=s0: distance(t) - s0, 0.0, hi, xtol=1e-12)
+        du = leg.speed - speed_at(t0 + ramp_time)  # relative to where the ramps were heading
+        if du != 0:
+            ramps.append((t0, du))
 
     t = ca.SX.sym("t")
     s = speed * t + sum(du * ramp_time * _ramp_integral((t - t0) / ramp_time) for t0, du in ramps)
@@ -223,7 +238,8 @@ def build_tow_path(tow, base_dir: Path | None = None) -> TowPath:
                 turn = 1 if leg.direction == "starboard" else -1
                 length = leg.radius * math.radians(leg.angle_deg)
                 legs.append(Leg(length, leg.radius, turn, u))
-        return legs_path(legs, speed, heading, tow.ramp_time)
+        changes = tuple((c.time, c.speed_knots * KNOT) for c in tow.speed_changes)
+        return legs_path(legs, speed, heading, tow.ramp_time, speed_changes=changes)
     else:
         raise ValueError(f"unknown tow type {kind!r}")
     return legs_path(legs, speed, heading, 60.0)
