@@ -145,9 +145,31 @@ def _cmd_plot(args) -> int:
         ds = load_result(path)
     except (OSError, ValueError) as exc:
         raise ScenarioError(f"{path}: not a towopt results file ({exc})") from None
-    for fig in plot_run(ds, args.out or path.with_suffix("")):
+    if ds.attrs.get("kind") == "towopt sweep":
+        from .plotting import plot_envelope
+
+        figures = plot_envelope(ds, args.out or path.with_suffix(""))
+    elif "body_depth" in ds:
+        figures = plot_run(ds, args.out or path.with_suffix(""))
+    else:
+        raise ScenarioError(f"{path}: neither a run nor a sweep result")
+    for fig in figures:
         print(f"figure: {fig}")
     return 0
+
+
+def _cmd_sweep(args) -> int:
+    from .sweep import load_sweep, run_sweep
+
+    if args.workers < 1:
+        raise ScenarioError(f"--workers = {args.workers}: must be >= 1")
+    sweep = load_sweep(args.sweep)
+    ds = run_sweep(sweep, args.output, workers=args.workers, scheduler=args.scheduler,
+                   resume=args.resume, progress=not args.quiet)  # fmt: skip
+    a = ds.attrs
+    print(f"{a['name']}: {a['cases']} cases, {a['ok']} ok, {a['failed']} failed, "
+          f"{a['missing']} missing -> {args.output}")  # fmt: skip
+    return 0 if a["missing"] == 0 else 3
 
 
 def _cmd_codegen(args) -> int:
@@ -194,7 +216,15 @@ def parser() -> argparse.ArgumentParser:
     cg.add_argument("--out", required=True, help="folder for the generated sources")
     cg.add_argument("--build", action="store_true", help="also run make (needs a C compiler)")
     cg.set_defaults(run=_cmd_codegen)
-    pl = sub.add_parser("plot", help="figures of a saved run")
+    sw = sub.add_parser("sweep", help="design envelope: a grid of cases, in parallel")
+    sw.add_argument("sweep", help="sweep TOML file")
+    sw.add_argument("-o", "--output", required=True, help="results NetCDF file")
+    sw.add_argument("--workers", type=int, default=1, help="local processes (default 1)")
+    sw.add_argument("--scheduler", help="Dask scheduler address (or 'local' for an in-process one)")
+    sw.add_argument("--resume", action="store_true", help="compute only cases missing in -o")
+    sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(run=_cmd_sweep)
+    pl = sub.add_parser("plot", help="figures of a saved run or sweep")
     pl.add_argument("results", help="results NetCDF file from `towopt run`")
     pl.add_argument("--out", help="folder for the figures (default: next to the file)")
     pl.set_defaults(run=_cmd_plot)

@@ -112,3 +112,52 @@ def _save(fig, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_envelope(ds, folder: str | Path) -> list[Path]:
+    """Envelope figures of a sweep: each output against the first sweep dimension, one line
+    per value of the second (if any); limits from the sweep file shaded; failed cases left
+    out of the lines and marked with x."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    dims = list(ds["status"].dims)
+    x = dims[0]
+    outputs = [v for v in ds.data_vars if v not in ("status", "error")]
+    limit = {"tension": ds.attrs.get("max_tension_limit", 0.0),
+             "depth": ds.attrs.get("max_depth_limit", 0.0)}  # fmt: skip
+    paths = []
+    for name in outputs:
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        da = ds[name]
+        other = [d for d in dims if d != x]
+        groups = [{}] if not other else [{other[0]: v} for v in ds[other[0]].values]
+        for sel in groups:
+            line = da.sel(sel) if sel else da
+            status = ds["status"].sel(sel) if sel else ds["status"]
+            rest = [d for d in line.dims if d != x]
+            if rest:  # further dimensions: their first value
+                line = line.isel({d: 0 for d in rest})
+                status = status.isel({d: 0 for d in rest})
+            label = ", ".join(f"{k} = {v:g}" for k, v in sel.items()) or None
+            (h,) = ax.plot(ds[x].values, line.values, ".-", label=label)
+            bad = status.values != "ok"
+            ax.plot(
+                ds[x].values[bad],
+                np.zeros(bad.sum()) + np.nanmin(da.values),
+                "x",
+                color=h.get_color(),
+            )
+        kind = "tension" if "tension" in name else "depth" if "depth" in name else None
+        if kind and limit[kind]:
+            ax.axhspan(limit[kind], max(limit[kind], np.nanmax(da.values)) * 1.05, color="red",
+                       alpha=0.15, label=f"above the {kind} limit")  # fmt: skip
+        ax.set_xlabel(x)
+        ax.set_ylabel(f"{name} [{da.attrs.get('units', '')}]")
+        if "depth" in name:
+            ax.invert_yaxis()
+        ax.grid(alpha=0.3)
+        if other or (kind and limit[kind]):
+            ax.legend(fontsize=8)
+        ax.set_title(ds.attrs.get("name", "sweep"))
+        paths.append(_save(fig, folder / f"envelope_{name.replace(':', '_')}.png"))
+    return paths

@@ -1,0 +1,406 @@
+"""Design-envelope sweeps: a grid of scenario variations, computed in parallel.
+
+A sweep file (TOML) names a base scenario, the fields to vary (any scenario field by its
+dotted path, lists or ranges; the grid is their full product) and what to compute per case:
+the steady straight tow, the steady turn, or a simulation with summary outputs. Cases run on
+local processes (default) or on a Dask cluster; each worker builds a model once per model
+structure and reuses it (changing parameters, not rebuilding); results gather into one
+xarray Dataset over the sweep dimensions, written atomically, with failed cases kept and
+marked, and cases not yet computed marked "missing" so that `--resume` does only those.
+"""
+
+import copy
+import itertools
+import json
+import math
+import time
+import tomllib
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+import xarray as xr
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from .results import write_dataset
+from .scenario import ScenarioError, _describe, load_scenario, parse_scenario
+
+STEADY_OUTPUTS = ("body_depth", "layback", "tension_tow_point", "tension_body", "roll_deg",
+                  "pitch_deg", "yaw_deg", "body_speed_through_water")  # fmt: skip
+UNITS = {"body_depth": "m", "layback": "m", "tension_tow_point": "N", "tension_body": "N",
+         "roll_deg": "deg", "pitch_deg": "deg", "yaw_deg": "deg",
+         "body_speed_through_water": "m/s", "body_turning_radius": "m"}  # fmt: skip
+SIM_VARIABLES = {"body_depth": "m", "tension_tow_point": "N", "tension_body": "N"}
+
+
+class Range(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+    start: float
+    stop: float
+    num: Annotated[int, Field(ge=1, le=10_000)]
+
+    def values(self) -> list[float]:
+        return np.linspace(self.start, self.stop, self.num).tolist()
+
+
+class TurnSettings(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+    radius: Annotated[float, Field(gt=0)] = 1000.0  # [m]
+    direction: Literal["starboard", "port"] = "starboard"
+
+
+class SimulationOutputs(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+    duration: Annotated[float, Field(gt=0)] | None = None  # [s], default the scenario's
+    dt: Annotated[float, Field(gt=0)] | None = None
+    # "max:body_depth", "min:tension_body", "at:300:body_depth" (value at t = 300 s)
+    outputs: Annotated[list[str], Field(min_length=1)] = ["max:body_depth", "max:tension_tow_point"]
+
+    @model_validator(mode="after")
+    def _check(self):
+        for spec in self.outputs:
+            parts = spec.split(":")
+            ok = (len(parts) == 2 and parts[0] in ("max", "min", "final")) or (
+                len(parts) == 3 and parts[0] == "at" and _is_float(parts[1])
+            )
+            if not ok or parts[-1] not in SIM_VARIABLES:
+                raise ValueError(f"output {spec!r}: use max:|min:|final:|at:T: followed by one "
+                                 f"of {', '.join(SIM_VARIABLES)}")  # fmt: skip
+        return self
+
+
+class Limits(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+    max_tension: Annotated[float, Field(gt=0)] | None = None  # [N], shaded in plots
+    max_depth: Annotated[float, Field(gt=0)] | None = None  # [m]
+
+
+Value = float | list[float]
+
+
+class SweepFile(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+    name: str = "sweep"
+    scenario: str  # base scenario file, relative to the sweep file
+    compute: Literal["steady", "steady-turn", "simulation"] = "steady"
+    # dotted scenario paths (and "turn.radius" for steady turns): lists or ranges
+    parameters: Annotated[dict[str, Annotated[list[Value], Field(min_length=1)] | Range],
+                          Field(min_length=1)]  # fmt: skip
+    turn: TurnSettings = TurnSettings()
+    simulation: SimulationOutputs = SimulationOutputs()
+    limits: Limits = Limits()
+
+
+def _is_float(text):
+    try:
+        float(text)
+        return True
+    except ValueError:
+        return False
+
+
+class Sweep:
+    """A validated sweep: the base scenario data and the grid of cases."""
+
+    def __init__(self, spec: SweepFile, base: dict, source: str, base_dir: Path):
+        self.spec, self.base, self.source, self.base_dir = spec, base, source, base_dir
+        self.paths = list(spec.parameters)
+        self.axes = [
+            v.values() if isinstance(v, Range) else list(v) for v in spec.parameters.values()
+        ]
+        self.shape = tuple(len(a) for a in self.axes)
+        if math.prod(self.shape) > 1_000_000:
+            raise ScenarioError(f"{source}: {math.prod(self.shape)} cases; at most 1,000,000")
+        for path, axis in zip(self.paths, self.axes, strict=True):  # every value must validate
+            if path == "turn.radius":
+                if spec.compute != "steady-turn" or not all(
+                    isinstance(v, float) and v > 0 for v in axis
+                ):
+                    raise ScenarioError(f"{source}: parameters.turn.radius: positive numbers [m], "
+                                        "with compute = 'steady-turn'")  # fmt: skip
+                continue
+            for value in axis:
+                parse_scenario(
+                    scenario_data(self.base, path, value, source), f"{source}: {path} = {value}"
+                )
+        self.outputs = (list(STEADY_OUTPUTS) + (["body_turning_radius"] if spec.compute == "steady-turn" else [])
+                        if spec.compute != "simulation" else list(spec.simulation.outputs))  # fmt: skip
+
+    def cases(self) -> list[tuple[int, dict]]:
+        """(flat index, {path: value}) for every grid point, C order."""
+        return [(i, dict(zip(self.paths, combo, strict=True)))
+                for i, combo in enumerate(itertools.product(*self.axes))]  # fmt: skip
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such sweep file") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    if not text.strip():
+        raise ScenarioError(f"{path}: empty file (a sweep needs scenario and [parameters])")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
+    try:
+        spec = SweepFile.model_validate(data)
+    except ValidationError as exc:
+        lines = [_describe(e) for e in exc.errors(include_url=False)]
+        raise ScenarioError(f"{path}: " + "; ".join(lines)) from None
+    base_path = path.parent / spec.scenario
+    base_scenario = load_scenario(base_path)  # validates, clear errors
+    base = base_scenario.model_dump(mode="json")
+    return Sweep(spec, base, str(path), base_path.parent)
+
+
+def scenario_data(base: dict, path: str, value, source: str = "<sweep>") -> dict:
+    """The scenario mapping with the field at dotted `path` set to `value`."""
+    data = copy.deepcopy(base)
+    node, keys = data, path.split(".")
+    for key in keys[:-1]:
+        try:
+            node = node[int(key)] if isinstance(node, list) else node[key]
+        except (KeyError, IndexError, ValueError):
+            raise ScenarioError(
+                f"{source}: parameters.{path}: no field {key!r} in the scenario"
+            ) from None
+    last = keys[-1]
+    if isinstance(node, list) or last not in node:
+        raise ScenarioError(f"{source}: parameters.{path}: no field {last!r} in the scenario")
+    node[last] = value
+    return data
+
+
+# --- per worker: models built once per structure, reused across cases ------------------------
+
+_MODELS: dict = {}
+
+
+def _case_scenario(base, changes, base_dir):
+    data = base
+    for path, value in changes.items():
+        data = scenario_data(data, path, value)
+    return parse_scenario({k: v for k, v in data.items() if k != "source"}, "case", str(base_dir))
+
+
+def _structure_key(sc) -> str:
+    """What fixes the symbolic model: everything but the numbers in the parameter vector."""
+    from .system import _parameters
+
+    names, _ = _parameters(sc)
+    cable = sc.cable
+    laws = [s.drag.model_dump() if s.drag.law == "table" else s.drag.law for s in cable.sections]
+    return json.dumps([names, [s.elements for s in cable.sections], laws, cable.drag_speed,
+                       cable.compression, cable.slack_blend, cable.quadrature, sc.body.type,
+                       getattr(sc.body, "coupling", None)])  # fmt: skip
+
+
+def _model(sc):
+    from .steady import SteadySolver
+    from .system import _parameters, build_system
+
+    key = _structure_key(sc)
+    if key not in _MODELS:
+        system = build_system(sc)
+        _MODELS[key] = (system, SteadySolver(system))
+    system, solver = _MODELS[key]
+    return system, solver, np.array(_parameters(sc)[1])
+
+
+def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict, sim: dict):
+    """One case: (outputs dict, error or ''); never raises for a failed computation.
+    changes: {dotted scenario path: value}, and "turn.radius" for steady turns."""
+    changes = dict(changes)
+    from .simulate import SimulationError, Simulator
+    from .steady import solve_steady, solve_steady_turn
+    from .towpath import build_tow_path
+
+    try:
+        turn = {**turn, "radius": changes.pop("turn.radius", turn["radius"])}
+        sc = _case_scenario(base, changes, base_dir)
+        system, solver, p = _model(sc)
+        # the case's own tow velocity and tow point: the cached model may come from another case
+        x0 = sc.tow.position if sc.tow.type == "fixed" else (0.0, 0.0, 0.0)
+        res = solve_steady(system, sc.initial_tow_velocity, p=p, solver=solver, tow_point=x0)
+        if res.converged and compute == "steady-turn":
+            res = solve_steady_turn(system, turn["radius"], turn["direction"], p=p, solver=solver,
+                                    straight=res)  # fmt: skip
+        if not res.converged:
+            return {}, res.message or "steady solve failed"
+        if compute != "simulation":
+            out = {"body_depth": res.depth, "layback": res.layback,
+                   "tension_tow_point": res.tension_tow_point, "tension_body": res.tension_body,
+                   "body_speed_through_water": res.body_speed_through_water}  # fmt: skip
+            out.update(
+                dict(
+                    zip(
+                        ("roll_deg", "pitch_deg", "yaw_deg"),
+                        np.degrees(res.body_euler),
+                        strict=True,
+                    )
+                )
+            )
+            if compute == "steady-turn":
+                out["body_turning_radius"] = res.body_turning_radius
+            return out, ""
+        duration = sim["duration"] or sc.simulation.duration
+        dt = sim["dt"] or sc.simulation.dt
+        simulator = Simulator(system, build_tow_path(sc.tow, Path(base_dir)), p=p)
+        initial = (res.q, system.translation_velocity(res.velocity), np.zeros(system.nq))
+        try:
+            run = simulator.run(duration, dt, initial=initial)
+        except SimulationError as exc:
+            return {}, str(exc)
+        return {spec: _summary(run, spec) for spec in sim["outputs"]}, ""
+    except (ScenarioError, ValueError, RuntimeError) as exc:
+        return {}, f"{type(exc).__name__}: {exc}"
+
+
+def _summary(run, spec):
+    parts = spec.split(":")
+    series = getattr(run, parts[-1])
+    if parts[0] == "max":
+        return float(np.max(series))
+    if parts[0] == "min":
+        return float(np.min(series))
+    if parts[0] == "final":
+        return float(series[-1])
+    return float(np.interp(float(parts[1]), run.time, series))
+
+
+def _task(args):
+    index, base, base_dir, compute, changes, turn, sim = args
+    t0 = time.perf_counter()
+    out, error = run_case(base, base_dir, compute, changes, turn, sim)
+    return index, out, error, time.perf_counter() - t0
+
+
+# --- driver -------------------------------------------------------------------------------
+
+
+def run_sweep(
+    sweep: Sweep,
+    output: str | Path,
+    workers: int = 1,
+    scheduler: str | None = None,
+    resume: bool = False,
+    progress: bool = False,
+    save_every: float = 30.0,
+) -> xr.Dataset:
+    """Compute the sweep's cases (those still missing with `resume`) and write `output`."""
+    output = Path(output)
+    status, values, errors = _start(sweep, output, resume)
+    todo = [(i, c) for i, c in sweep.cases() if status[i] == "missing"]
+    turn = sweep.spec.turn.model_dump()
+    sim = sweep.spec.simulation.model_dump()
+    tasks = [
+        (i, sweep.base, str(sweep.base_dir), sweep.spec.compute, c, turn, sim) for i, c in todo
+    ]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks), unit="case", desc="sweep", mininterval=1.0)
+    last_save = time.perf_counter()
+    case_times = []
+
+    def record(result):
+        nonlocal last_save
+        index, out, error, seconds = result
+        case_times.append(seconds)
+        status[index] = "failed" if error else "ok"
+        errors[index] = error
+        for k, v in out.items():
+            values[k][index] = v
+        if bar is not None:
+            bar.update(1)
+        if time.perf_counter() - last_save > save_every:
+            _write(sweep, output, status, values, errors, case_times)
+            last_save = time.perf_counter()
+
+    try:
+        if scheduler:
+            _run_dask(tasks, scheduler, record)
+        elif workers <= 1:
+            for task in tasks:
+                record(_task(task))
+        else:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                for future in as_completed([pool.submit(_task, t) for t in tasks]):
+                    record(future.result())
+    finally:
+        if bar is not None:
+            bar.close()
+        ds = _write(sweep, output, status, values, errors, case_times)
+    return ds
+
+
+def _run_dask(tasks, scheduler, record):
+    try:
+        from dask.distributed import Client, LocalCluster
+        from dask.distributed import as_completed as dask_completed
+    except ImportError:
+        raise ScenarioError(
+            "--scheduler needs dask.distributed: pip install 'towopt[dask]'"
+        ) from None
+    if scheduler == "local":  # an in-process cluster (tests, one machine)
+        with (
+            LocalCluster(n_workers=1, threads_per_worker=1, processes=False) as cluster,
+            Client(cluster) as client,
+        ):
+            for future in dask_completed(client.map(_task, tasks, pure=False)):
+                record(future.result())
+        return
+    with Client(scheduler) as client:
+        for future in dask_completed(client.map(_task, tasks, pure=False)):
+            record(future.result())
+
+
+def _start(sweep, output, resume):
+    n = math.prod(sweep.shape)
+    status = np.full(n, "missing", dtype=object)
+    errors = np.full(n, "", dtype=object)
+    values = {k: np.full(n, np.nan) for k in sweep.outputs}
+    if resume and output.exists():
+        from .results import load_result
+
+        ds = load_result(output)
+        if ds.attrs.get("sweep") != json.dumps(sweep.spec.model_dump(mode="json")):
+            raise ScenarioError(f"{output}: was made by a different sweep; cannot resume")
+        status[:] = ds["status"].values.ravel()
+        errors[:] = ds["error"].values.ravel()
+        for k in values:
+            values[k][:] = ds[k].values.ravel()
+    return status, values, errors
+
+
+def _write(sweep, output, status, values, errors, case_times):
+    dims = tuple(sweep.paths)
+    coords = {}
+    for path, axis in zip(sweep.paths, sweep.axes, strict=True):
+        if all(isinstance(v, (int, float)) for v in axis):
+            coords[path] = np.array(axis, float)
+        else:  # vector values: an index coordinate, the values as an attribute
+            coords[path] = xr.Variable((path,), np.arange(len(axis)), {"values": json.dumps(axis)})
+    data = {k: (dims, v.reshape(sweep.shape), {"units": UNITS.get(k.split(":")[-1], "")})
+            for k, v in values.items()}  # fmt: skip
+    data["status"] = (dims, status.astype(str).reshape(sweep.shape))
+    data["error"] = (dims, errors.astype(str).reshape(sweep.shape))
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs.update({
+        "kind": "towopt sweep", "name": sweep.spec.name, "compute": sweep.spec.compute,
+        "sweep": json.dumps(sweep.spec.model_dump(mode="json")),
+        "base_scenario": json.dumps(sweep.base),
+        "cases": int(status.size), "ok": int(np.sum(status == "ok")),
+        "failed": int(np.sum(status == "failed")), "missing": int(np.sum(status == "missing")),
+        "median_case_seconds": float(np.median(case_times)) if case_times else 0.0,
+        "max_tension_limit": sweep.spec.limits.max_tension or 0.0,
+        "max_depth_limit": sweep.spec.limits.max_depth or 0.0,
+    })  # fmt: skip
+    write_dataset(ds, output)
+    return ds
