@@ -124,8 +124,11 @@ class Sweep:
                 parse_scenario(
                     scenario_data(self.base, path, value, source), f"{source}: {path} = {value}"
                 )
-        self.outputs = (list(STEADY_OUTPUTS) + (["body_turning_radius"] if spec.compute == "steady-turn" else [])
-                        if spec.compute != "simulation" else list(spec.simulation.outputs))  # fmt: skip
+        if spec.compute == "simulation":
+            self.outputs = list(spec.simulation.outputs)
+        else:
+            turning = ["body_turning_radius"] if spec.compute == "steady-turn" else []
+            self.outputs = list(STEADY_OUTPUTS) + turning
 
     def cases(self) -> list[tuple[int, dict]]:
         """(flat index, {path: value}) for every grid point, C order."""
