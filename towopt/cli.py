@@ -172,6 +172,32 @@ def _cmd_sweep(args) -> int:
     return 0 if a["missing"] == 0 else 3
 
 
+def _cmd_design(args) -> int:
+    from .design import DesignError, design
+
+    scenario = load_scenario(args.scenario)
+    system = build_system(scenario)
+    speed = None if args.speed_knots is None else args.speed_knots * KNOT
+    try:
+        result = design(system, args.target_depth, "depth", args.solve_for, speed,
+                        max_tension=args.max_tension)  # fmt: skip
+    except DesignError as exc:
+        raise ScenarioError(str(exc)) from None
+    res = result.steady
+    if args.json:
+        data = res.to_dict()
+        data[result.variable] = result.value
+        print(json.dumps(data, allow_nan=False))
+    else:
+        unit = (
+            "m (bare-section length, element count kept)" if result.variable == "length" else "m/s"
+        )
+        print(f"{result.variable} = {result.value:.3f} {unit} puts the body at {res.depth:.2f} m "
+              f"({result.evaluations} steady solves)")  # fmt: skip
+        print(_steady_table(res, scenario))
+    return 0
+
+
 def _cmd_codegen(args) -> int:
     from .codegen import build_program, generate_program
 
@@ -211,6 +237,15 @@ def parser() -> argparse.ArgumentParser:
     rn.add_argument("--resume", action="store_true",
                     help="continue the interrupted run saved in the -o file")  # fmt: skip
     rn.set_defaults(run=_cmd_run)
+    de = sub.add_parser("design", help="cable length or speed for a target body depth")
+    de.add_argument("scenario", help="scenario TOML file")
+    de.add_argument("--target-depth", type=_positive("--target-depth"), required=True, help="[m]")
+    de.add_argument("--solve-for", choices=["length", "speed"], default="length",
+                    help="the top section's length (default) or the tow speed")  # fmt: skip
+    de.add_argument("--speed-knots", type=_positive("--speed-knots"), help="tow speed [kn]")
+    de.add_argument("--max-tension", type=_positive("--max-tension"), help="at the tow point [N]")
+    de.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    de.set_defaults(run=_cmd_design)
     cg = sub.add_parser("codegen", help="write self-contained C for the scenario's simulation")
     cg.add_argument("scenario", help="scenario TOML file")
     cg.add_argument("--out", required=True, help="folder for the generated sources")

@@ -1,0 +1,68 @@
+"""Steady design and linearization (MODEL.md 10)."""
+
+import numpy as np
+import pytest
+
+from towopt import KNOT, build_system, load_scenario, solve_steady
+from towopt.design import DesignError, design
+from towopt.linearize import linearize
+
+from .test_against_string_frequencies import CM, EA, MU, RHO, STRAIN, D, L, taut
+
+PAPER = "scenarios/paper/cable460_straight.toml"
+
+
+@pytest.fixture(scope="module")
+def system():
+    return build_system(load_scenario(PAPER))
+
+
+def test_designed_length_reproduces_the_target_depth_when_solved_forward(system):
+    result = design(system, 300.0, solve_for="length", speed=10 * KNOT)
+    p = system.with_parameters(cable__sections__0__length=result.value)
+    forward = solve_steady(system, [10 * KNOT, 0, 0], p=p)
+    assert forward.depth == pytest.approx(300.0, abs=1e-3)
+    assert 335.0 < result.value < 500.0  # deeper than the paper cable's 288 m needs more cable
+
+
+def test_designed_speed_and_layback_targets(system):
+    fast = design(system, 250.0, solve_for="speed")
+    assert solve_steady(system, [fast.value, 0, 0]).depth == pytest.approx(250.0, abs=1e-3)
+    lay = design(system, 300.0, target="layback", solve_for="length", speed=10 * KNOT)
+    assert lay.steady.layback == pytest.approx(300.0, abs=1e-3)
+
+
+def test_unreachable_target_and_tension_bound_are_reported(system):
+    with pytest.raises(DesignError, match="unreachable.*reachable"):
+        design(system, 5000.0, solve_for="length", speed=10 * KNOT)
+    with pytest.raises(DesignError, match="exceeds max_tension"):
+        design(system, 400.0, solve_for="length", speed=10 * KNOT, max_tension=40000.0)
+
+
+def test_linear_model_matches_finite_differences_of_the_nonlinear_model(system):
+    lm = linearize(system)
+    z, u = lm.equilibrium, lm.inputs
+    assert np.abs(np.array(lm.dynamics(z, u))).max() < 1e-6  # the steady tow is an equilibrium
+
+    def f(zz, uu):
+        return np.array(lm.dynamics(zz, uu)).ravel()
+
+    h = 1e-6
+    A = np.array([(f(z + h * e, u) - f(z - h * e, u)) / (2 * h) for e in np.eye(z.size)]).T
+    B = np.array([(f(z, u + h * e) - f(z, u - h * e)) / (2 * h) for e in np.eye(2)]).T
+    np.testing.assert_allclose(lm.A, A, atol=1e-6 * np.abs(lm.A).max())
+    np.testing.assert_allclose(lm.B, B, atol=1e-6 * np.abs(lm.B).max())
+    assert lm.eigenvalues.real.max() < 1e-9  # towing is stable (one zero: the heading)
+
+
+@pytest.mark.parametrize("n", [6, 10])
+def test_taut_string_eigenvalues_are_the_discrete_string_frequencies(n):
+    lm = linearize(taut(n), velocity=[0.0, 0.0, 0.0])
+    T, m = EA * STRAIN, MU + CM * RHO * np.pi * D**2 / 4
+    h, h_s = L / n, L / n * (1 + STRAIN)
+    th = np.arange(1, n) * np.pi / n
+    transverse = np.sqrt((T / h_s) * (2 - 2 * np.cos(th)) / ((m * h / 6) * (4 + 2 * np.cos(th))))
+    freqs = np.sort(np.abs(lm.eigenvalues.imag[lm.eigenvalues.imag > 1e-9]))
+    for w in transverse:  # each transverse mode twice (y and z), no damping
+        assert np.sum(np.isclose(freqs, w, rtol=1e-6)) == 2
+    assert np.abs(lm.eigenvalues.real).max() < 1e-6
