@@ -89,14 +89,17 @@ def design(
     ends = [solve(lo), solve(hi)]
     values = [_measure(r, target) for r in ends]
     if not min(values) <= target_value <= max(values):
-        raise DesignError(f"target {target} {target_value:.2f} m is unreachable with {solve_for} in "
-                          f"[{lo:g}, {hi:g}] {unit}: reachable {min(values):.2f} to {max(values):.2f} m")  # fmt: skip
+        reach = f"reachable {min(values):.2f} to {max(values):.2f} m"
+        raise DesignError(f"target {target} {target_value:.2f} m is unreachable with "
+                          f"{solve_for} in [{lo:g}, {hi:g}] {unit}: {reach}")  # fmt: skip
     x = brentq(lambda v: _measure(solve(v), target) - target_value, lo, hi, xtol=tolerance * 1e-3,
                rtol=1e-10)  # fmt: skip
     res = solve(x)
     if abs(_measure(res, target) - target_value) > tolerance:
         raise DesignError(f"could not meet {target} {target_value} m within {tolerance} m")
     if max_tension is not None and res.tension_tow_point > max_tension:
-        raise DesignError(f"{solve_for} = {x:.3f} {unit} meets the target but the tow-point tension "
-                          f"{res.tension_tow_point:.0f} N exceeds max_tension = {max_tension:.0f} N")  # fmt: skip
+        tension = f"tension {res.tension_tow_point:.0f} N exceeds max_tension = {max_tension:.0f} N"
+        raise DesignError(
+            f"{solve_for} = {x:.3f} {unit} meets the target but the tow-point {tension}"
+        )
     return DesignResult(solve_for, float(x), res, state["count"])

@@ -65,8 +65,8 @@ def linearize(system: System, velocity=None, p: np.ndarray | None = None) -> Lin
     R = F(q_rel, w + V, a_rel + A0, ca.vertcat(0, 0, 0, v0, a0), p)
     # z_dot = [w; a_rel(z, u); r] with R(z, u, a_rel) = 0. At the equilibrium R = 0, so
     # d a_rel = -M^-1 (dR/dz dz + dR/du du): only Jacobians of R are needed.
-    parts = ca.Function("linear_parts", [z, u, a_rel],
-                        [ca.jacobian(R, a_rel), ca.jacobian(R, z), ca.jacobian(R, u), R])  # fmt: skip
+    blocks = [ca.jacobian(R, a_rel), ca.jacobian(R, z), ca.jacobian(R, u), R]
+    parts = ca.Function("linear_parts", [z, u, a_rel], blocks)
     Zm, Um = ca.MX.sym("z", 2 * n + 1), ca.MX.sym("u", 2)
     M_, _, _, R_ = parts(Zm, Um, ca.MX.zeros(n))
     f = ca.Function("towed_dynamics", [Zm, Um],
