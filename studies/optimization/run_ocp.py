@@ -1,0 +1,105 @@
+"""Optimal control studies: (a) the fastest U-turn keeping the body depth within +-dz, and
+(c) the fastest depth change by speed alone, on the 460 m paper cable (12 elements + body),
+each re-simulated with the time integrator. Also the linearized modes and a design chart.
+
+Run: python studies/optimization/run_ocp.py [--intervals N]
+Writes studies/optimization/REPORT.md and figures/.
+"""
+
+import math
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from towopt import KNOT, build_system, load_scenario  # noqa: E402
+from towopt.linearize import linearize  # noqa: E402
+from towopt.ocp import Problem, optimize, resimulate  # noqa: E402
+
+HERE = Path(__file__).parent
+SCENARIO = HERE.parents[1] / "scenarios/paper/cable460_straight.toml"
+
+
+def main():
+    n = int(sys.argv[sys.argv.index("--intervals") + 1]) if "--intervals" in sys.argv else 100
+    system = build_system(load_scenario(SCENARIO))
+    (HERE / "figures").mkdir(exist_ok=True)
+    lines = ["# Optimization studies (460 m paper cable at 10 kn, 12 elements + rigid body)", "",
+             "Newmark-consistent transcription (average acceleration, as the simulator), IPOPT with",
+             "exact Hessian (MUMPS scaling off). Every solution is re-simulated with the time",
+             "integrator from the optimized ship track (quintic-spline fit of its positions).", "",
+             "| problem | intervals | variables | constraints | IPOPT iterations | wall [s] | status |"
+             " optimum | re-simulation: max depth diff [m] | max body tension diff [N] |",
+             "|---|---:|---:|---:|---:|---:|---|---|---:|---:|"]  # fmt: skip
+    problems = {"(a) fastest U-turn, depth within +-2 m": Problem("uturn", depth_band=2.0, intervals=n),
+                "(c) fastest 20 m depth increase by speed alone": Problem("depth", depth_change=20.0, intervals=n)}  # fmt: skip
+    for label, problem in problems.items():
+        res = optimize(system, problem, print_level=0)
+        sim = resimulate(system, res)
+        dz = np.abs(sim.body_depth - res.body_depth).max()
+        # body tension along the optimizer's trajectory, from the same observation function
+        from towopt.results import observe_samples
+        from towopt.towpath import track_path
+
+        track = track_path(np.column_stack([res.time, res.ship[:, 0], res.ship[:, 1], 0 * res.time]))
+        obs = observe_samples(system, res.time, res.q, res.v, res.a, track, system.parameters)
+        dT = np.abs(sim.tension_body - obs["tension"][:, -1]).max()
+        lines.append(f"| {label} | {n} | {res.n_variables} | {res.n_constraints} | {res.iterations} |"
+                     f" {res.wall_time:.1f} | {res.status} | T = {res.final_time:.1f} s | {dz:.2e} | {dT:.1f} |")  # fmt: skip
+        print(lines[-1], flush=True)
+        fig, axes = plt.subplots(2, 2, figsize=(11, 7))
+        axes[0, 0].plot(res.time, res.speed / KNOT)
+        axes[0, 0].set_ylabel("ship speed [kn]")
+        axes[0, 1].plot(res.time, np.degrees(res.turn_rate))
+        axes[0, 1].set_ylabel("heading rate [deg/s]")
+        axes[1, 0].plot(res.time, res.body_depth, label="optimizer")
+        axes[1, 0].plot(sim.time, sim.body_depth, "--", label="re-simulation")
+        if problem.kind == "uturn":
+            for s in (-1, 1):
+                axes[1, 0].axhline(res.body_depth[0] + s * problem.depth_band, color="r", lw=0.8)
+        axes[1, 0].set_ylabel("body depth [m]")
+        axes[1, 0].invert_yaxis()
+        axes[1, 0].legend()
+        axes[1, 1].plot(res.ship[:, 1], res.ship[:, 0], label="ship")
+        axes[1, 1].plot(sim.body_position[:, 1], sim.body_position[:, 0], label="body (re-simulated)")
+        axes[1, 1].set_aspect("equal", adjustable="datalim")
+        axes[1, 1].legend()
+        for a in axes.ravel():
+            a.grid(alpha=0.3)
+        for a in axes[1, :1]:
+            a.set_xlabel("time [s]")
+        fig.suptitle(label)
+        fig.tight_layout()
+        fig.savefig(HERE / "figures" / f"ocp_{problem.kind}.png", dpi=110)
+        plt.close(fig)
+    lm = linearize(system)
+    modes = lm.modes()
+    lines += ["", "## Linearized modes about the steady tow (inputs: ship speed, heading rate)", "",
+              f"{lm.A.shape[0]} states; max real part of the eigenvalues {lm.eigenvalues.real.max():.2e} (stable; one",
+              "zero eigenvalue: the ship heading). Slowest modes:", "",
+              "| natural frequency [rad/s] | damping ratio | real part [1/s] |", "|---:|---:|---:|"]  # fmt: skip
+    lines += [f"| {w:.4f} | {z:.3f} | {r:.4f} |" for w, z, r in modes[:10]]
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ev = lm.eigenvalues
+    ax.plot(ev.real, ev.imag, "x")
+    ax.set_xscale("symlog", linthresh=1e-2)
+    ax.set_xlabel("real part [1/s]")
+    ax.set_ylabel("imaginary part [rad/s]")
+    ax.grid(alpha=0.3)
+    ax.set_title("eigenvalues of the linearized tow (460 m, 10 kn)")
+    fig.tight_layout()
+    fig.savefig(HERE / "figures" / "eigenvalues.png", dpi=110)
+    plt.close(fig)
+    lines += ["", "Figures: `figures/ocp_uturn.png`, `figures/ocp_depth.png`, `figures/eigenvalues.png`.",
+              "Design charts (depth and tension vs speed for several cable lengths):",
+              "`towopt sweep scenarios/sweeps/paper460_envelope.toml -o envelope.nc && towopt plot envelope.nc`.", ""]  # fmt: skip
+    (HERE / "REPORT.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

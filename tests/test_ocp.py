@@ -1,0 +1,59 @@
+"""Ship-manoeuvre optimal control (MODEL.md 10) on a small problem: consistency with the
+simulator and sensible optima."""
+
+import math
+
+import numpy as np
+import pytest
+
+from towopt import build_system, load_scenario
+from towopt.ocp import Problem, ShipLimits, optimize, resimulate
+
+SHORT = "scenarios/paper/cable125_straight.toml"
+
+
+@pytest.fixture(scope="module")
+def system():
+    return build_system(load_scenario(SHORT))
+
+
+def _replay(system, n, T=120.0):
+    t = np.linspace(0.0, T, n + 1)
+    U0 = float(np.linalg.norm(system.scenario.initial_tow_velocity))
+    r = np.radians(0.5) * np.clip(t / 30.0, 0.0, 1.0)
+    controls = np.column_stack([np.full(n + 1, U0), r])
+    res = optimize(system, Problem(kind="replay", intervals=n, controls=controls, duration=T))
+    assert res.success, res.status
+    return res, resimulate(system, res)
+
+
+def test_with_the_controls_fixed_the_transcription_is_a_simulation(system):
+    errors = []
+    for n in (20, 40):
+        res, sim = _replay(system, n)
+        errors.append(np.abs(sim.body_depth - res.body_depth).max())
+        np.testing.assert_allclose(sim.q[:, :3], res.q[:, :3], atol=0.05)  # the first node
+    assert errors[1] < errors[0] / 2.5  # the mismatch is discretization (of the ship path)
+    assert errors[1] < 2e-3  # [m]
+
+
+def test_fastest_uturn_converges_and_gets_faster_when_the_turn_rate_bound_is_relaxed(system):
+    times = []
+    for rate in (0.8, 1.2):
+        limits = ShipLimits(turn_rate_max=math.radians(rate))
+        res = optimize(system, Problem(kind="uturn", intervals=24, depth_band=2.0, limits=limits))
+        assert res.success, res.status
+        assert res.ship[-1, 2] == pytest.approx(math.pi, abs=1e-6)
+        assert np.all(np.abs(res.body_depth - res.body_depth[0]) <= 2.0 + 1e-6)
+        assert np.abs(res.turn_rate).max() <= math.radians(rate) + 1e-8
+        times.append(res.final_time)
+    assert times[1] < times[0]
+    # turning at the bound most of the way: T is close to pi / r_max plus the rate ramps
+    assert times[0] < math.pi / math.radians(0.8) * 1.3
+
+
+def test_fastest_depth_change_by_speed_alone(system):
+    res = optimize(system, Problem(kind="depth", depth_change=8.0, intervals=24))
+    assert res.success, res.status
+    assert res.body_depth[-1] - res.body_depth[0] == pytest.approx(8.0, abs=1e-6)
+    assert np.all(res.turn_rate == 0) and res.speed[-1] < res.speed[0]  # slow down to sink

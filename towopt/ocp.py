@@ -1,0 +1,252 @@
+"""Ship-manoeuvre optimal control on the full cable-body dynamics, solved with IPOPT.
+
+Transcription: Newmark-consistent (average acceleration, the integrator the simulator uses)
+on N intervals of length h = T/N, T free or fixed. Unknowns at every node k: the
+generalized coordinates q_k, rates v_k, accelerations a_k, the ship's position X_k, Y_k and
+heading psi_k, and the controls: ship speed U_k [m/s] and heading rate r_k [rad/s]. Equality
+constraints: the equations of motion R(q_k, v_k, a_k, tow_k) = 0 at every node, the Newmark
+relations between nodes, and the ship's kinematics (trapezoidal); the tow point moves at
+U (cos psi, sin psi, 0) and accelerates at U r (-sin psi, cos psi, 0) + dU/dt (cos psi,
+sin psi, 0), dU/dt by differences of U. Bounds on U and r, rate limits on both, and the
+problem's own constraints (body depth band, final heading, final depth). Exact derivatives
+and Hessian from CasADi; warm start from a simulation of a feasible manoeuvre.
+"""
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from .frames import KNOT
+from .integrators import Newmark
+from .simulate import Simulator
+from .steady import solve_steady
+from .system import System
+from .towpath import Leg, legs_path
+
+
+@dataclass(frozen=True)
+class ShipLimits:
+    speed_min: float = 2.0 * KNOT  # [m/s]
+    speed_max: float = 15.0 * KNOT  # [m/s]
+    turn_rate_max: float = math.radians(1.0)  # [rad/s]
+    acceleration_max: float = 0.05  # |dU/dt| [m/s^2]
+    turn_acceleration_max: float = math.radians(0.05)  # |dr/dt| [rad/s^2]
+
+
+@dataclass
+class Problem:
+    """What to optimize. kind "uturn": the fastest heading change of `heading_change` [rad]
+    with the body depth within +- depth_band [m] of its initial value; kind "depth": the
+    fastest change of the body depth by `depth_change` [m] by speed alone (r = 0)."""
+
+    kind: str = "uturn"
+    heading_change: float = math.pi
+    depth_band: float = 5.0
+    depth_change: float = 20.0
+    intervals: int = 100
+    limits: ShipLimits = field(default_factory=ShipLimits)
+    # kind "replay": no freedom; the controls (speed, turn rate at the N+1 nodes) and the
+    # duration are given: the transcription must then reproduce a simulation
+    controls: np.ndarray | None = None  # [N+1, 2]
+    duration: float | None = None  # [s]
+
+
+@dataclass
+class OCPResult:
+    time: np.ndarray  # [N+1] s
+    q: np.ndarray  # [N+1, nq]
+    v: np.ndarray
+    a: np.ndarray
+    ship: np.ndarray  # [N+1, 3] X, Y [m], heading [rad]
+    speed: np.ndarray  # [N+1] m/s
+    turn_rate: np.ndarray  # [N+1] rad/s
+    body_depth: np.ndarray  # [N+1] m
+    final_time: float
+    status: str
+    iterations: int
+    wall_time: float
+    n_variables: int
+    n_constraints: int
+    success: bool
+
+
+def _body_depth_index(system: System) -> int:
+    lay = system.layout
+    return lay.body_slice.start + 2 if lay.is_rigid else 3 * lay.n_free_nodes - 1
+
+
+def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
+             print_level: int = 0, max_iter: int = 300) -> OCPResult:  # fmt: skip
+    """Solve the problem from the steady straight tow at the scenario's initial speed."""
+    p = system.parameters if p is None else np.asarray(p, float)
+    N, n, lim = problem.intervals, system.nq, problem.limits
+    U0 = float(np.linalg.norm(system.scenario.initial_tow_velocity))
+    steady = solve_steady(system, [U0, 0.0, 0.0], p=p, raise_on_failure=True)
+    iz = _body_depth_index(system)
+    z0 = steady.q[iz]
+
+    # --- warm start: simulate a feasible manoeuvre on the same grid ----------------------
+    guess_T, ship_guess, U_guess, r_guess, sim = _warm_start(system, problem, steady, U0, p)
+
+    # --- NLP ---------------------------------------------------------------------------
+    T = ca.MX.sym("T")
+    Q, V, A = (ca.MX.sym(s, n, N + 1) for s in "QVA")
+    S = ca.MX.sym("ship", 3, N + 1)  # X, Y, psi
+    C = ca.MX.sym("controls", 2, N + 1)  # U, r
+    h = T / N
+    U, r, psi = C[0, :], C[1, :], S[2, :]
+    dU = ca.horzcat(C[0, 1] - C[0, 0], (C[0, 2:] - C[0, :-2]) / 2, C[0, -1] - C[0, -2]) / h
+    c, s = ca.cos(psi), ca.sin(psi)
+    zero = ca.MX.zeros(1, N + 1)
+    tow = ca.vertcat(S[0, :], S[1, :], zero, U * c, U * s, zero,
+                     dU * c - U * r * s, dU * s + U * r * c, zero)  # fmt: skip
+    F = system.residual_sx.map(N + 1)
+    R = F(Q, V, A, tow, p)
+    g = [ca.vec(R[:, 1:])]  # node 0 is the steady state, consistent by construction
+    g.append(ca.vec(Q[:, 1:] - Q[:, :-1] - h * V[:, :-1] - h**2 / 4 * (A[:, :-1] + A[:, 1:])))
+    g.append(ca.vec(V[:, 1:] - V[:, :-1] - h / 2 * (A[:, :-1] + A[:, 1:])))
+    g.append(ca.vec(S[0, 1:] - S[0, :-1] - h / 2 * (U[:-1] * c[:-1] + U[1:] * c[1:])))
+    g.append(ca.vec(S[1, 1:] - S[1, :-1] - h / 2 * (U[:-1] * s[:-1] + U[1:] * s[1:])))
+    g.append(ca.vec(S[2, 1:] - S[2, :-1] - h / 2 * (r[:-1] + r[1:])))
+    lbg = [0.0] * sum(e.numel() for e in g)
+    ubg = list(lbg)
+    rate = [ca.vec(C[0, 1:] - C[0, :-1]) / h, ca.vec(C[1, 1:] - C[1, :-1]) / h]
+    g += rate
+    lbg += [-lim.acceleration_max] * N + [-lim.turn_acceleration_max] * N
+    ubg += [lim.acceleration_max] * N + [lim.turn_acceleration_max] * N
+    depth = Q[iz, :]
+    if problem.kind == "uturn":
+        g += [ca.vec(depth - z0), S[2, -1] - problem.heading_change]
+        lbg += [-problem.depth_band] * (N + 1) + [0.0]
+        ubg += [problem.depth_band] * (N + 1) + [0.0]
+    elif problem.kind == "depth":
+        g += [depth[-1] - z0 - problem.depth_change]
+        lbg += [0.0]
+        ubg += [0.0]
+    elif problem.kind != "replay":
+        raise ValueError(f"problem kind must be 'uturn', 'depth' or 'replay', not {problem.kind!r}")
+    x = ca.vertcat(T, ca.vec(Q), ca.vec(V), ca.vec(A), ca.vec(S), ca.vec(C))
+    nx = x.numel()
+    lbx, ubx = np.full(nx, -np.inf), np.full(nx, np.inf)
+
+    def fix(block_start, values):  # the first column (node 0) of a block
+        lbx[block_start : block_start + len(values)] = values
+        ubx[block_start : block_start + len(values)] = values
+
+    offs = {"T": 0, "Q": 1, "V": 1 + n * (N + 1), "A": 1 + 2 * n * (N + 1),
+            "S": 1 + 3 * n * (N + 1), "C": 1 + 3 * n * (N + 1) + 3 * (N + 1)}  # fmt: skip
+    lbx[0], ubx[0] = 10.0, 20000.0
+    fix(offs["Q"], steady.q)
+    fix(offs["V"], system.translation_velocity([U0, 0, 0]))
+    fix(offs["A"], np.zeros(n))
+    fix(offs["S"], [0.0, 0.0, 0.0])
+    c0 = offs["C"]
+    lbx[c0 : c0 + 2 * (N + 1) : 2] = lim.speed_min
+    ubx[c0 : c0 + 2 * (N + 1) : 2] = lim.speed_max
+    lbx[c0 + 1 : c0 + 2 * (N + 1) : 2] = -lim.turn_rate_max
+    ubx[c0 + 1 : c0 + 2 * (N + 1) : 2] = lim.turn_rate_max
+    lbx[c0], ubx[c0] = U0, U0  # the run starts at the steady tow
+    lbx[c0 + 1], ubx[c0 + 1] = 0.0, 0.0
+    if problem.kind == "depth":  # by speed alone
+        lbx[c0 + 1 : c0 + 2 * (N + 1) : 2] = 0.0
+        ubx[c0 + 1 : c0 + 2 * (N + 1) : 2] = 0.0
+    if problem.kind == "replay":
+        lbx[0] = ubx[0] = problem.duration
+        lbx[c0 : c0 + 2 * (N + 1)] = ubx[c0 : c0 + 2 * (N + 1)] = np.ravel(problem.controls)
+    x0 = np.concatenate([[guess_T], sim.q.T.ravel(order="F"), sim.v.T.ravel(order="F"),
+                         sim.a.T.ravel(order="F"), ship_guess.T.ravel(order="F"),
+                         np.vstack([U_guess, r_guess]).ravel(order="F")])  # fmt: skip
+    options = {
+        "ipopt.print_level": print_level,
+        "print_time": False,
+        "ipopt.mumps_permuting_scaling": 0,
+        "ipopt.mumps_scaling": 0,
+        "ipopt.max_iter": max_iter,
+        "ipopt.tol": 1e-8,
+    }
+    solver = ca.nlpsol("ship_ocp", "ipopt", {"x": x, "f": T, "g": ca.vertcat(*g)}, options)
+    t0 = time.perf_counter()
+    sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=np.array(lbg), ubg=np.array(ubg))
+    wall = time.perf_counter() - t0
+    stats = solver.stats()
+    xs = np.array(sol["x"]).ravel()
+
+    def block(name, rows):
+        start = offs[name]
+        return xs[start : start + rows * (N + 1)].reshape(N + 1, rows)
+
+    Tf = float(xs[0])
+    q = block("Q", n)
+    controls = block("C", 2)
+    return OCPResult(
+        time=np.linspace(0.0, Tf, N + 1), q=q, v=block("V", n), a=block("A", n),
+        ship=block("S", 3), speed=controls[:, 0], turn_rate=controls[:, 1],
+        body_depth=q[:, iz], final_time=Tf, status=str(stats.get("return_status")),
+        iterations=int(stats.get("iter_count", 0)), wall_time=wall, n_variables=nx,
+        n_constraints=len(lbg), success=bool(stats.get("success")),
+    )  # fmt: skip
+
+
+def _warm_start(system, problem, steady, U0, p):
+    """A simulation of a feasible manoeuvre on the transcription's grid: a gentle turn at
+    the initial speed (uturn), or a speed change (depth)."""
+    N, lim = problem.intervals, problem.limits
+    if problem.kind == "replay":
+        T = problem.duration
+        path = _controls_path(problem.controls, T)
+    elif problem.kind == "uturn":
+        rate = 0.5 * lim.turn_rate_max
+        T = problem.heading_change / rate + 60.0
+        radius = U0 / rate
+        path = legs_path(
+            [Leg(U0 * 30.0), Leg(radius * problem.heading_change, radius, 1)], U0, 0.0, 30.0
+        )
+    else:
+        target = lim.speed_min if problem.depth_change > 0 else lim.speed_max
+        T = abs(target - U0) / (0.5 * lim.acceleration_max) + 120.0
+        path = legs_path([Leg(1e6)], U0, 0.0, abs(target - U0) / (0.5 * lim.acceleration_max),
+                         speed_changes=((0.0, target),))  # fmt: skip
+    sim = Simulator(system, path, Newmark(), 1, p=p)
+    initial = (steady.q, system.translation_velocity([U0, 0, 0]), np.zeros(system.nq))
+    run = sim.run(T, T / N, initial=initial)
+    states = np.array([np.concatenate(path.state(t)) for t in run.time])
+    heading = np.unwrap(np.arctan2(states[:, 4], states[:, 3]))
+    speed = np.linalg.norm(states[:, 3:5], axis=1)
+    turn = np.gradient(heading, run.time)
+    ship = np.column_stack([states[:, 0], states[:, 1], heading])
+    return T, ship, speed, turn, run
+
+
+def _controls_path(controls, T):
+    """The ship path of piecewise-linear speed and turn-rate controls on a uniform grid,
+    integrated finely (for warm starts and replays)."""
+    from .towpath import track_path
+
+    n = len(controls) - 1
+    fine = np.linspace(0.0, T, 20 * n + 1)
+    grid = np.linspace(0.0, T, n + 1)
+    U, r = np.interp(fine, grid, controls[:, 0]), np.interp(fine, grid, controls[:, 1])
+    dt = fine[1] - fine[0]
+    psi = np.concatenate([[0.0], np.cumsum((r[1:] + r[:-1]) / 2 * dt)])
+    X = np.concatenate(
+        [[0.0], np.cumsum((U[1:] * np.cos(psi[1:]) + U[:-1] * np.cos(psi[:-1])) / 2 * dt)]
+    )
+    Y = np.concatenate(
+        [[0.0], np.cumsum((U[1:] * np.sin(psi[1:]) + U[:-1] * np.sin(psi[:-1])) / 2 * dt)]
+    )
+    return track_path(np.column_stack([fine, X, Y, np.zeros_like(fine)]))
+
+
+def resimulate(system: System, result: OCPResult, p: np.ndarray | None = None):
+    """Run the time integrator with the optimized ship track (its positions fitted by the
+    recorded-track spline) from the same steady start; returns the SimulationResult."""
+    from .towpath import track_path
+
+    track = track_path(np.column_stack([result.time, result.ship[:, 0], result.ship[:, 1],
+                                        np.zeros(len(result.time))]))  # fmt: skip
+    sim = Simulator(system, track, Newmark(), 1, p=p)
+    initial = (result.q[0], result.v[0], result.a[0])
+    return sim.run(result.final_time, result.final_time / (len(result.time) - 1), initial=initial)
