@@ -28,13 +28,14 @@ def _replay(system, n, T=120.0):
 
 
 def test_with_the_controls_fixed_the_transcription_is_a_simulation(system):
-    errors = []
+    # the transcription is Newmark's on the same grid, the cable and the tow point alike: the
+    # time integrator driven by the optimizer's tow point states reproduces it to the solvers'
+    # tolerances, not just to discretization accuracy
     for n in (20, 40):
         res, sim = _replay(system, n)
-        errors.append(np.abs(sim.body_depth - res.body_depth).max())
-        np.testing.assert_allclose(sim.q[:, :3], res.q[:, :3], atol=0.05)  # the first node
-    assert errors[1] < errors[0] / 2.5  # the mismatch is discretization (of the ship path)
-    assert errors[1] < 2e-3  # [m]
+        assert np.abs(sim.body_depth - res.body_depth).max() < 1e-6
+        np.testing.assert_allclose(sim.q, res.q, atol=1e-6)
+        assert res.ship[-1, 2] == pytest.approx(np.radians(0.5) * (120.0 - 15.0), rel=1e-6)
 
 
 def test_fastest_uturn_converges_and_gets_faster_when_the_turn_rate_bound_is_relaxed(system):

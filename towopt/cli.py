@@ -198,6 +198,35 @@ def _cmd_design(args) -> int:
     return 0
 
 
+def _cmd_optimize(args) -> int:
+    from pathlib import Path
+
+    from .ocp import load_problem, optimize, resimulate
+
+    spec, problem = load_problem(args.problem)
+    scenario = load_scenario(Path(args.problem).parent / spec.scenario)
+    system = build_system(scenario)
+    res = optimize(system, problem)
+    if not res.success:
+        raise SteadyError(f"optimization did not converge: IPOPT {res.status} after "
+                          f"{res.iterations} iterations")  # fmt: skip
+    sim = resimulate(system, res)
+    dz = float(np.abs(sim.body_depth - res.body_depth).max())
+    summary = {"kind": spec.kind, "final_time": res.final_time, "iterations": res.iterations,
+               "wall_time": res.wall_time, "variables": res.n_variables,
+               "constraints": res.n_constraints, "status": res.status,
+               "resimulation_max_depth_difference": dz,
+               "time": res.time.tolist(), "speed": res.speed.tolist(),
+               "turn_rate": res.turn_rate.tolist(), "body_depth": res.body_depth.tolist()}  # fmt: skip
+    if args.json:
+        print(json.dumps(summary, allow_nan=False))
+    else:
+        print(f"{scenario.name}: {spec.kind} optimum T = {res.final_time:.1f} s "
+              f"({res.iterations} IPOPT iterations, {res.wall_time:.1f} s, {res.n_variables} "
+              f"variables); re-simulated body depth within {dz:.2e} m")  # fmt: skip
+    return 0
+
+
 def _cmd_codegen(args) -> int:
     from .codegen import build_program, generate_program
 
@@ -246,6 +275,10 @@ def parser() -> argparse.ArgumentParser:
     de.add_argument("--max-tension", type=_positive("--max-tension"), help="at the tow point [N]")
     de.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     de.set_defaults(run=_cmd_design)
+    op = sub.add_parser("optimize", help="ship-manoeuvre optimal control (IPOPT)")
+    op.add_argument("problem", help="problem TOML file")
+    op.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    op.set_defaults(run=_cmd_optimize)
     cg = sub.add_parser("codegen", help="write self-contained C for the scenario's simulation")
     cg.add_argument("scenario", help="scenario TOML file")
     cg.add_argument("--out", required=True, help="folder for the generated sources")

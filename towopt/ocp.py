@@ -15,16 +15,18 @@ and Hessian from CasADi; warm start from a simulation of a feasible manoeuvre.
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Annotated, Literal
 
 import casadi as ca
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
 
 from .frames import KNOT
 from .integrators import Newmark
 from .simulate import Simulator
 from .steady import solve_steady
 from .system import System
-from .towpath import Leg, legs_path
+from .towpath import Leg, legs_path, sampled_path
 
 
 @dataclass(frozen=True)
@@ -63,6 +65,7 @@ class OCPResult:
     ship: np.ndarray  # [N+1, 3] X, Y [m], heading [rad]
     speed: np.ndarray  # [N+1] m/s
     turn_rate: np.ndarray  # [N+1] rad/s
+    tow_acceleration: np.ndarray  # [N+1, 2] m/s^2, horizontal
     body_depth: np.ndarray  # [N+1] m
     final_time: float
     status: str
@@ -71,6 +74,50 @@ class OCPResult:
     n_variables: int
     n_constraints: int
     success: bool
+
+
+class ProblemFile(BaseModel):
+    """An optimal control problem file (TOML): the scenario, the problem and the limits."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+    scenario: str  # relative to the problem file
+    kind: Literal["uturn", "depth"] = "uturn"
+    intervals: Annotated[int, Field(ge=2, le=2000)] = 100
+    heading_change_deg: Annotated[float, Field(gt=0, le=720)] = 180.0
+    depth_band: Annotated[float, Field(gt=0)] = 2.0  # [m]
+    depth_change: float = 20.0  # [m], + deeper
+    speed_min_knots: Annotated[float, Field(gt=0)] = 2.0
+    speed_max_knots: Annotated[float, Field(gt=0)] = 15.0
+    turn_rate_max_deg_s: Annotated[float, Field(gt=0)] = 1.0
+    acceleration_max: Annotated[float, Field(gt=0)] = 0.05  # [m/s^2]
+    turn_acceleration_max_deg_s2: Annotated[float, Field(gt=0)] = 0.05
+
+
+def load_problem(path) -> tuple[ProblemFile, Problem]:
+    """Read a problem file; ScenarioError names the field on bad input."""
+    import tomllib
+    from pathlib import Path
+
+    from pydantic import ValidationError
+
+    from .scenario import ScenarioError, _describe
+
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_bytes().decode("utf-8"))
+        spec = ProblemFile.model_validate(data)
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such problem file") from None
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise ScenarioError(f"{path}: not valid UTF-8 TOML ({exc})") from None
+    except ValidationError as exc:
+        raise ScenarioError(f"{path}: " + "; ".join(_describe(e) for e in exc.errors())) from None
+    limits = ShipLimits(spec.speed_min_knots * KNOT, spec.speed_max_knots * KNOT,
+                        math.radians(spec.turn_rate_max_deg_s), spec.acceleration_max,
+                        math.radians(spec.turn_acceleration_max_deg_s2))  # fmt: skip
+    problem = Problem(spec.kind, math.radians(spec.heading_change_deg), spec.depth_band,
+                      spec.depth_change, spec.intervals, limits)  # fmt: skip
+    return spec, problem
 
 
 def _body_depth_index(system: System) -> int:
@@ -89,20 +136,21 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
     z0 = steady.q[iz]
 
     # --- warm start: simulate a feasible manoeuvre on the same grid ----------------------
-    guess_T, ship_guess, U_guess, r_guess, sim = _warm_start(system, problem, steady, U0, p)
+    guess_T, ship_guess, U_guess, r_guess, accel_guess, sim = _warm_start(
+        system, problem, steady, U0, p
+    )
 
     # --- NLP ---------------------------------------------------------------------------
     T = ca.MX.sym("T")
     Q, V, A = (ca.MX.sym(s, n, N + 1) for s in "QVA")
     S = ca.MX.sym("ship", 3, N + 1)  # X, Y, psi
     C = ca.MX.sym("controls", 2, N + 1)  # U, r
+    W = ca.MX.sym("tow_acceleration", 2, N + 1)  # horizontal, Newmark-consistent
     h = T / N
     U, r, psi = C[0, :], C[1, :], S[2, :]
-    dU = ca.horzcat(C[0, 1] - C[0, 0], (C[0, 2:] - C[0, :-2]) / 2, C[0, -1] - C[0, -2]) / h
     c, s = ca.cos(psi), ca.sin(psi)
     zero = ca.MX.zeros(1, N + 1)
-    tow = ca.vertcat(S[0, :], S[1, :], zero, U * c, U * s, zero,
-                     dU * c - U * r * s, dU * s + U * r * c, zero)  # fmt: skip
+    tow = ca.vertcat(S[0, :], S[1, :], zero, U * c, U * s, zero, W[0, :], W[1, :], zero)
     F = system.residual_sx.map(N + 1)
     R = F(Q, V, A, tow, p)
     g = [ca.vec(R[:, 1:])]  # node 0 is the steady state, consistent by construction
@@ -111,6 +159,8 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
     g.append(ca.vec(S[0, 1:] - S[0, :-1] - h / 2 * (U[:-1] * c[:-1] + U[1:] * c[1:])))
     g.append(ca.vec(S[1, 1:] - S[1, :-1] - h / 2 * (U[:-1] * s[:-1] + U[1:] * s[1:])))
     g.append(ca.vec(S[2, 1:] - S[2, :-1] - h / 2 * (r[:-1] + r[1:])))
+    for vel, acc in ((U * c, W[0, :]), (U * s, W[1, :])):  # tow point: Newmark, like the cable
+        g.append(ca.vec(vel[1:] - vel[:-1] - h / 2 * (acc[:-1] + acc[1:])))
     lbg = [0.0] * sum(e.numel() for e in g)
     ubg = list(lbg)
     rate = [ca.vec(C[0, 1:] - C[0, :-1]) / h, ca.vec(C[1, 1:] - C[1, :-1]) / h]
@@ -128,7 +178,7 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
         ubg += [0.0]
     elif problem.kind != "replay":
         raise ValueError(f"problem kind must be 'uturn', 'depth' or 'replay', not {problem.kind!r}")
-    x = ca.vertcat(T, ca.vec(Q), ca.vec(V), ca.vec(A), ca.vec(S), ca.vec(C))
+    x = ca.vertcat(T, ca.vec(Q), ca.vec(V), ca.vec(A), ca.vec(S), ca.vec(C), ca.vec(W))
     nx = x.numel()
     lbx, ubx = np.full(nx, -np.inf), np.full(nx, np.inf)
 
@@ -137,12 +187,14 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
         ubx[block_start : block_start + len(values)] = values
 
     offs = {"T": 0, "Q": 1, "V": 1 + n * (N + 1), "A": 1 + 2 * n * (N + 1),
-            "S": 1 + 3 * n * (N + 1), "C": 1 + 3 * n * (N + 1) + 3 * (N + 1)}  # fmt: skip
+            "S": 1 + 3 * n * (N + 1), "C": 1 + 3 * n * (N + 1) + 3 * (N + 1),
+            "W": 1 + 3 * n * (N + 1) + 5 * (N + 1)}  # fmt: skip
     lbx[0], ubx[0] = 10.0, 20000.0
     fix(offs["Q"], steady.q)
     fix(offs["V"], system.translation_velocity([U0, 0, 0]))
     fix(offs["A"], np.zeros(n))
     fix(offs["S"], [0.0, 0.0, 0.0])
+    fix(offs["W"], [0.0, 0.0])
     c0 = offs["C"]
     lbx[c0 : c0 + 2 * (N + 1) : 2] = lim.speed_min
     ubx[c0 : c0 + 2 * (N + 1) : 2] = lim.speed_max
@@ -158,7 +210,8 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
         lbx[c0 : c0 + 2 * (N + 1)] = ubx[c0 : c0 + 2 * (N + 1)] = np.ravel(problem.controls)
     x0 = np.concatenate([[guess_T], sim.q.T.ravel(order="F"), sim.v.T.ravel(order="F"),
                          sim.a.T.ravel(order="F"), ship_guess.T.ravel(order="F"),
-                         np.vstack([U_guess, r_guess]).ravel(order="F")])  # fmt: skip
+                         np.vstack([U_guess, r_guess]).ravel(order="F"),
+                         accel_guess.T.ravel(order="F")])  # fmt: skip
     options = {
         "ipopt.print_level": print_level,
         "print_time": False,
@@ -184,6 +237,7 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
     return OCPResult(
         time=np.linspace(0.0, Tf, N + 1), q=q, v=block("V", n), a=block("A", n),
         ship=block("S", 3), speed=controls[:, 0], turn_rate=controls[:, 1],
+        tow_acceleration=block("W", 2),
         body_depth=q[:, iz], final_time=Tf, status=str(stats.get("return_status")),
         iterations=int(stats.get("iter_count", 0)), wall_time=wall, n_variables=nx,
         n_constraints=len(lbg), success=bool(stats.get("success")),
@@ -217,7 +271,7 @@ def _warm_start(system, problem, steady, U0, p):
     speed = np.linalg.norm(states[:, 3:5], axis=1)
     turn = np.gradient(heading, run.time)
     ship = np.column_stack([states[:, 0], states[:, 1], heading])
-    return T, ship, speed, turn, run
+    return T, ship, speed, turn, states[:, 6:8], run
 
 
 def _controls_path(controls, T):
@@ -240,13 +294,19 @@ def _controls_path(controls, T):
     return track_path(np.column_stack([fine, X, Y, np.zeros_like(fine)]))
 
 
-def resimulate(system: System, result: OCPResult, p: np.ndarray | None = None):
-    """Run the time integrator with the optimized ship track (its positions fitted by the
-    recorded-track spline) from the same steady start; returns the SimulationResult."""
-    from .towpath import track_path
+def tow_states(result: OCPResult) -> np.ndarray:
+    """The optimizer's tow point state (x, v, a) [N+1, 9] at its nodes."""
+    U, psi = result.speed, result.ship[:, 2]
+    zero = np.zeros_like(U)
+    return np.column_stack([result.ship[:, 0], result.ship[:, 1], zero, U * np.cos(psi),
+                            U * np.sin(psi), zero, result.tow_acceleration, zero])  # fmt: skip
 
-    track = track_path(np.column_stack([result.time, result.ship[:, 0], result.ship[:, 1],
-                                        np.zeros(len(result.time))]))  # fmt: skip
-    sim = Simulator(system, track, Newmark(), 1, p=p)
+
+def resimulate(system: System, result: OCPResult, p: np.ndarray | None = None):
+    """Run the time integrator with the optimized tow point (its nodal states, interpolated
+    linearly in between) from the same steady start, on the optimizer's grid; with the
+    Newmark-consistent transcription the two agree to the solvers' tolerances."""
+    path = sampled_path(result.time, tow_states(result))
+    sim = Simulator(system, path, Newmark(), 1, p=p)
     initial = (result.q[0], result.v[0], result.a[0])
     return sim.run(result.final_time, result.final_time / (len(result.time) - 1), initial=initial)

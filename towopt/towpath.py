@@ -213,6 +213,19 @@ def track_path(data: np.ndarray) -> TowPath:
     return _from_position(x, t, "tow_path", f"recorded track of {len(data)} points")
 
 
+def sampled_path(times, states) -> TowPath:
+    """A tow path through given states (x, v, a) [n, 9] at `times` [s], each component
+    interpolated linearly: exact at the samples (for replaying a computed trajectory on its
+    own grid), not differentiable between them."""
+    t = ca.SX.sym("t")
+    grid = [list(np.asarray(times, float))]
+    parts = [ca.interpolant(f"tow_{i}", "linear", grid, list(np.asarray(states)[:, i]))(t)
+             for i in range(9)]  # fmt: skip
+    x, v, a = ca.vertcat(*parts[:3]), ca.vertcat(*parts[3:6]), ca.vertcat(*parts[6:])
+    f = ca.Function("tow_path", [t], [x, v, a], ["t"], ["x", "v", "a"])
+    return TowPath(f, f"sampled tow point, {len(times)} samples")
+
+
 def build_tow_path(tow, base_dir: Path | None = None) -> TowPath:
     """The TowPath for a scenario's [tow] table."""
     kind = tow.type

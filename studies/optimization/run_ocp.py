@@ -6,7 +6,6 @@ Run: python studies/optimization/run_ocp.py [--intervals N]
 Writes studies/optimization/REPORT.md and figures/.
 """
 
-import math
 import sys
 from pathlib import Path
 
@@ -18,7 +17,9 @@ import numpy as np  # noqa: E402
 
 from towopt import KNOT, build_system, load_scenario  # noqa: E402
 from towopt.linearize import linearize  # noqa: E402
-from towopt.ocp import Problem, optimize, resimulate  # noqa: E402
+from towopt.ocp import Problem, optimize, resimulate, tow_states  # noqa: E402
+from towopt.results import observe_samples  # noqa: E402
+from towopt.towpath import sampled_path  # noqa: E402
 
 HERE = Path(__file__).parent
 SCENARIO = HERE.parents[1] / "scenarios/paper/cable460_straight.toml"
@@ -31,7 +32,7 @@ def main():
     lines = ["# Optimization studies (460 m paper cable at 10 kn, 12 elements + rigid body)", "",
              "Newmark-consistent transcription (average acceleration, as the simulator), IPOPT with",
              "exact Hessian (MUMPS scaling off). Every solution is re-simulated with the time",
-             "integrator from the optimized ship track (quintic-spline fit of its positions).", "",
+             "integrator driven by the optimized tow point states, on the optimizer's grid.", "",
              "| problem | intervals | variables | constraints | IPOPT iterations | wall [s] | status |"
              " optimum | re-simulation: max depth diff [m] | max body tension diff [N] |",
              "|---|---:|---:|---:|---:|---:|---|---|---:|---:|"]  # fmt: skip
@@ -42,11 +43,8 @@ def main():
         sim = resimulate(system, res)
         dz = np.abs(sim.body_depth - res.body_depth).max()
         # body tension along the optimizer's trajectory, from the same observation function
-        from towopt.results import observe_samples
-        from towopt.towpath import track_path
-
-        track = track_path(np.column_stack([res.time, res.ship[:, 0], res.ship[:, 1], 0 * res.time]))
-        obs = observe_samples(system, res.time, res.q, res.v, res.a, track, system.parameters)
+        path = sampled_path(res.time, tow_states(res))
+        obs = observe_samples(system, res.time, res.q, res.v, res.a, path, system.parameters)
         dT = np.abs(sim.tension_body - obs["tension"][:, -1]).max()
         lines.append(f"| {label} | {n} | {res.n_variables} | {res.n_constraints} | {res.iterations} |"
                      f" {res.wall_time:.1f} | {res.status} | T = {res.final_time:.1f} s | {dz:.2e} | {dT:.1f} |")  # fmt: skip
@@ -65,7 +63,9 @@ def main():
         axes[1, 0].invert_yaxis()
         axes[1, 0].legend()
         axes[1, 1].plot(res.ship[:, 1], res.ship[:, 0], label="ship")
-        axes[1, 1].plot(sim.body_position[:, 1], sim.body_position[:, 0], label="body (re-simulated)")
+        axes[1, 1].plot(
+            sim.body_position[:, 1], sim.body_position[:, 0], label="body (re-simulated)"
+        )
         axes[1, 1].set_aspect("equal", adjustable="datalim")
         axes[1, 1].legend()
         for a in axes.ravel():
