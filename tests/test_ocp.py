@@ -58,3 +58,18 @@ def test_fastest_depth_change_by_speed_alone(system):
     assert res.success, res.status
     assert res.body_depth[-1] - res.body_depth[0] == pytest.approx(8.0, abs=1e-6)
     assert np.all(res.turn_rate == 0) and res.speed[-1] < res.speed[0]  # slow down to sink
+
+
+def test_winch_follows_the_seabed_within_its_limits_and_replays_exactly(system):
+    problem = Problem(kind="winch", intervals=60, duration=240.0, seabed_depth=200.0,
+                      hills=((700.0, 60.0, 250.0),), altitude=40.0, clearance=25.0,
+                      payout_max=0.8, length_bounds=(30.0, 400.0))  # fmt: skip
+    res = optimize(system, problem)
+    assert res.success, res.status
+    seabed = np.array([problem.seabed(float(x)) for x in res.q[:, -4]])  # under the body
+    assert np.all(seabed - res.body_depth >= 25.0 - 1e-6)  # clearance kept
+    assert np.abs(res.payout_rate).max() <= 0.8 + 1e-8 and res.cable_length.min() >= 30.0 - 1e-8
+    assert np.ptp(res.cable_length) > 5.0  # the winch works: hauls in over the hill
+    sim = resimulate(system, res)
+    assert sim.attrs["halvings"] == 0
+    assert np.abs(sim.body_depth - res.body_depth).max() < 1e-6

@@ -23,7 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from .frames import KNOT
 from .integrators import Newmark
-from .simulate import Simulator
+from .simulate import PITCH_LIMIT, Simulator
 from .steady import solve_steady
 from .system import System
 from .towpath import Leg, legs_path, sampled_path
@@ -53,7 +53,25 @@ class Problem:
     # kind "replay": no freedom; the controls (speed, turn rate at the N+1 nodes) and the
     # duration are given: the transcription must then reproduce a simulation
     controls: np.ndarray | None = None  # [N+1, 2]
-    duration: float | None = None  # [s]
+    duration: float | None = None  # [s] (replay, winch)
+    # kind "winch": the top section's length is a state, its payout rate the control; follow
+    # the seabed at `altitude` [m] above it, never closer than `clearance` [m], for
+    # `duration` s at fixed speed (or with the speed free too, `optimize_speed`)
+    seabed_depth: float = 350.0  # [m] far from the hills
+    hills: tuple[tuple[float, float, float], ...] = ((1500.0, 80.0, 300.0),)  # x [m], height, width
+    altitude: float = 30.0  # [m]
+    clearance: float = 15.0  # [m]
+    payout_max: float = 1.0  # [m/s]
+    length_bounds: tuple[float, float] = (50.0, 1000.0)  # [m], top section
+    optimize_speed: bool = False
+
+    def seabed(self, x):
+        """Seabed depth [m] under global X = x [m] (numbers or symbols)."""
+        z = self.seabed_depth
+        for xc, height, width in self.hills:
+            z = z - height * np.exp(-(((x - xc) / width) ** 2)) if isinstance(x, float) else (
+                z - height * ca.exp(-(((x - xc) / width) ** 2)))  # fmt: skip
+        return z
 
 
 @dataclass
@@ -66,6 +84,8 @@ class OCPResult:
     speed: np.ndarray  # [N+1] m/s
     turn_rate: np.ndarray  # [N+1] rad/s
     tow_acceleration: np.ndarray  # [N+1, 2] m/s^2, horizontal
+    cable_length: np.ndarray  # [N+1] m, the top section (constant unless winch)
+    payout_rate: np.ndarray  # [N+1] m/s
     body_depth: np.ndarray  # [N+1] m
     final_time: float
     status: str
@@ -81,7 +101,7 @@ class ProblemFile(BaseModel):
 
     model_config = ConfigDict(extra="forbid", strict=True)
     scenario: str  # relative to the problem file
-    kind: Literal["uturn", "depth"] = "uturn"
+    kind: Literal["uturn", "depth", "winch"] = "uturn"
     intervals: Annotated[int, Field(ge=2, le=2000)] = 100
     heading_change_deg: Annotated[float, Field(gt=0, le=720)] = 180.0
     depth_band: Annotated[float, Field(gt=0)] = 2.0  # [m]
@@ -91,6 +111,16 @@ class ProblemFile(BaseModel):
     turn_rate_max_deg_s: Annotated[float, Field(gt=0)] = 1.0
     acceleration_max: Annotated[float, Field(gt=0)] = 0.05  # [m/s^2]
     turn_acceleration_max_deg_s2: Annotated[float, Field(gt=0)] = 0.05
+    # winch (terrain following); hills: [x (m), height (m), width (m)] Gaussian bumps
+    duration: Annotated[float, Field(gt=0)] = 600.0  # [s]
+    seabed_depth: Annotated[float, Field(gt=0)] = 350.0  # [m]
+    hills: list[Annotated[list[float], Field(min_length=3, max_length=3)]] = [[1500.0, 80.0, 300.0]]
+    altitude: Annotated[float, Field(gt=0)] = 30.0  # [m] target height above the seabed
+    clearance: Annotated[float, Field(gt=0)] = 15.0  # [m] minimum
+    payout_max: Annotated[float, Field(gt=0)] = 1.0  # [m/s]
+    length_min: Annotated[float, Field(gt=0)] = 50.0  # [m], top section
+    length_max: Annotated[float, Field(gt=0)] = 1000.0
+    optimize_speed: bool = False
 
 
 def load_problem(path) -> tuple[ProblemFile, Problem]:
@@ -116,7 +146,11 @@ def load_problem(path) -> tuple[ProblemFile, Problem]:
                         math.radians(spec.turn_rate_max_deg_s), spec.acceleration_max,
                         math.radians(spec.turn_acceleration_max_deg_s2))  # fmt: skip
     problem = Problem(spec.kind, math.radians(spec.heading_change_deg), spec.depth_band,
-                      spec.depth_change, spec.intervals, limits)  # fmt: skip
+                      spec.depth_change, spec.intervals, limits, duration=spec.duration,
+                      seabed_depth=spec.seabed_depth, hills=tuple(tuple(h) for h in spec.hills),
+                      altitude=spec.altitude, clearance=spec.clearance, payout_max=spec.payout_max,
+                      length_bounds=(spec.length_min, spec.length_max),
+                      optimize_speed=spec.optimize_speed)  # fmt: skip
     return spec, problem
 
 
@@ -146,13 +180,17 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
     S = ca.MX.sym("ship", 3, N + 1)  # X, Y, psi
     C = ca.MX.sym("controls", 2, N + 1)  # U, r
     W = ca.MX.sym("tow_acceleration", 2, N + 1)  # horizontal, Newmark-consistent
+    Lw = ca.MX.sym("winch", 2, N + 1)  # top-section length [m], payout rate [m/s]
     h = T / N
     U, r, psi = C[0, :], C[1, :], S[2, :]
     c, s = ca.cos(psi), ca.sin(psi)
     zero = ca.MX.zeros(1, N + 1)
     tow = ca.vertcat(S[0, :], S[1, :], zero, U * c, U * s, zero, W[0, :], W[1, :], zero)
     F = system.residual_sx.map(N + 1)
-    R = F(Q, V, A, tow, p)
+    i_len = system.parameter_index("cable.sections.0.length")
+    P = ca.vertcat(ca.repmat(ca.DM(p[:i_len]), 1, N + 1), Lw[0, :],
+                   ca.repmat(ca.DM(p[i_len + 1 :]), 1, N + 1))  # fmt: skip
+    R = F(Q, V, A, tow, P)
     g = [ca.vec(R[:, 1:])]  # node 0 is the steady state, consistent by construction
     g.append(ca.vec(Q[:, 1:] - Q[:, :-1] - h * V[:, :-1] - h**2 / 4 * (A[:, :-1] + A[:, 1:])))
     g.append(ca.vec(V[:, 1:] - V[:, :-1] - h / 2 * (A[:, :-1] + A[:, 1:])))
@@ -161,6 +199,7 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
     g.append(ca.vec(S[2, 1:] - S[2, :-1] - h / 2 * (r[:-1] + r[1:])))
     for vel, acc in ((U * c, W[0, :]), (U * s, W[1, :])):  # tow point: Newmark, like the cable
         g.append(ca.vec(vel[1:] - vel[:-1] - h / 2 * (acc[:-1] + acc[1:])))
+    g.append(ca.vec(Lw[0, 1:] - Lw[0, :-1] - h / 2 * (Lw[1, :-1] + Lw[1, 1:])))
     lbg = [0.0] * sum(e.numel() for e in g)
     ubg = list(lbg)
     rate = [ca.vec(C[0, 1:] - C[0, :-1]) / h, ca.vec(C[1, 1:] - C[1, :-1]) / h]
@@ -168,7 +207,15 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
     lbg += [-lim.acceleration_max] * N + [-lim.turn_acceleration_max] * N
     ubg += [lim.acceleration_max] * N + [lim.turn_acceleration_max] * N
     depth = Q[iz, :]
-    if problem.kind == "uturn":
+    objective = T
+    if problem.kind == "winch":
+        seabed = problem.seabed(Q[iz - 2, :])  # under the body
+        miss = depth - (seabed - problem.altitude)
+        objective = h * ca.sumsqr(miss) + 10.0 * h * ca.sumsqr(Lw[1, :])
+        g += [ca.vec(seabed - depth)]
+        lbg += [problem.clearance] * (N + 1)
+        ubg += [np.inf] * (N + 1)
+    elif problem.kind == "uturn":
         g += [ca.vec(depth - z0), S[2, -1] - problem.heading_change]
         lbg += [-problem.depth_band] * (N + 1) + [0.0]
         ubg += [problem.depth_band] * (N + 1) + [0.0]
@@ -177,8 +224,10 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
         lbg += [0.0]
         ubg += [0.0]
     elif problem.kind != "replay":
-        raise ValueError(f"problem kind must be 'uturn', 'depth' or 'replay', not {problem.kind!r}")
-    x = ca.vertcat(T, ca.vec(Q), ca.vec(V), ca.vec(A), ca.vec(S), ca.vec(C), ca.vec(W))
+        raise ValueError(
+            f"problem kind must be uturn, depth, winch or replay, not {problem.kind!r}"
+        )
+    x = ca.vertcat(T, ca.vec(Q), ca.vec(V), ca.vec(A), ca.vec(S), ca.vec(C), ca.vec(W), ca.vec(Lw))
     nx = x.numel()
     lbx, ubx = np.full(nx, -np.inf), np.full(nx, np.inf)
 
@@ -188,9 +237,13 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
 
     offs = {"T": 0, "Q": 1, "V": 1 + n * (N + 1), "A": 1 + 2 * n * (N + 1),
             "S": 1 + 3 * n * (N + 1), "C": 1 + 3 * n * (N + 1) + 3 * (N + 1),
-            "W": 1 + 3 * n * (N + 1) + 5 * (N + 1)}  # fmt: skip
+            "W": 1 + 3 * n * (N + 1) + 5 * (N + 1), "L": 1 + 3 * n * (N + 1) + 7 * (N + 1)}  # fmt: skip
     lbx[0], ubx[0] = 10.0, 20000.0
     fix(offs["Q"], steady.q)
+    if system.layout.is_rigid:  # keep the Euler-angle body away from its singularity
+        for row, limit in ((n - 3, PITCH_LIMIT), (n - 2, PITCH_LIMIT)):  # roll, pitch
+            idx = offs["Q"] + n * np.arange(1, N + 1) + row
+            lbx[idx], ubx[idx] = -limit, limit
     fix(offs["V"], system.translation_velocity([U0, 0, 0]))
     fix(offs["A"], np.zeros(n))
     fix(offs["S"], [0.0, 0.0, 0.0])
@@ -208,10 +261,25 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
     if problem.kind == "replay":
         lbx[0] = ubx[0] = problem.duration
         lbx[c0 : c0 + 2 * (N + 1)] = ubx[c0 : c0 + 2 * (N + 1)] = np.ravel(problem.controls)
+    w0, length0 = offs["L"], p[i_len]
+    if problem.kind == "winch":
+        lbx[0] = ubx[0] = problem.duration
+        lbx[c0 + 1 : c0 + 2 * (N + 1) : 2] = ubx[c0 + 1 : c0 + 2 * (N + 1) : 2] = 0.0
+        if not problem.optimize_speed:
+            lbx[c0 : c0 + 2 * (N + 1) : 2] = ubx[c0 : c0 + 2 * (N + 1) : 2] = U0
+        lbx[w0 : w0 + 2 * (N + 1) : 2], ubx[w0 : w0 + 2 * (N + 1) : 2] = problem.length_bounds
+        lbx[w0 + 1 : w0 + 2 * (N + 1) : 2] = -problem.payout_max
+        ubx[w0 + 1 : w0 + 2 * (N + 1) : 2] = problem.payout_max
+    else:
+        lbx[w0 : w0 + 2 * (N + 1) : 2] = ubx[w0 : w0 + 2 * (N + 1) : 2] = length0
+        lbx[w0 + 1 : w0 + 2 * (N + 1) : 2] = ubx[w0 + 1 : w0 + 2 * (N + 1) : 2] = 0.0
+    lbx[w0], ubx[w0] = length0, length0  # the run starts at the steady tow
+    lbx[w0 + 1], ubx[w0 + 1] = 0.0, 0.0
     x0 = np.concatenate([[guess_T], sim.q.T.ravel(order="F"), sim.v.T.ravel(order="F"),
                          sim.a.T.ravel(order="F"), ship_guess.T.ravel(order="F"),
                          np.vstack([U_guess, r_guess]).ravel(order="F"),
-                         accel_guess.T.ravel(order="F")])  # fmt: skip
+                         accel_guess.T.ravel(order="F"),
+                         np.vstack([np.full(N + 1, length0), np.zeros(N + 1)]).ravel(order="F")])  # fmt: skip
     options = {
         "ipopt.print_level": print_level,
         "print_time": False,
@@ -220,7 +288,7 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
         "ipopt.max_iter": max_iter,
         "ipopt.tol": 1e-8,
     }
-    solver = ca.nlpsol("ship_ocp", "ipopt", {"x": x, "f": T, "g": ca.vertcat(*g)}, options)
+    solver = ca.nlpsol("ship_ocp", "ipopt", {"x": x, "f": objective, "g": ca.vertcat(*g)}, options)
     t0 = time.perf_counter()
     sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=np.array(lbg), ubg=np.array(ubg))
     wall = time.perf_counter() - t0
@@ -237,7 +305,8 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
     return OCPResult(
         time=np.linspace(0.0, Tf, N + 1), q=q, v=block("V", n), a=block("A", n),
         ship=block("S", 3), speed=controls[:, 0], turn_rate=controls[:, 1],
-        tow_acceleration=block("W", 2),
+        tow_acceleration=block("W", 2), cable_length=block("L", 2)[:, 0],
+        payout_rate=block("L", 2)[:, 1],
         body_depth=q[:, iz], final_time=Tf, status=str(stats.get("return_status")),
         iterations=int(stats.get("iter_count", 0)), wall_time=wall, n_variables=nx,
         n_constraints=len(lbg), success=bool(stats.get("success")),
@@ -251,6 +320,9 @@ def _warm_start(system, problem, steady, U0, p):
     if problem.kind == "replay":
         T = problem.duration
         path = _controls_path(problem.controls, T)
+    elif problem.kind == "winch":  # straight on at constant length
+        T = problem.duration
+        path = legs_path([Leg(1e6)], U0, 0.0, 30.0)
     elif problem.kind == "uturn":
         rate = 0.5 * lim.turn_rate_max
         T = problem.heading_change / rate + 60.0
@@ -309,4 +381,14 @@ def resimulate(system: System, result: OCPResult, p: np.ndarray | None = None):
     path = sampled_path(result.time, tow_states(result))
     sim = Simulator(system, path, Newmark(), 1, p=p)
     initial = (result.q[0], result.v[0], result.a[0])
-    return sim.run(result.final_time, result.final_time / (len(result.time) - 1), initial=initial)
+    schedule = None
+    if np.ptp(result.cable_length) > 0:  # the winch: the top section's length in time
+        i_len = system.parameter_index("cable.sections.0.length")
+
+        def schedule(t):
+            pt = sim.p.copy()
+            pt[i_len] = np.interp(t, result.time, result.cable_length)
+            return pt
+
+    dt = result.final_time / (len(result.time) - 1)
+    return sim.run(result.final_time, dt, initial=initial, schedule=schedule)

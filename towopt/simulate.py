@@ -126,8 +126,9 @@ class Simulator:
                                "Euler-angle body is singular at 90 deg (such states are "
                                "outside the model)")  # fmt: skip
 
-    def _robust_step(self, x, t, dt, halvings, stats):
-        q1, v1, a1, r = _evaluate(self.step, *x, t, dt, self.p)
+    def _robust_step(self, x, t, dt, halvings, stats, schedule=None):
+        p = self.p if schedule is None else schedule(t + dt)
+        q1, v1, a1, r = _evaluate(self.step, *x, t, dt, p)
         if np.all(np.isfinite(q1)) and np.isfinite(r[0]) and r[0] <= ACCEPT * self.tolerance:
             self._check_pitch(t + dt, q1)
             return q1, v1, a1
@@ -137,8 +138,8 @@ class Simulator:
             )
             raise _StepFailure(t, float(r[0]), reason)
         stats.halvings += 1
-        x = self._robust_step(x, t, dt / 2, halvings - 1, stats)
-        return self._robust_step(x, t + dt / 2, dt / 2, halvings - 1, stats)
+        x = self._robust_step(x, t, dt / 2, halvings - 1, stats, schedule)
+        return self._robust_step(x, t + dt / 2, dt / 2, halvings - 1, stats, schedule)
 
     def run(
         self,
@@ -150,12 +151,15 @@ class Simulator:
         output: str | Path | None = None,
         t0: float = 0.0,
         attrs: dict | None = None,
+        schedule=None,
     ) -> SimulationResult:
         """Simulate `duration` [s] from t0 with step dt [s]. initial: (q, v, a), or (q, v) with
         the consistent acceleration, default the steady straight tow.
 
         Returns the result; on failure raises SimulationError carrying the partial result.
         `output`: NetCDF path written (atomically) at the end, complete or not.
+        schedule: t -> p, parameters varying in time (a winch's cable length), each step
+        taking them at its end time; steps then run one by one.
         """
         k = self.output_every
         if initial is None:
@@ -177,13 +181,13 @@ class Simulator:
                     raise KeyboardInterrupt
                 t = t0 + step_i * dt
                 m = min(k, n_steps - step_i)
-                if m == k:
+                if m == k and schedule is None:
                     q1, v1, a1, res, pitch = _evaluate(self.chunk, *x, t, dt, self.p)
                     if not self._ok(res, pitch, q1):
                         stats.replayed_chunks += 1
                         q1, v1, a1 = self._replay(x, t, dt, m, max_halvings, stats)
                 else:
-                    q1, v1, a1 = self._replay(x, t, dt, m, max_halvings, stats)
+                    q1, v1, a1 = self._replay(x, t, dt, m, max_halvings, stats, schedule)
                 x = (q1, v1, a1)
                 step_i += m
                 stats.steps += m
@@ -214,9 +218,9 @@ class Simulator:
             raise SimulationError(message, result)
         return result
 
-    def _replay(self, x, t, dt, m, max_halvings, stats):
+    def _replay(self, x, t, dt, m, max_halvings, stats, schedule=None):
         for i in range(m):
-            x = self._robust_step(x, t + i * dt, dt, max_halvings, stats)
+            x = self._robust_step(x, t + i * dt, dt, max_halvings, stats, schedule)
         return x
 
     def _result(self, times, states, message, dt, wall, stats, attrs):

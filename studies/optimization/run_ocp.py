@@ -37,7 +37,10 @@ def main():
              " optimum | re-simulation: max depth diff [m] | max body tension diff [N] |",
              "|---|---:|---:|---:|---:|---:|---|---|---:|---:|"]  # fmt: skip
     problems = {"(a) fastest U-turn, depth within +-2 m": Problem("uturn", depth_band=2.0, intervals=n),
-                "(c) fastest 20 m depth increase by speed alone": Problem("depth", depth_change=20.0, intervals=n)}  # fmt: skip
+                "(c) fastest 20 m depth increase by speed alone": Problem("depth", depth_change=20.0, intervals=n),
+                "winch: follow the seabed at 40 m altitude (clearance 20 m), 10 kn": Problem(
+                    "winch", intervals=120, duration=600.0, seabed_depth=330.0,
+                    hills=((1800.0, 80.0, 400.0),), altitude=40.0, clearance=20.0, payout_max=1.0)}  # fmt: skip
     for label, problem in problems.items():
         res = optimize(system, problem, print_level=0)
         sim = resimulate(system, res)
@@ -94,7 +97,12 @@ def main():
     fig.tight_layout()
     fig.savefig(HERE / "figures" / "eigenvalues.png", dpi=110)
     plt.close(fig)
-    lines += ["", "Figures: `figures/ocp_uturn.png`, `figures/ocp_depth.png`, `figures/eigenvalues.png`.",
+    lines += ["", "The winch problem keeps the NPFEM element equations with the top section's unstretched",
+              "length as a state: cable paid out at the tow point enters with the tow point's motion,",
+              "the mass of the section changes with its length, and the momentum flux of the entering",
+              "mass (d(mu l)/dt times the relative velocity) is not modelled (small at payout rates of",
+              "~1 m/s against tow speeds of ~5 m/s and cable mass ~5 kg/m: ~25 N).", "",
+              "Figures: `figures/ocp_uturn.png`, `figures/ocp_depth.png`, `figures/ocp_winch.png`, `figures/eigenvalues.png`.",
               "Design charts (depth and tension vs speed for several cable lengths):",
               "`towopt sweep scenarios/sweeps/paper460_envelope.toml -o envelope.nc && towopt plot envelope.nc`.", ""]  # fmt: skip
     (HERE / "REPORT.md").write_text("\n".join(lines) + "\n")
