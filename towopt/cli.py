@@ -217,7 +217,8 @@ def _cmd_optimize(args) -> int:
                "constraints": res.n_constraints, "status": res.status,
                "resimulation_max_depth_difference": dz,
                "time": res.time.tolist(), "speed": res.speed.tolist(),
-               "turn_rate": res.turn_rate.tolist(), "body_depth": res.body_depth.tolist()}  # fmt: skip
+               "turn_rate": res.turn_rate.tolist(), "body_depth": res.body_depth.tolist(),
+               "cable_length": res.cable_length.tolist()}  # fmt: skip
     if args.json:
         print(json.dumps(summary, allow_nan=False))
     else:

@@ -235,9 +235,9 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
         lbx[block_start : block_start + len(values)] = values
         ubx[block_start : block_start + len(values)] = values
 
-    offs = {"T": 0, "Q": 1, "V": 1 + n * (N + 1), "A": 1 + 2 * n * (N + 1),
-            "S": 1 + 3 * n * (N + 1), "C": 1 + 3 * n * (N + 1) + 3 * (N + 1),
-            "W": 1 + 3 * n * (N + 1) + 5 * (N + 1), "L": 1 + 3 * n * (N + 1) + 7 * (N + 1)}  # fmt: skip
+    sizes = {"T": 1, "Q": n, "V": n, "A": n, "S": 3, "C": 2, "W": 2, "L": 2}  # rows per node
+    starts = np.cumsum([0] + [1] + [r * (N + 1) for r in list(sizes.values())[1:]])
+    offs = dict(zip(sizes, starts[:-1].tolist(), strict=True))  # where each block starts in x
     lbx[0], ubx[0] = 10.0, 20000.0
     fix(offs["Q"], steady.q)
     if system.layout.is_rigid:  # keep the Euler-angle body away from its singularity
@@ -275,11 +275,12 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
         lbx[w0 + 1 : w0 + 2 * (N + 1) : 2] = ubx[w0 + 1 : w0 + 2 * (N + 1) : 2] = 0.0
     lbx[w0], ubx[w0] = length0, length0  # the run starts at the steady tow
     lbx[w0 + 1], ubx[w0 + 1] = 0.0, 0.0
+    winch0 = np.column_stack([np.full(N + 1, length0), np.zeros(N + 1)]).ravel()
     x0 = np.concatenate([[guess_T], sim.q.T.ravel(order="F"), sim.v.T.ravel(order="F"),
                          sim.a.T.ravel(order="F"), ship_guess.T.ravel(order="F"),
                          np.vstack([U_guess, r_guess]).ravel(order="F"),
                          accel_guess.T.ravel(order="F"),
-                         np.vstack([np.full(N + 1, length0), np.zeros(N + 1)]).ravel(order="F")])  # fmt: skip
+                         winch0])  # fmt: skip
     options = {
         "ipopt.print_level": print_level,
         "print_time": False,
