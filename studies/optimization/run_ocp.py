@@ -49,7 +49,7 @@ def main():
         path = sampled_path(res.time, tow_states(res))
         obs = observe_samples(system, res.time, res.q, res.v, res.a, path, system.parameters)
         dT = np.abs(sim.tension_body - obs["tension"][:, -1]).max()
-        lines.append(f"| {label} | {n} | {res.n_variables} | {res.n_constraints} | {res.iterations} |"
+        lines.append(f"| {label} | {problem.intervals} | {res.n_variables} | {res.n_constraints} | {res.iterations} |"
                      f" {res.wall_time:.1f} | {res.status} | T = {res.final_time:.1f} s | {dz:.2e} | {dT:.1f} |")  # fmt: skip
         print(lines[-1], flush=True)
         fig, axes = plt.subplots(2, 2, figsize=(11, 7))
