@@ -125,23 +125,9 @@ class ProblemFile(BaseModel):
 
 def load_problem(path) -> tuple[ProblemFile, Problem]:
     """Read a problem file; ScenarioError names the field on bad input."""
-    import tomllib
-    from pathlib import Path
+    from .scenario import read_toml, validated
 
-    from pydantic import ValidationError
-
-    from .scenario import ScenarioError, _describe
-
-    path = Path(path)
-    try:
-        data = tomllib.loads(path.read_bytes().decode("utf-8"))
-        spec = ProblemFile.model_validate(data)
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such problem file") from None
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise ScenarioError(f"{path}: not valid UTF-8 TOML ({exc})") from None
-    except ValidationError as exc:
-        raise ScenarioError(f"{path}: " + "; ".join(_describe(e) for e in exc.errors())) from None
+    spec = validated(ProblemFile, read_toml(path, "scenario and kind"), str(path))
     limits = ShipLimits(spec.speed_min_knots * KNOT, spec.speed_max_knots * KNOT,
                         math.radians(spec.turn_rate_max_deg_s), spec.acceleration_max,
                         math.radians(spec.turn_acceleration_max_deg_s2))  # fmt: skip

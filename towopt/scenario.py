@@ -335,15 +335,12 @@ def parse_scenario(data: dict, source: str = "<scenario>", base_dir: str = ".") 
     base_dir: where relative file names in the scenario (tow tracks) are looked up."""
     if isinstance(data, dict) and "source" in data:
         raise ScenarioError(f"{source}: source: unknown key")
-    try:
-        return Scenario.model_validate({**data, "source": str(base_dir)})
-    except ValidationError as exc:
-        lines = [_describe(e) for e in exc.errors(include_url=False)]
-        raise ScenarioError(f"{source}: " + "; ".join(lines)) from None
+    return validated(Scenario, {**data, "source": str(base_dir)}, source)
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a TOML scenario file."""
+def read_toml(path: str | Path, needs: str) -> dict:
+    """The mapping in a TOML input file; ScenarioError (naming the file) if it cannot be read.
+    needs: what an empty file lacks, for the message."""
     path = Path(path)
     try:
         text = path.read_bytes().decode("utf-8")
@@ -354,9 +351,23 @@ def load_scenario(path: str | Path) -> Scenario:
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
     if not text.strip():
-        raise ScenarioError(f"{path}: empty file (a scenario needs [cable], [body], [tow])")
+        raise ScenarioError(f"{path}: empty file (it needs {needs})")
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
-    return parse_scenario(data, str(path), str(path.parent))
+
+
+def validated(model, data: dict, source: str):
+    """model.model_validate(data), with errors as one ScenarioError line naming the fields."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        lines = [_describe(e) for e in exc.errors(include_url=False)]
+        raise ScenarioError(f"{source}: " + "; ".join(lines)) from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a TOML scenario file."""
+    data = read_toml(path, "[cable], [body], [tow]")
+    return parse_scenario(data, str(path), str(Path(path).parent))

@@ -14,17 +14,16 @@ import itertools
 import json
 import math
 import time
-import tomllib
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
 import xarray as xr
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .results import write_dataset
-from .scenario import ScenarioError, _describe, load_scenario, parse_scenario
+from .scenario import ScenarioError, load_scenario, parse_scenario, read_toml, validated
 
 STEADY_OUTPUTS = ("body_depth", "layback", "tension_tow_point", "tension_body", "roll_deg",
                   "pitch_deg", "yaw_deg", "body_speed_through_water")  # fmt: skip
@@ -137,24 +136,9 @@ class Sweep:
 
 
 def load_sweep(path: str | Path) -> Sweep:
+    """Read and validate a sweep file (and its base scenario)."""
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such sweep file") from None
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start})") from None
-    if not text.strip():
-        raise ScenarioError(f"{path}: empty file (a sweep needs scenario and [parameters])")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
-    try:
-        spec = SweepFile.model_validate(data)
-    except ValidationError as exc:
-        lines = [_describe(e) for e in exc.errors(include_url=False)]
-        raise ScenarioError(f"{path}: " + "; ".join(lines)) from None
+    spec = validated(SweepFile, read_toml(path, "scenario and [parameters]"), str(path))
     base_path = path.parent / spec.scenario
     base_scenario = load_scenario(base_path)  # validates, clear errors
     base = base_scenario.model_dump(mode="json")
