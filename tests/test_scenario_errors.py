@@ -69,10 +69,13 @@ def test_nonexistent_file(tmp_path):
         load_scenario(tmp_path / "nope.toml")
 
 
-def test_shipped_scenarios_load():
+def test_shipped_scenarios_sweeps_and_problems_load():
     from pathlib import Path
 
+    from towopt.ocp import load_problem
+    from towopt.sweep import load_sweep
+
     files = sorted(Path("scenarios").rglob("*.toml"))
-    assert files
+    assert len(files) > 20
     for f in files:
-        load_scenario(f)
+        {"sweeps": load_sweep, "optimization": load_problem}.get(f.parent.name, load_scenario)(f)
