@@ -45,24 +45,49 @@ class MoorDynRun:
         self.n_lines = len(scenario.cable.sections)
         self.system = moordyn.Create(path)
 
-    def run(self, tow_path, duration, coupling_dt=0.1, every=1.0):
-        x, v, _ = tow_path.state(0.0)
+    def run(self, tow_path, duration, coupling_dt=0.1, every=1.0, spinup=0.0):
+        """Drive the tow point along tow_path for `duration` s. With `spinup` > 0 the system is
+        first towed from rest along the path's initial heading (speed ramped over half the
+        spin-up), arriving at the path's start at its speed: MoorDyn's initial-condition solver
+        has no flow, so this is how it reaches the steady tow that towopt starts from.
+        Returns rows (t, x, y, depth, fairlead tension, body-end tension) or None if unstable."""
+        x0, v0, _ = tow_path.state(0.0)
+        speed = float(np.linalg.norm(v0))
+        ramp = (
+            legs_path([Leg(1e7)], 0.0, 0.0, spinup / 2, speed_changes=((0.0, speed),))
+            if spinup
+            else None
+        )
+        shift = -ramp.state(spinup)[0] if spinup else np.zeros(3)
+
+        def state(t):
+            if t < spinup:
+                x, v, _ = ramp.state(t)
+                return x + shift, v
+            x, v, _ = tow_path.state(t - spinup)
+            return x, v
+
         md = self.system
+        x, v = state(0.0)
         moordyn.Init(md, list(_up(x)), list(_up(v)))
         body = moordyn.GetPoint(md, self.n_lines + 1)
         top, bottom = moordyn.GetLine(md, 1), moordyn.GetLine(md, self.n_lines)
         out, t, k = [], 0.0, int(round(every / coupling_dt))
         t0 = time.perf_counter()
-        for i in range(int(round(duration / coupling_dt))):
-            x, v, _ = tow_path.state(t + coupling_dt)
-            moordyn.Step(md, list(_up(x)), list(_up(v)), t, coupling_dt)
-            t += coupling_dt
-            if (i + 1) % k == 0:
-                p = np.array(moordyn.GetPointPos(body))
-                if not np.all(np.isfinite(p)) or abs(p[2]) > 1e5:
-                    return None, time.perf_counter() - t0  # unstable
-                out.append([t, *(_up(p)), moordyn.GetLineFairTen(top),
-                            np.linalg.norm(moordyn.GetLineNodeTen(bottom, 0))])  # fmt: skip
+        n_steps = int(round((duration + spinup) / coupling_dt))
+        try:
+            for i in range(n_steps):
+                x, v = state(t + coupling_dt)
+                moordyn.Step(md, list(_up(x)), list(_up(v)), t, coupling_dt)
+                t += coupling_dt
+                if (i + 1) % k == 0 and t >= spinup - 1e-9:
+                    p = np.array(moordyn.GetPointPos(body))
+                    if not np.all(np.isfinite(p)) or abs(p[2]) > 1e5:
+                        return None, time.perf_counter() - t0
+                    out.append([t - spinup, *(_up(p)), moordyn.GetLineFairTen(top),
+                                np.linalg.norm(moordyn.GetLineNodeTen(bottom, 0))])  # fmt: skip
+        except RuntimeError:  # MoorDyn's own NaN detection: the explicit scheme went unstable
+            return None, time.perf_counter() - t0
         wall = time.perf_counter() - t0
         moordyn.Close(md)
         return np.array(out), wall
@@ -91,7 +116,8 @@ def tow_point_force(system, res):
 def steady_comparison(lines):
     lines += ["## (a) Steady straight tow, nine configurations", "",
               "MoorDyn: tow point driven from rest to the speed by a 100 s smooth ramp, then 1100 s",
-              "more (RK2, dtM = 5 ms); towopt: Newton on the steady equations.", "",
+              "more (RK2, dtM = 5 ms); towopt: Newton on the steady equations. Tow-point force: the",
+              "net force the cable exerts at its top node (MoorDyn's fairlead tension).", "",
               "| cable | speed | depth towopt [m] | depth MoorDyn [m] | diff | layback towopt [m] |"
               " layback MoorDyn [m] | diff | body tension towopt [N] | MoorDyn | diff |"
               " tow-point force towopt [N] | MoorDyn | diff |",
@@ -132,7 +158,7 @@ def uturn_comparison(lines):
     path = build_tow_path(sc.tow)
     sim = Simulator(system, path, Newmark(), 10, backend="compiled")
     run = sim.run(1400.0, 0.1)
-    out, _ = MoorDynRun(sc, 0.005).run(path, 1400.0)
+    out, _ = MoorDynRun(sc, 0.005).run(path, 1400.0, spinup=1200.0)
     t = out[:, 0]
     d_to = np.interp(t, run.time, run.body_depth)
     T_to = np.interp(t, run.time, run.tension_body)
@@ -181,20 +207,24 @@ def accuracy_and_speed(lines):
         to_rows.append((dt, wall, np.abs(depth - ref).max(), ""))
         print("towopt", to_rows[-1], flush=True)
     md_rows, mref = [], None
-    for dtm in (0.001, 0.002, 0.005, 0.01, 0.02, 0.03, 0.05):
-        out, wall = MoorDynRun(sc, dtm).run(path, 2000.0, every=10.0)
-        if out is None or len(out) < len(grid) - 1:
-            md_rows.append((dtm, wall, None, "unstable"))
+    for dtm in (0.002, 0.005, 0.01, 0.02, 0.025, 0.03, 0.04):
+        # the timing counts the 2000 s only, not the spin-up to the steady tow
+        md = MoorDynRun(sc, dtm)
+        out, wall = md.run(path, 2000.0, coupling_dt=0.5, every=10.0, spinup=1200.0)
+        if out is None:
+            md_rows.append((dtm, None, None, "unstable (NaN)"))
             print("moordyn", md_rows[-1], flush=True)
             break
-        depth = np.concatenate([[out[0, 3]], out[:, 3]])[: len(grid)]
+        wall *= 2000.0 / 3200.0  # the spin-up share of the run, by simulated time
+        depth = np.interp(grid, out[:, 0], out[:, 3])
         mref = depth if mref is None else mref
         md_rows.append((dtm, wall, np.abs(depth - mref).max(), ""))
         print("moordyn", md_rows[-1], flush=True)
     lines += ["## (c) Wall time for 2000 s simulated at equal accuracy (460 m U-turn, 10 kn)", "",
               "Error: max |body depth - own reference| over the run (every 10 s); reference: each",
               "code's smallest step. towopt: compiled backend, Newmark (implicit, exact Newton);",
-              "MoorDyn: RK2 (explicit), internal step dtM, coupling step 0.1 s.", "",
+              "MoorDyn: RK2 (explicit), internal step dtM, coupling step 0.5 s, started from its",
+              "steady tow (1200 s spin-up, its wall time prorated out).", "",
               "| code | step [s] | wall [s] | error [m] | note |", "|---|---:|---:|---:|---|"]  # fmt: skip
     for name, rows in (("towopt", to_rows), ("MoorDyn", md_rows)):
         for dt, wall, err, note in rows:
