@@ -73,3 +73,17 @@ def test_winch_follows_the_seabed_within_its_limits_and_replays_exactly(system):
     sim = resimulate(system, res)
     assert sim.attrs["halvings"] == 0
     assert np.abs(sim.body_depth - res.body_depth).max() < 1e-6
+
+
+def test_turn_within_a_corridor_slows_the_ship_to_keep_the_body_inside(system):
+    free = optimize(system, Problem(kind="uturn", intervals=24, depth_band=40.0))
+    limit = free.q[:, -6].max() - 80.0  # the body overshot to here turning freely
+    inside = optimize(
+        system, Problem(kind="corridor", intervals=24, depth_band=40.0, corridor_x=limit)
+    )
+    assert inside.success, inside.status
+    assert inside.q[:, -6].max() <= limit + 1e-6  # body X (CG) within the corridor
+    assert inside.speed.min() < free.speed.min() - 0.5  # by slowing down: a tighter turn
+    assert inside.final_time == pytest.approx(
+        free.final_time, rel=1e-3
+    )  # the turn rate still limits

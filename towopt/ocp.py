@@ -64,6 +64,10 @@ class Problem:
     payout_max: float = 1.0  # [m/s]
     length_bounds: tuple[float, float] = (50.0, 1000.0)  # [m], top section
     optimize_speed: bool = False
+    # kind "corridor": the fastest U-turn whose body track stays inside a corridor: the body
+    # may not pass beyond X = corridor_x [m] (the end of the survey area; the ship starts at
+    # X = 0 heading +X), and keeps the depth band
+    corridor_x: float = 1000.0
 
     def seabed(self, x):
         """Seabed depth [m] under global X = x [m] (numbers or symbols)."""
@@ -101,7 +105,7 @@ class ProblemFile(BaseModel):
 
     model_config = ConfigDict(extra="forbid", strict=True)
     scenario: str  # relative to the problem file
-    kind: Literal["uturn", "depth", "winch"] = "uturn"
+    kind: Literal["uturn", "corridor", "depth", "winch"] = "uturn"
     intervals: Annotated[int, Field(ge=2, le=2000)] = 100
     heading_change_deg: Annotated[float, Field(gt=0, le=720)] = 180.0
     depth_band: Annotated[float, Field(gt=0)] = 2.0  # [m]
@@ -121,6 +125,7 @@ class ProblemFile(BaseModel):
     length_min: Annotated[float, Field(gt=0)] = 50.0  # [m], top section
     length_max: Annotated[float, Field(gt=0)] = 1000.0
     optimize_speed: bool = False
+    corridor_x: float = 1000.0  # [m] (corridor): the body X stays below this
 
 
 def load_problem(path) -> tuple[ProblemFile, Problem]:
@@ -136,7 +141,7 @@ def load_problem(path) -> tuple[ProblemFile, Problem]:
                       seabed_depth=spec.seabed_depth, hills=tuple(tuple(h) for h in spec.hills),
                       altitude=spec.altitude, clearance=spec.clearance, payout_max=spec.payout_max,
                       length_bounds=(spec.length_min, spec.length_max),
-                      optimize_speed=spec.optimize_speed)  # fmt: skip
+                      optimize_speed=spec.optimize_speed, corridor_x=spec.corridor_x)  # fmt: skip
     return spec, problem
 
 
@@ -201,10 +206,14 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
         g += [ca.vec(seabed - depth)]
         lbg += [problem.clearance] * (N + 1)
         ubg += [np.inf] * (N + 1)
-    elif problem.kind == "uturn":
+    elif problem.kind in ("uturn", "corridor"):
         g += [ca.vec(depth - z0), S[2, -1] - problem.heading_change]
         lbg += [-problem.depth_band] * (N + 1) + [0.0]
         ubg += [problem.depth_band] * (N + 1) + [0.0]
+        if problem.kind == "corridor":
+            g += [ca.vec(Q[iz - 2, :])]  # body X
+            lbg += [-np.inf] * (N + 1)
+            ubg += [problem.corridor_x] * (N + 1)
     elif problem.kind == "depth":
         g += [depth[-1] - z0 - problem.depth_change]
         lbg += [0.0]
@@ -310,7 +319,7 @@ def _warm_start(system, problem, steady, U0, p):
     elif problem.kind == "winch":  # straight on at constant length
         T = problem.duration
         path = legs_path([Leg(1e6)], U0, 0.0, 30.0)
-    elif problem.kind == "uturn":
+    elif problem.kind in ("uturn", "corridor"):
         rate = 0.5 * lim.turn_rate_max
         T = problem.heading_change / rate + 60.0
         radius = U0 / rate

@@ -37,6 +37,8 @@ def main():
              " optimum | re-simulation: max depth diff [m] | max body tension diff [N] |",
              "|---|---:|---:|---:|---:|---:|---|---|---:|---:|"]  # fmt: skip
     problems = {"(a) fastest U-turn, depth within +-2 m": Problem("uturn", depth_band=2.0, intervals=n),
+                "(b) fastest U-turn with the body inside X <= 300 m, depth within +-40 m": Problem(
+                    "corridor", depth_band=40.0, corridor_x=300.0, intervals=n),
                 "(c) fastest 20 m depth increase by speed alone": Problem("depth", depth_change=20.0, intervals=n),
                 "winch: follow the seabed at 40 m altitude (clearance 20 m), 10 kn": Problem(
                     "winch", intervals=120, duration=600.0, seabed_depth=330.0,
@@ -59,7 +61,7 @@ def main():
         axes[0, 1].set_ylabel("heading rate [deg/s]")
         axes[1, 0].plot(res.time, res.body_depth, label="optimizer")
         axes[1, 0].plot(sim.time, sim.body_depth, "--", label="re-simulation")
-        if problem.kind == "uturn":
+        if problem.kind in ("uturn", "corridor"):
             for s in (-1, 1):
                 axes[1, 0].axhline(res.body_depth[0] + s * problem.depth_band, color="r", lw=0.8)
         axes[1, 0].set_ylabel("body depth [m]")
