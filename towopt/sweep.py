@@ -177,9 +177,9 @@ def _case_scenario(base, changes, base_dir):
 
 def _structure_key(sc) -> str:
     """What fixes the symbolic model: everything but the numbers in the parameter vector."""
-    from .system import _parameters
+    from .system import scenario_parameters
 
-    names, _ = _parameters(sc)
+    names, _ = scenario_parameters(sc)
     cable = sc.cable
     laws = [s.drag.model_dump() if s.drag.law == "table" else s.drag.law for s in cable.sections]
     return json.dumps([names, [s.elements for s in cable.sections], laws, cable.drag_speed,
@@ -189,14 +189,14 @@ def _structure_key(sc) -> str:
 
 def _model(sc):
     from .steady import SteadySolver
-    from .system import _parameters, build_system
+    from .system import build_system, scenario_parameters
 
     key = _structure_key(sc)
     if key not in _MODELS:
         system = build_system(sc)
         _MODELS[key] = (system, SteadySolver(system))
     system, solver = _MODELS[key]
-    return system, solver, np.array(_parameters(sc)[1])
+    return system, solver, np.array(scenario_parameters(sc)[1])
 
 
 def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict, sim: dict):

@@ -158,7 +158,9 @@ class System:
         return v
 
 
-def _parameters(sc: Scenario) -> tuple[list[str], list[float]]:
+def scenario_parameters(sc: Scenario) -> tuple[list[str], list[float]]:
+    """(names, values) of the parameter vector p a scenario defines (same order as
+    `System.parameter_names`): models of the same structure share the names."""
     env = sc.environment
     names = ["environment.water_density", "environment.gravity"]
     values = [env.water_density, env.gravity]
@@ -251,7 +253,7 @@ def build_system(scenario: Scenario) -> System:
     end = sc.body.coupling if sc.body.type == "rigid" else sc.body.type
     n_free = N - 1 if end in ("pinned", "fixed") else N
     layout = Layout(N, n_free, end, tuple(n_sec))
-    names, values = _parameters(sc)
+    names, values = scenario_parameters(sc)
     p = ca.MX.sym("p", len(names))
     P = {n: p[i] for i, n in enumerate(names)}
     env = p[0:5]
