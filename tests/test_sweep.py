@@ -20,7 +20,7 @@ scenario = "{BASE}"
 compute = "steady-turn"
 [parameters]
 "tow.speed_knots" = [5.0, 10.0, 15.0]
-"turn.radius" = [2.0, 1000.0]
+"turn.radius" = [0.5, 1000.0]
 {body}'''
     path = tmp_path / name
     path.write_text(text)
@@ -35,12 +35,12 @@ def reference(tmp_path_factory):
 
 def test_failed_cases_are_recorded_and_the_others_complete(reference):
     status = reference["status"]
-    assert list(status.sel({"turn.radius": 2.0}).values) == ["failed"] * 3  # a 2 m circle
-    assert "stalled" in str(reference["error"].sel({"turn.radius": 2.0}).values[0])
+    assert list(status.sel({"turn.radius": 0.5}).values) == ["failed"] * 3  # a 0.5 m circle
+    assert "stalled" in str(reference["error"].sel({"turn.radius": 0.5}).values[0])
     assert list(status.sel({"turn.radius": 1000.0}).values) == ["ok"] * 3
     depth = reference["body_depth"].sel({"turn.radius": 1000.0}).values
     assert np.all(np.diff(depth) < 0) and np.all(
-        np.isnan(reference["body_depth"].sel({"turn.radius": 2.0}))
+        np.isnan(reference["body_depth"].sel({"turn.radius": 0.5}))
     )
     assert (
         reference.attrs["ok"] == 3
@@ -76,7 +76,7 @@ def test_resume_computes_only_the_missing_cases(tmp_path, reference, monkeypatch
     task = sweep_module._task
     monkeypatch.setattr(sweep_module, "_task", lambda args: computed.append(args[4]) or task(args))
     resumed = run_sweep(load_sweep(path), out, resume=True)
-    assert computed == [{"tow.speed_knots": 15.0, "turn.radius": 2.0},
+    assert computed == [{"tow.speed_knots": 15.0, "turn.radius": 0.5},
                         {"tow.speed_knots": 15.0, "turn.radius": 1000.0}]  # fmt: skip
     assert resumed.attrs["missing"] == 0
     np.testing.assert_array_equal(resumed["body_depth"].values, reference["body_depth"].values)

@@ -149,8 +149,10 @@ class SteadySolver:
         self.residual = ca.Function("steady_residual", args, [Rn], names, ["R"])
         self.jacobian = ca.Function("steady_jacobian", args, [Jn], names, ["J"])
         L0s = [s.length / s.elements for s in system.scenario.cable.sections]
-        L0 = min(L0s)
-        step = np.full(lay.nq, 2.0 * L0)  # [m]: two of the shortest elements
+        # [m]: the larger of two shortest elements and a twelfth of the cable: the cap guards
+        # against wild first steps without crippling Newton on finely divided cables
+        cap = max(2.0 * min(L0s), system.scenario.cable.length / 12)
+        step = np.full(lay.nq, cap)
         if lay.is_rigid:
             step[-3:] = 1.0  # [rad]
         self.max_step = step
@@ -272,10 +274,14 @@ def _evaluate(solver, q, args):
 
 
 def _newton(solver, q, args, tol, max_step, max_iter=40):
-    """Newton with a step cap (max_step per coordinate, m or rad) and backtracking on |R|.
+    """Newton with a step cap (max_step per coordinate, m or rad) and backtracking on |R|,
+    or on the natural level function |next Newton step| (affine invariant: residual norms mix
+    N and N m and stall the line search on finely divided cables; not for the rigid link,
+    whose stiff bilateral bar it can flip into a compressed, spurious root).
 
     Returns (q, converged, iterations, |R|_inf).
     """
+    natural = solver.system.layout.end != "rigid-link"
     R, dq = _evaluate(solver, q, args)
     norm = np.linalg.norm(R, np.inf)
     if norm <= tol:
@@ -287,7 +293,10 @@ def _newton(solver, q, args, tol, max_step, max_iter=40):
         for _ in range(10):
             trial = q + step * dq
             Rt, dqt = _evaluate(solver, trial, args)
-            if np.all(np.isfinite(Rt)) and np.linalg.norm(Rt) < (1 - 1e-4 * step) * merit:
+            if np.all(np.isfinite(Rt)) and (
+                np.linalg.norm(Rt) < (1 - 1e-4 * step) * merit
+                or (natural and np.linalg.norm(dqt) < (1 - step / 2) * np.linalg.norm(dq))
+            ):
                 break
             step /= 2
         else:
