@@ -24,7 +24,6 @@ sys.path.insert(0, str(Path(__file__).parent))
 from translate import moordyn_input, peer_scenario_data  # noqa: E402
 
 from towopt import KNOT, build_system, parse_scenario, solve_steady  # noqa: E402
-from towopt.cable import ELEMENT_PARAMETERS  # noqa: E402, F401
 from towopt.integrators import Newmark  # noqa: E402
 from towopt.simulate import Simulator  # noqa: E402
 from towopt.system import section_element, section_parameters  # noqa: E402
