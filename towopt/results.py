@@ -160,7 +160,7 @@ def load_result(path: str | Path) -> xr.Dataset:
 def observe_samples(system, time, q, v, a, tow_path, p) -> dict:
     """Derived outputs at the samples: nodes, tensions, body position, attitude, velocity."""
     n = len(time)
-    tow = np.array([np.concatenate(tow_path.state(t)) for t in time]).T  # 9 x n
+    tow = np.vstack([np.array(w) for w in tow_path.function.map(n)(np.reshape(time, (1, n)))])
     f = system.observe.map(n)
     p = system.parameters if p is None else p
     nodes, node_v, tension, _, pos, euler = f(q.T, v.T, a.T, tow, p)

@@ -194,9 +194,10 @@ def accuracy_and_speed(lines):
     to_rows, ref = [], None
     for dt in (0.025, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0):
         sim = Simulator(system, path, Newmark(), max(1, int(round(10.0 / dt))), backend="compiled")
+        start = sim.initial_state()  # the steady tow: like MoorDyn's spin-up, not timed
         t0 = time.perf_counter()
         try:
-            run = sim.run(2000.0, dt)
+            run = sim.run(2000.0, dt, initial=start)
         except Exception as exc:  # noqa: BLE001 - any failure ends the scan
             to_rows.append((dt, None, None, str(exc)[:60]))
             break
@@ -223,7 +224,8 @@ def accuracy_and_speed(lines):
               "Error: max |body depth - own reference| over the run (every 10 s); reference: each",
               "code's smallest step. towopt: compiled backend, Newmark (implicit, exact Newton);",
               "MoorDyn: RK2 (explicit), internal step dtM, coupling step 0.5 s, started from its",
-              "steady tow (1200 s spin-up, its wall time prorated out).", "",
+              "steady tow (1200 s spin-up, its wall time prorated out); towopt's steady start is",
+              "not timed either.", "",
               "| code | step [s] | wall [s] | error [m] | note |", "|---|---:|---:|---:|---|"]  # fmt: skip
     for name, rows in (("towopt", to_rows), ("MoorDyn", md_rows)):
         for dt, wall, err, note in rows:
