@@ -106,3 +106,17 @@ def test_body_near_the_pitch_singularity_stops_cleanly():
     with pytest.raises(SimulationError, match="pitch reached") as err:
         sim.run(1.0, 0.01, initial=(q, v))
     assert not err.value.result.complete
+
+
+def test_large_models_compile_from_the_map_graph_and_match_the_virtual_machine():
+    from towopt.codegen import EXPAND_LIMIT
+
+    sc = load_scenario(UTURN)
+    sections = [s.model_copy(update={"elements": s.elements * 6}) for s in sc.cable.sections]
+    sc = sc.model_copy(update={"cable": sc.cable.model_copy(update={"sections": sections})})
+    system = build_system(sc)
+    assert system.layout.n_elements > EXPAND_LIMIT  # generated from the MX map graph
+    vm = simulate(system, duration=20.0, backend="vm")
+    c = simulate(system, duration=20.0, backend="compiled")
+    np.testing.assert_allclose(c.body_depth, vm.body_depth, rtol=1e-9)
+    np.testing.assert_allclose(c.tension, vm.tension, rtol=1e-7, atol=1e-3)

@@ -18,6 +18,10 @@ import casadi as ca
 import numpy as np
 
 FLAGS = ("-O1", "-fPIC", "-shared")
+EXPAND_LIMIT = 60
+"""Models with more elements are generated from the MX map graph (one element Function and
+its derivatives, compiled in seconds at any size) instead of the flat SX expansion, whose
+C grows with the model (10 s of gcc at 50 elements, out of memory near 1000)."""
 """-O1: for large straight-line SX code gcc -O2 compiles ~7x slower for little gain."""
 
 
@@ -35,6 +39,11 @@ def find_compiler() -> str | None:
         if name and shutil.which(name):
             return shutil.which(name)
     return None
+
+
+def expand_for(system) -> bool:
+    """Whether generated code should come from the SX expansion (small models)."""
+    return system.layout.n_elements <= EXPAND_LIMIT
 
 
 def generate_source(functions: list[ca.Function], module: str) -> str:
@@ -104,7 +113,7 @@ def generate_program(system, out_dir: str | Path, tow_path=None, integrator=None
     steady = solve_steady(system, v0, tow_point=x0, raise_on_failure=True)
     q0, v_init = steady.q, system.translation_velocity(v0)
 
-    kw = {"tolerance": tolerance, "method": "fast_newton"}
+    kw = {"tolerance": tolerance, "method": "fast_newton", "sx": expand_for(system)}
     step = step_function(system, tow_path.function, integrator, name="towopt_model_step", **kw)
     step_tow = step_function(system, None, integrator, name="towopt_model_step_tow", **kw)
     q, v, a = (ca.MX.sym(s, system.nq) for s in "qva")

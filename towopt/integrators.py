@@ -49,13 +49,16 @@ def integrator_from(settings) -> Newmark | GeneralizedAlpha:
     return Newmark(settings.beta, settings.gamma)
 
 
-def step_residual(system: System, tow_path: ca.Function | None, integrator) -> ca.Function:
+def step_residual(
+    system: System, tow_path: ca.Function | None, integrator, sx: bool = True
+) -> ca.Function:
     """The equation one step solves: g(a1, params) = R at the step's collocation point, a
     function of the unknown end acceleration a1 (SX). params = [q0; v0; a0; t0; dt; p] with
     the tow point from `tow_path(t)`, or, with tow_path None, [q0; v0; a0; tow; dt; p] with
-    the tow point state tow = (x, v, a) [9] at t0 + (1 - alpha_f) dt given by the caller."""
+    the tow point state tow = (x, v, a) [9] at t0 + (1 - alpha_f) dt given by the caller.
+    sx False keeps the MX map graph: slower in the VM, but compact C for large models."""
     am, af, beta, gamma = integrator.coefficients
-    F, S = system.symbolic_residual(sx=True)
+    F, S = system.symbolic_residual(sx=sx)
     n, n_p = system.nq, system.parameters.size
     q0, v0, a0, a1 = (S.sym(s, n) for s in ("q0", "v0", "a0", "a1"))
     dt, p = S.sym("dt"), S.sym("p", n_p)
@@ -88,12 +91,13 @@ def step_function(
     max_iter: int = 25,
     method: str = "newton",
     name: str = "step",
+    sx: bool = True,
 ) -> ca.Function:
     """One step: (q0, v0, a0, t0, dt, p) -> (q1, v1, a1, residual), residual = |R|_inf [N] at
     the returned state; with tow_path None the fourth input is the tow state [9] instead of
     t0 (see step_residual). Newton failures are not raised: the caller checks the residual."""
     am, af, beta, gamma = integrator.coefficients
-    g = step_residual(system, tow_path, integrator)
+    g = step_residual(system, tow_path, integrator, sx)
     newton = newton_solver(g, tolerance, method, max_iter)
     n, n_p = system.nq, system.parameters.size
     M = [ca.MX.sym(s, n) for s in ("q0", "v0", "a0")]

@@ -18,7 +18,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .codegen import compiled, find_compiler
+from .codegen import compiled, expand_for, find_compiler
 from .integrators import GeneralizedAlpha, Newmark, chunk_function, integrator_from, step_function
 from .results import SimulationResult, observe_samples
 from .steady import SteadySolver, solve_steady
@@ -30,9 +30,10 @@ TOLERANCE = 1e-9
 ACCEPT = 100.0
 """A step is accepted when its residual is within ACCEPT x the Newton tolerance."""
 AUTO_COMPILE_STEPS = 5000
-AUTO_COMPILE_ELEMENTS = 60
-"""backend="auto" compiles runs of at least this many steps of models this small: compiling
-costs seconds (about 4 s at 12 elements, growing with the model), each step then ~6x less."""
+AUTO_COMPILE_ELEMENTS = 2000
+"""backend="auto" compiles runs of at least this many steps of models up to this size:
+compiling costs 4-10 s (cached), each step then costs ~7x less up to 60 elements (SX
+expansion) and ~2.5x less at 1000 elements (MX map graph, see codegen.EXPAND_LIMIT)."""
 PITCH_LIMIT = math.radians(85.0)
 """The Euler-angle body is singular at |pitch| = 90 deg: runs stop before this."""
 
@@ -87,7 +88,7 @@ class Simulator:
         self.pitch_index = lay.nq - 2 if lay.is_rigid else None
         if backend == "compiled":
             fast = step_function(system, tow_path.function, integrator, self.tolerance,
-                                 method="fast_newton")  # fmt: skip
+                                 method="fast_newton", sx=expand_for(system))  # fmt: skip
             chunk = chunk_function(fast, output_every, self.pitch_index)
             self.chunk = compiled([chunk], "towopt_chunk")[chunk.name()]
         else:

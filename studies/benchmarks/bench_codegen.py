@@ -1,0 +1,63 @@
+"""Benchmark: per-step cost of the compiled backend against the Python (VM) backend as the
+model grows, with generation and compile times (SX expansion up to codegen.EXPAND_LIMIT
+elements, the MX map graph above).
+
+Run: python studies/benchmarks/bench_codegen.py  -> studies/benchmarks/codegen.md
+"""
+
+import os
+import tempfile
+import time
+from pathlib import Path
+
+from bench_steady import scaled
+from timing import machine, median_time
+
+from towopt import build_system, load_scenario
+from towopt.codegen import EXPAND_LIMIT
+from towopt.integrators import Newmark
+from towopt.simulate import Simulator
+from towopt.towpath import build_tow_path
+
+HERE = Path(__file__).parent
+UTURN = HERE.parents[1] / "scenarios/paper/cable460_uturn_15kn.toml"
+
+
+def main():
+    os.environ["TOWOPT_CACHE"] = tempfile.mkdtemp()  # a fresh cache: compile times are real
+    rows = []
+    for n in (12, 200, 1000):
+        sc = scaled(n)
+        sc = sc.model_copy(
+            update={"tow": load_scenario(UTURN).tow.model_copy(update={"turn_start": 0.0})}
+        )
+        system = build_system(sc)
+        path = build_tow_path(sc.tow)
+        steps = 100 if n >= 200 else 1000
+        per = {}
+        for backend in ("vm", "compiled"):
+            t0 = time.perf_counter()
+            sim = Simulator(system, path, Newmark(), 10, backend=backend)
+            setup = time.perf_counter() - t0
+            x = sim.initial_state()
+            wall = median_time(
+                lambda sim=sim, x=x, steps=steps: sim.run(steps * 0.1, 0.1, initial=x), repeats=3
+            )
+            per[backend] = (setup, wall / steps * 1e6)
+        n_el = system.layout.n_elements
+        rows.append(
+            (n_el, "SX" if n_el <= EXPAND_LIMIT else "MX map", *per["vm"], *per["compiled"])
+        )
+        print(rows[-1], flush=True)
+    lines = ["# Compiled backend vs the Python (VM) path", "", f"Machine: {machine()}. 460 m cable refined,",
+             "U-turn at 15 kn from t = 0, dt = 0.1 s, medians of 3.", "",
+             "| elements | generated from | VM setup [s] | VM per step [us] | codegen + compile [s] |"
+             " compiled per step [us] | VM / compiled |", "|---:|---|---:|---:|---:|---:|---:|"]  # fmt: skip
+    for n, src, vs, vp, cs, cp in rows:
+        lines.append(f"| {n} | {src} | {vs:.2f} | {vp:.0f} | {cs:.1f} | {cp:.0f} | {vp / cp:.1f} |")
+    (HERE / "codegen.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
