@@ -80,6 +80,7 @@ class Simulator:
             raise ValueError(f"backend must be 'vm' or 'compiled', not {backend!r}")
         self.system, self.tow_path, self.integrator = system, tow_path, integrator
         self.backend = backend
+        self._steady: SteadySolver | None = None
         self.p = system.parameters if p is None else np.asarray(p, float)
         self.tolerance = TOLERANCE * system.force_scale(self.p)
         self.output_every = output_every
@@ -97,6 +98,9 @@ class Simulator:
     def initial_state(self, steady_solver: SteadySolver | None = None):
         """(q, v, a) of the steady straight tow at the path's t = 0 state."""
         x0, v0, a0 = self.tow_path.state(0.0)
+        if steady_solver is None:  # built once per simulator, on first use
+            self._steady = self._steady or SteadySolver(self.system)
+            steady_solver = self._steady
         res = solve_steady(self.system, v0, p=self.p, solver=steady_solver, tow_point=x0)
         if not res.converged:
             raise SimulationError(f"initial steady state: {res.message}")
