@@ -49,6 +49,13 @@ def integrator_from(settings) -> Newmark | GeneralizedAlpha:
     return Newmark(settings.beta, settings.gamma)
 
 
+def newmark_update(q0, v0, a0, a1, dt, beta, gamma):
+    """(q1, v1) from the Newmark relations, for symbols or numbers."""
+    q1 = q0 + dt * v0 + dt**2 * ((0.5 - beta) * a0 + beta * a1)
+    v1 = v0 + dt * ((1 - gamma) * a0 + gamma * a1)
+    return q1, v1
+
+
 def step_residual(
     system: System, tow_path: ca.Function | None, integrator, sx: bool = True
 ) -> ca.Function:
@@ -67,8 +74,7 @@ def step_residual(
     else:
         when = S.sym("t0")
         tow = ca.vertcat(*tow_path(when + (1 - af) * dt))
-    q1 = q0 + dt * v0 + dt**2 * ((0.5 - beta) * a0 + beta * a1)
-    v1 = v0 + dt * ((1 - gamma) * a0 + gamma * a1)
+    q1, v1 = newmark_update(q0, v0, a0, a1, dt, beta, gamma)
     R = F((1 - af) * q1 + af * q0, (1 - af) * v1 + af * v0, (1 - am) * a1 + am * a0, tow, p)
     return ca.Function("step_residual", [a1, ca.vertcat(q0, v0, a0, when, dt, p)], [R])
 
@@ -105,8 +111,7 @@ def step_function(
     DT, P = ca.MX.sym("dt"), ca.MX.sym("p", n_p)
     params = ca.vertcat(*M, when, DT, P)
     A1 = newton(M[2], params)
-    Q1 = M[0] + DT * M[1] + DT**2 * ((0.5 - beta) * M[2] + beta * A1)
-    V1 = M[1] + DT * ((1 - gamma) * M[2] + gamma * A1)
+    Q1, V1 = newmark_update(*M, A1, DT, beta, gamma)
     res = ca.norm_inf(g(A1, params))
     return ca.Function(
         name,

@@ -196,16 +196,24 @@ def hanging_guess(system: System, tow_point, heading: float = 0.0, stretch: floa
         nodes = _sagging_nodes(x0, np.asarray(sc.body.position, float), L0[1:], stretch)
     else:
         nodes = x0 + np.outer(s, [0, 0, 1])
+    return _coordinates(system, nodes, np.array([0.0, 0.0, -1.0]), heading)
+
+
+def _coordinates(system: System, nodes, up, heading: float) -> np.ndarray:
+    """q from node positions [N+1, 3]; a rigid body is placed level at `heading` [rad]
+    under the cable end (pinned: its tow point on the end node; rigid link: its CG one link
+    length from the end node against the unit vector `up`, pointing up the cable)."""
+    lay = system.layout
     q = nodes[1 : 1 + lay.n_free_nodes].ravel()
-    if lay.is_rigid:
-        rt = np.asarray(sc.body.tow_point, float)
-        if lay.end == "pinned":
-            T = np.array(ca.DM(global_to_body(ca.DM([0, 0, heading]))))
-            cg = nodes[-1] - T.T @ rt
-        else:
-            cg = nodes[-1] + np.array([0, 0, np.linalg.norm(rt)])
-        q = np.concatenate([q, cg, [0.0, 0.0, heading]])
-    return q
+    if not lay.is_rigid:
+        return q
+    rt = np.asarray(system.scenario.body.tow_point, float)
+    if lay.end == "pinned":
+        T = np.array(ca.DM(global_to_body(ca.DM([0, 0, heading]))))
+        cg = nodes[-1] - T.T @ rt
+    else:
+        cg = nodes[-1] - np.linalg.norm(rt) * up
+    return np.concatenate([q, cg, [0.0, 0.0, heading]])
 
 
 def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
@@ -217,7 +225,7 @@ def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
     limit of short elements; a rigid body's attitude is taken level.
     """
     system = solver.system
-    sc, lay = system.scenario, system.layout
+    sc = system.scenario
     P = dict(zip(system.parameter_names, p, strict=True))
     rho, g = P["environment.water_density"], P["environment.gravity"]
     flow = np.asarray(velocity, float) - p[2:5]  # body velocity through the water [m/s]
@@ -251,16 +259,7 @@ def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
             F = F - G
     spans = np.array(spans[::-1])  # element vectors from the top, pointing up the cable
     nodes = np.asarray(tow_point, float) + np.vstack([np.zeros(3), -np.cumsum(spans, axis=0)])
-    q = nodes[1 : 1 + lay.n_free_nodes].ravel()
-    if lay.is_rigid:
-        rt = np.asarray(body.tow_point, float)
-        if lay.end == "pinned":
-            T = np.array(ca.DM(global_to_body(ca.DM([0, 0, heading]))))
-            cg = nodes[-1] - T.T @ rt
-        else:
-            cg = nodes[-1] - np.linalg.norm(rt) * spans[-1] / np.linalg.norm(spans[-1])
-        q = np.concatenate([q, cg, [0.0, 0.0, heading]])
-    return q
+    return _coordinates(system, nodes, spans[-1] / np.linalg.norm(spans[-1]), heading)
 
 
 def _evaluate(solver, q, args):
