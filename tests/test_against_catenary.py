@@ -38,9 +38,13 @@ def irvine_solution():
 
 def hanging(n, compression="none"):
     section = {
-        "length": L, "elements": n, "diameter": D, "mass_per_length": MU,
-        "axial_stiffness": EA, "drag": {"law": "crossflow", "normal": 1.2, "tangential": 0.0},
-    }  # fmt: skip
+        "length": L,
+        "elements": n,
+        "diameter": D,
+        "mass_per_length": MU,
+        "axial_stiffness": EA,
+        "drag": {"law": "crossflow", "normal": 1.2, "tangential": 0.0},
+    }
     sc = make(
         cable={"sections": [section], "compression": compression},
         body={"type": "fixed", "position": [SPAN, 0.0, DROP]},

@@ -13,11 +13,18 @@ RHO, G, D, MU, CN, U = 1025.0, 9.81, 0.0411, 5.2, 1.5, 2.0
 
 def test_long_cable_with_normal_drag_reaches_the_critical_angle():
     section = {
-        "length": 1000.0, "elements": 80, "diameter": D, "mass_per_length": MU,
-        "axial_stiffness": 2.625e7, "drag": {"law": "crossflow", "normal": CN, "tangential": 0.0},
-    }  # fmt: skip
-    sc = make(cable={"sections": [section]}, body={"type": "free"},
-              tow={"type": "straight", "speed_knots": U / 0.514444})  # fmt: skip
+        "length": 1000.0,
+        "elements": 80,
+        "diameter": D,
+        "mass_per_length": MU,
+        "axial_stiffness": 2.625e7,
+        "drag": {"law": "crossflow", "normal": CN, "tangential": 0.0},
+    }
+    sc = make(
+        cable={"sections": [section]},
+        body={"type": "free"},
+        tow={"type": "straight", "speed_knots": U / 0.514444},
+    )
     res = solve_steady(build_system(sc))
     assert res.converged, res.message
     w = (MU - RHO * np.pi * D**2 / 4) * G

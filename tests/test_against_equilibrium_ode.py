@@ -45,11 +45,18 @@ def test_steady_tow_converges_to_the_continuous_equilibrium_at_second_order():
     ns = (4, 8, 16, 32)
     for n in ns:
         section = {
-            "length": L, "elements": n, "diameter": D, "mass_per_length": MU,
-            "axial_stiffness": EA, "drag": {"law": "crossflow", "normal": CN, "tangential": CT},
-        }  # fmt: skip
-        sc = make(cable={"sections": [section]}, body=BODY,
-                  tow={"type": "straight", "speed_knots": U / 0.514444})  # fmt: skip
+            "length": L,
+            "elements": n,
+            "diameter": D,
+            "mass_per_length": MU,
+            "axial_stiffness": EA,
+            "drag": {"law": "crossflow", "normal": CN, "tangential": CT},
+        }
+        sc = make(
+            cable={"sections": [section]},
+            body=BODY,
+            tow={"type": "straight", "speed_knots": U / 0.514444},
+        )
         res = solve_steady(build_system(sc))
         assert res.converged
         errors.append(np.linalg.norm(res.body_position - exact))

@@ -50,7 +50,10 @@ def test_long_cable_body_dives_in_the_turn():
     assert _turn_depth_change("cable460_uturn_10kn") > 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="paper: the 125 m body rises in the U-turn; towopt's "
-                   "calibrated body stays within 0.15 m (see studies/paper/REPORT.md)")  # fmt: skip
+@pytest.mark.xfail(
+    strict=True,
+    reason="paper: the 125 m body rises in the U-turn; towopt's "
+    "calibrated body stays within 0.15 m (see studies/paper/REPORT.md)",
+)
 def test_short_cable_body_rises_in_the_turn():
     assert _turn_depth_change("cable125_uturn_15kn") < -0.01

@@ -21,9 +21,14 @@ L, EA, MU, D, STRAIN, CM, RHO = 100.0, 1.0e6, 2.0, 0.05, 0.01, 1.0, 1025.0
 
 def taut(n):
     section = {
-        "length": L, "elements": n, "diameter": D, "mass_per_length": MU, "axial_stiffness": EA,
-        "added_mass_coefficient": CM, "drag": {"law": "crossflow", "normal": 0.0, "tangential": 0.0},
-    }  # fmt: skip
+        "length": L,
+        "elements": n,
+        "diameter": D,
+        "mass_per_length": MU,
+        "axial_stiffness": EA,
+        "added_mass_coefficient": CM,
+        "drag": {"law": "crossflow", "normal": 0.0, "tangential": 0.0},
+    }
     sc = make(
         environment={"gravity": 1e-9, "water_density": RHO},
         cable={"sections": [section]},

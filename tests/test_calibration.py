@@ -12,8 +12,10 @@ TRUE = {"body.volume": 0.05, "body.CD0": 0.45, "body.CZ0": -0.08}
 
 
 def test_calibration_recovers_the_parameters_of_synthetic_data():
-    systems = [build_system(make(cable={"sections": [FAIRING]})),
-               build_system(make(cable={"sections": [BARE, FAIRING]}))]  # fmt: skip
+    systems = [
+        build_system(make(cable={"sections": [FAIRING]})),
+        build_system(make(cable={"sections": [BARE, FAIRING]})),
+    ]
     observations = []
     for case, system in enumerate(systems):
         p = system.with_parameters(**{k.replace(".", "__"): v for k, v in TRUE.items()})

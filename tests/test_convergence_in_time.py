@@ -11,8 +11,12 @@ from towopt.simulate import simulate
 from .conftest import FAIRING, make
 
 # 125 m faired cable with the paper body, the ship ramping smoothly (C2) from 8 to 12 kn
-SPEED_UP = {"type": "legs", "speed_knots": 8.0, "ramp_time": 10.0,
-            "legs": [{"type": "straight", "length": 500.0, "speed_knots": 12.0}]}  # fmt: skip
+SPEED_UP = {
+    "type": "legs",
+    "speed_knots": 8.0,
+    "ramp_time": 10.0,
+    "legs": [{"type": "straight", "length": 500.0, "speed_knots": 12.0}],
+}
 
 
 @pytest.fixture(scope="module")
@@ -21,8 +25,14 @@ def system():
 
 
 def body_at(system, integrator, dt, duration=12.0):
-    res = simulate(system, duration=duration, dt=dt, integrator=integrator, backend="vm",
-                   output_every=int(round(duration / dt)))  # fmt: skip
+    res = simulate(
+        system,
+        duration=duration,
+        dt=dt,
+        integrator=integrator,
+        backend="vm",
+        output_every=int(round(duration / dt)),
+    )
     return np.concatenate([res.q[-1], res.v[-1]])
 
 

@@ -22,12 +22,20 @@ N, LE, MU, EA, G = 3, 10.0, 1.0, 1.0e5, 9.81
 
 def pendulum():
     section = {
-        "length": N * LE, "elements": N, "diameter": 0.01, "mass_per_length": MU,
-        "axial_stiffness": EA, "added_mass_coefficient": 0.0,
+        "length": N * LE,
+        "elements": N,
+        "diameter": 0.01,
+        "mass_per_length": MU,
+        "axial_stiffness": EA,
+        "added_mass_coefficient": 0.0,
         "drag": {"law": "crossflow", "normal": 0.0, "tangential": 0.0},
-    }  # fmt: skip
-    sc = make(environment={"water_density": 1e-9}, cable={"sections": [section], "compression": "bilateral"},
-              body={"type": "free"}, tow={"type": "fixed"})  # fmt: skip
+    }
+    sc = make(
+        environment={"water_density": 1e-9},
+        cable={"sections": [section], "compression": "bilateral"},
+        body={"type": "free"},
+        tow={"type": "fixed"},
+    )
     return build_system(sc)
 
 
@@ -43,8 +51,12 @@ def energy_history(dt, duration=20.0):
     )
     M = np.array(mass(np.zeros(system.nq)))
     kinetic = 0.5 * np.einsum("ti,ij,tj->t", res.v, M, res.v)
-    strain = np.array([float(system.observe(q, v, 0 * q, np.zeros(9), system.parameters)[3])
-                       for q, v in zip(res.q, res.v, strict=True)])  # fmt: skip
+    strain = np.array(
+        [
+            float(system.observe(q, v, 0 * q, np.zeros(9), system.parameters)[3])
+            for q, v in zip(res.q, res.v, strict=True)
+        ]
+    )
     z = res.nodes[:, :, 2]
     gravity = -MU * G * LE / 2 * (z[:, :-1] + z[:, 1:]).sum(axis=1)
     return res, kinetic + strain + gravity, kinetic

@@ -12,8 +12,9 @@ from towopt import build_system, load_scenario, simulate
 from towopt.codegen import build_program, find_compiler, generate_program
 
 UTURN = "scenarios/paper/cable460_uturn_15kn.toml"
-pytestmark = pytest.mark.skipif(find_compiler() is None or shutil.which("make") is None,
-                                reason="needs a C compiler and make")  # fmt: skip
+pytestmark = pytest.mark.skipif(
+    find_compiler() is None or shutil.which("make") is None, reason="needs a C compiler and make"
+)
 
 HOST = r"""
 #include <math.h>
@@ -83,8 +84,23 @@ def test_host_driven_run_through_the_embedding_api_matches_the_built_in_path(pro
     src.write_text(HOST)
     exe = tmp_path / "host"
     cc = find_compiler()
-    build = subprocess.run([cc, "-O1", "-Wall", "-Werror", "-I", str(folder), str(src), str(folder / "libtowopt.a"),
-                            "-lm", "-o", str(exe)], capture_output=True, text=True)  # fmt: skip
+    build = subprocess.run(
+        [
+            cc,
+            "-O1",
+            "-Wall",
+            "-Werror",
+            "-I",
+            str(folder),
+            str(src),
+            str(folder / "libtowopt.a"),
+            "-lm",
+            "-o",
+            str(exe),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert build.returncode == 0, build.stderr
     run = subprocess.run([str(exe)], capture_output=True, text=True)
     assert run.returncode == 0

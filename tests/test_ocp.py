@@ -61,9 +61,17 @@ def test_fastest_depth_change_by_speed_alone(system):
 
 
 def test_winch_follows_the_seabed_within_its_limits_and_replays_exactly(system):
-    problem = Problem(kind="winch", intervals=60, duration=240.0, seabed_depth=200.0,
-                      hills=((700.0, 60.0, 250.0),), altitude=40.0, clearance=25.0,
-                      payout_max=0.8, length_bounds=(30.0, 400.0))  # fmt: skip
+    problem = Problem(
+        kind="winch",
+        intervals=60,
+        duration=240.0,
+        seabed_depth=200.0,
+        hills=((700.0, 60.0, 250.0),),
+        altitude=40.0,
+        clearance=25.0,
+        payout_max=0.8,
+        length_bounds=(30.0, 400.0),
+    )
     res = optimize(system, problem)
     assert res.success, res.status
     seabed = np.array([problem.seabed(float(x)) for x in res.q[:, -4]])  # under the body

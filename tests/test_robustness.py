@@ -32,8 +32,13 @@ def test_hard_cases_run_through_with_sensible_results(path):
 
 
 def _cli(*args, **kw):
-    return subprocess.Popen([sys.executable, "-m", "towopt.cli", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **kw)  # fmt: skip
+    return subprocess.Popen(
+        [sys.executable, "-m", "towopt.cli", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **kw,
+    )
 
 
 def test_interrupted_run_leaves_a_valid_incomplete_file_and_resume_finishes_it(tmp_path):

@@ -29,8 +29,16 @@ def test_netcdf_file_has_the_documented_variables_and_no_temporary_is_left(tmp_p
     system = build_system(load_scenario(UTURN))
     res = simulate(system, duration=30.0, backend="vm", output=out)
     ds = load_result(out)
-    for name in ("body_position", "body_depth", "body_euler", "tension_tow_point",
-                 "tension_body", "element_tension", "node_position", "tow_point_position"):  # fmt: skip
+    for name in (
+        "body_position",
+        "body_depth",
+        "body_euler",
+        "tension_tow_point",
+        "tension_body",
+        "element_tension",
+        "node_position",
+        "tow_point_position",
+    ):
         assert name in ds and "units" in ds[name].attrs
     assert ds["body_euler"].attrs["units"] == "deg" and ds["time"].attrs["units"] == "s"
     assert ds.sizes["time"] == 31 and ds.sizes["node"] == 13

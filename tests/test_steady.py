@@ -85,8 +85,9 @@ def test_one_built_model_serves_a_range_of_speeds():
     solver = SteadySolver(system)
     prev = None
     for knots in np.linspace(4, 16, 7):
-        res = solve_steady(system, [knots * KNOT, 0, 0], solver=solver,
-                           guess=None if prev is None else prev.q)  # fmt: skip
+        res = solve_steady(
+            system, [knots * KNOT, 0, 0], solver=solver, guess=None if prev is None else prev.q
+        )
         assert res.converged
         if prev is not None:
             assert res.iterations <= 8  # from the marched guess

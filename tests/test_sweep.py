@@ -76,8 +76,10 @@ def test_resume_computes_only_the_missing_cases(tmp_path, reference, monkeypatch
     task = sweep_module._task
     monkeypatch.setattr(sweep_module, "_task", lambda args: computed.append(args[4]) or task(args))
     resumed = run_sweep(load_sweep(path), out, resume=True)
-    assert computed == [{"tow.speed_knots": 15.0, "turn.radius": 0.5},
-                        {"tow.speed_knots": 15.0, "turn.radius": 1000.0}]  # fmt: skip
+    assert computed == [
+        {"tow.speed_knots": 15.0, "turn.radius": 0.5},
+        {"tow.speed_knots": 15.0, "turn.radius": 1000.0},
+    ]
     assert resumed.attrs["missing"] == 0
     np.testing.assert_array_equal(resumed["body_depth"].values, reference["body_depth"].values)
     assert len(json.loads(resumed.attrs["sweep"])["parameters"]) == 2
@@ -98,8 +100,11 @@ def test_resume_computes_only_the_missing_cases(tmp_path, reference, monkeypatch
 )
 def test_bad_sweep_files_are_rejected_clearly(tmp_path, body, message):
     path = tmp_path / "bad.toml"
-    path.write_text(f'scenario = "{BASE}"\n[parameters]\n{body}\n' if "colour" not in body
-                    else f'scenario = "{BASE}"\n{body}\n[parameters]\n"tow.speed_knots" = [5.0]\n')  # fmt: skip
+    path.write_text(
+        f'scenario = "{BASE}"\n[parameters]\n{body}\n'
+        if "colour" not in body
+        else f'scenario = "{BASE}"\n{body}\n[parameters]\n"tow.speed_knots" = [5.0]\n'
+    )
     with pytest.raises(ScenarioError, match="bad.toml") as err:
         load_sweep(path)
     assert message in str(err.value) and "\n" not in str(err.value)

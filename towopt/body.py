@@ -12,13 +12,21 @@ from .cable import ENVIRONMENT_PARAMETERS, FLOW_REGULARIZATION
 from .frames import euler_rate_matrix, global_to_body, smooth_norm
 
 COEFFICIENTS = (
-    "CD0", "CDa2", "CDb2",  # axial force CX = -(CD0 + CDa2 a^2 + CDb2 b^2)
-    "CYb", "CYr",  # side force CY = CYb b + CYr r'
-    "CZ0", "CZa", "CZq",  # normal force CZ = CZ0 + CZa a + CZq q'
+    "CD0",
+    "CDa2",
+    "CDb2",  # axial force CX = -(CD0 + CDa2 a^2 + CDb2 b^2)
+    "CYb",
+    "CYr",  # side force CY = CYb b + CYr r'
+    "CZ0",
+    "CZa",
+    "CZq",  # normal force CZ = CZ0 + CZa a + CZq q'
     "CKp",  # roll moment CK = CKp p'
-    "CM0", "CMa", "CMq",  # pitch moment CM = CM0 + CMa a + CMq q'
-    "CNb", "CNr",  # yaw moment CN = CNb b + CNr r'
-)  # fmt: skip
+    "CM0",
+    "CMa",
+    "CMq",  # pitch moment CM = CM0 + CMa a + CMq q'
+    "CNb",
+    "CNr",  # yaw moment CN = CNb b + CNr r'
+)
 RIGID_PARAMETERS = (
     ("mass", "volume", "Ixx", "Iyy", "Izz")
     + ("buoyancy_x", "buoyancy_y", "buoyancy_z", "tow_point_x", "tow_point_y", "tow_point_z")

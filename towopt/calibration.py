@@ -94,10 +94,12 @@ def calibrate(
         "ipopt.max_iter": 300,
     }
     solver = ca.nlpsol("calibration", "ipopt", nlp, options)
-    lower = np.concatenate([[parameters[n][1] for n in names]]
-                           + [np.full(v.size, -np.inf) for v in x0_parts])  # fmt: skip
-    upper = np.concatenate([[parameters[n][2] for n in names]]
-                           + [np.full(v.size, np.inf) for v in x0_parts])  # fmt: skip
+    lower = np.concatenate(
+        [[parameters[n][1] for n in names]] + [np.full(v.size, -np.inf) for v in x0_parts]
+    )
+    upper = np.concatenate(
+        [[parameters[n][2] for n in names]] + [np.full(v.size, np.inf) for v in x0_parts]
+    )
     sol = solver(x0=np.concatenate([theta0, *x0_parts]), lbx=lower, ubx=upper, lbg=0, ubg=0)
     stats = solver.stats()
     xs = np.array(sol["x"]).ravel()

@@ -24,8 +24,10 @@ def _steady_table(res, scenario) -> str:
     if res.turn_rate:
         side = "starboard" if res.turn_rate > 0 else "port"
         radius = res.speed / abs(res.turn_rate)
-        turn = (f"  steady {side} turn, radius {radius:.1f} m; body on radius "
-                f"{res.body_turning_radius:.1f} m")  # fmt: skip
+        turn = (
+            f"  steady {side} turn, radius {radius:.1f} m; body on radius "
+            f"{res.body_turning_radius:.1f} m"
+        )
     lines = [
         f"{scenario.name}",
         *([turn] if turn else []),
@@ -105,11 +107,18 @@ def _cmd_run(args) -> int:
         if args.resume:
             if not Path(output).exists():
                 raise ScenarioError(f"--resume: no results file {output} to continue")
-            result = resume(system, output, args.duration, backend=args.backend,
-                            progress=not args.quiet)  # fmt: skip
+            result = resume(
+                system, output, args.duration, backend=args.backend, progress=not args.quiet
+            )
         else:
-            result = simulate(system, duration=args.duration, dt=args.dt, backend=args.backend,
-                              progress=not args.quiet, output=output)  # fmt: skip
+            result = simulate(
+                system,
+                duration=args.duration,
+                dt=args.dt,
+                backend=args.backend,
+                progress=not args.quiet,
+                output=output,
+            )
         status = 0
     except SimulationError as exc:
         result, status = exc.result, 3
@@ -119,8 +128,10 @@ def _cmd_run(args) -> int:
         print(f"towopt: partial result (marked incomplete) written to {output}", file=sys.stderr)
     d, tb = result.body_depth, result.tension_body
     info = result.attrs
-    print(f"{scenario.name}: {result.time[-1]:.1f} s simulated in {info['wall_time']:.2f} s "
-          f"({info['backend']}, {info['steps']} steps)")  # fmt: skip
+    print(
+        f"{scenario.name}: {result.time[-1]:.1f} s simulated in {info['wall_time']:.2f} s "
+        f"({info['backend']}, {info['steps']} steps)"
+    )
     print(f"  body depth   start {d[0]:9.2f}  min {d.min():9.2f}  max {d.max():9.2f}  m")
     print(f"  body tension start {tb[0]:9.0f}  min {tb.min():9.0f}  max {tb.max():9.0f}  N")
     print(f"  results: {output}")
@@ -164,11 +175,19 @@ def _cmd_sweep(args) -> int:
     if args.workers < 1:
         raise ScenarioError(f"--workers = {args.workers}: must be >= 1")
     sweep = load_sweep(args.sweep)
-    ds = run_sweep(sweep, args.output, workers=args.workers, scheduler=args.scheduler,
-                   resume=args.resume, progress=not args.quiet)  # fmt: skip
+    ds = run_sweep(
+        sweep,
+        args.output,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        progress=not args.quiet,
+    )
     a = ds.attrs
-    print(f"{a['name']}: {a['cases']} cases, {a['ok']} ok, {a['failed']} failed, "
-          f"{a['missing']} missing -> {args.output}")  # fmt: skip
+    print(
+        f"{a['name']}: {a['cases']} cases, {a['ok']} ok, {a['failed']} failed, "
+        f"{a['missing']} missing -> {args.output}"
+    )
     return 0 if a["missing"] == 0 else 3
 
 
@@ -179,8 +198,9 @@ def _cmd_design(args) -> int:
     system = build_system(scenario)
     speed = None if args.speed_knots is None else args.speed_knots * KNOT
     try:
-        result = design(system, args.target_depth, "depth", args.solve_for, speed,
-                        max_tension=args.max_tension)  # fmt: skip
+        result = design(
+            system, args.target_depth, "depth", args.solve_for, speed, max_tension=args.max_tension
+        )
     except DesignError as exc:
         raise ScenarioError(str(exc)) from None
     res = result.steady
@@ -192,8 +212,10 @@ def _cmd_design(args) -> int:
         unit = (
             "m (bare-section length, element count kept)" if result.variable == "length" else "m/s"
         )
-        print(f"{result.variable} = {result.value:.3f} {unit} puts the body at {res.depth:.2f} m "
-              f"({result.evaluations} steady solves)")  # fmt: skip
+        print(
+            f"{result.variable} = {result.value:.3f} {unit} puts the body at {res.depth:.2f} m "
+            f"({result.evaluations} steady solves)"
+        )
         print(_steady_table(res, scenario))
     return 0
 
@@ -208,23 +230,34 @@ def _cmd_optimize(args) -> int:
     system = build_system(scenario)
     res = optimize(system, problem)
     if not res.success:
-        raise SteadyError(f"optimization did not converge: IPOPT {res.status} after "
-                          f"{res.iterations} iterations")  # fmt: skip
+        raise SteadyError(
+            f"optimization did not converge: IPOPT {res.status} after {res.iterations} iterations"
+        )
     sim = resimulate(system, res)
     dz = float(np.abs(sim.body_depth - res.body_depth).max())
-    summary = {"kind": spec.kind, "final_time": res.final_time, "iterations": res.iterations,
-               "wall_time": res.wall_time, "variables": res.n_variables,
-               "constraints": res.n_constraints, "status": res.status,
-               "resimulation_max_depth_difference": dz,
-               "time": res.time.tolist(), "speed": res.speed.tolist(),
-               "turn_rate": res.turn_rate.tolist(), "body_depth": res.body_depth.tolist(),
-               "cable_length": res.cable_length.tolist()}  # fmt: skip
+    summary = {
+        "kind": spec.kind,
+        "final_time": res.final_time,
+        "iterations": res.iterations,
+        "wall_time": res.wall_time,
+        "variables": res.n_variables,
+        "constraints": res.n_constraints,
+        "status": res.status,
+        "resimulation_max_depth_difference": dz,
+        "time": res.time.tolist(),
+        "speed": res.speed.tolist(),
+        "turn_rate": res.turn_rate.tolist(),
+        "body_depth": res.body_depth.tolist(),
+        "cable_length": res.cable_length.tolist(),
+    }
     if args.json:
         print(json.dumps(summary, allow_nan=False))
     else:
-        print(f"{scenario.name}: {spec.kind} optimum T = {res.final_time:.1f} s "
-              f"({res.iterations} IPOPT iterations, {res.wall_time:.1f} s, {res.n_variables} "
-              f"variables); re-simulated body depth within {dz:.2e} m")  # fmt: skip
+        print(
+            f"{scenario.name}: {spec.kind} optimum T = {res.final_time:.1f} s "
+            f"({res.iterations} IPOPT iterations, {res.wall_time:.1f} s, {res.n_variables} "
+            f"variables); re-simulated body depth within {dz:.2e} m"
+        )
     return 0
 
 
@@ -250,10 +283,18 @@ def parser() -> argparse.ArgumentParser:
     st.add_argument("--speed-knots", type=float, help="override the tow speed [kn]")
     st.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     st.add_argument("--plot", metavar="FILE.png", help="write the cable profile figure")
-    st.add_argument("--turn-radius", type=float, metavar="R",
-                    help="steady turn of the tow point on a circle of radius R [m]")  # fmt: skip
-    st.add_argument("--turn", choices=["starboard", "port"], default="starboard",
-                    help="turn direction (with --turn-radius)")  # fmt: skip
+    st.add_argument(
+        "--turn-radius",
+        type=float,
+        metavar="R",
+        help="steady turn of the tow point on a circle of radius R [m]",
+    )
+    st.add_argument(
+        "--turn",
+        choices=["starboard", "port"],
+        default="starboard",
+        help="turn direction (with --turn-radius)",
+    )
     st.set_defaults(run=_cmd_steady)
     rn = sub.add_parser("run", help="time-domain simulation of the scenario's manoeuvre")
     rn.add_argument("scenario", help="scenario TOML file")
@@ -261,17 +302,26 @@ def parser() -> argparse.ArgumentParser:
     rn.add_argument("--plot", metavar="DIR", help="write figures into DIR")
     rn.add_argument("--duration", type=_positive("--duration"), help="override [s]")
     rn.add_argument("--dt", type=_positive("--dt"), help="override the time step [s]")
-    rn.add_argument("--backend", choices=["auto", "vm", "compiled", "c"], default="auto",
-                    help="step evaluation: CasADi VM, or compiled C (default: auto)")  # fmt: skip
+    rn.add_argument(
+        "--backend",
+        choices=["auto", "vm", "compiled", "c"],
+        default="auto",
+        help="step evaluation: CasADi VM, or compiled C (default: auto)",
+    )
     rn.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-    rn.add_argument("--resume", action="store_true",
-                    help="continue the interrupted run saved in the -o file")  # fmt: skip
+    rn.add_argument(
+        "--resume", action="store_true", help="continue the interrupted run saved in the -o file"
+    )
     rn.set_defaults(run=_cmd_run)
     de = sub.add_parser("design", help="cable length or speed for a target body depth")
     de.add_argument("scenario", help="scenario TOML file")
     de.add_argument("--target-depth", type=_positive("--target-depth"), required=True, help="[m]")
-    de.add_argument("--solve-for", choices=["length", "speed"], default="length",
-                    help="the top section's length (default) or the tow speed")  # fmt: skip
+    de.add_argument(
+        "--solve-for",
+        choices=["length", "speed"],
+        default="length",
+        help="the top section's length (default) or the tow speed",
+    )
     de.add_argument("--speed-knots", type=_positive("--speed-knots"), help="tow speed [kn]")
     de.add_argument("--max-tension", type=_positive("--max-tension"), help="at the tow point [N]")
     de.add_argument("--json", action="store_true", help="print one JSON object (SI units)")

@@ -58,8 +58,10 @@ def compiled(functions: list[ca.Function], module: str = "towopt_model") -> dict
     """The Functions compiled to C and loaded back, by name (cached on disk)."""
     cc = find_compiler()
     if cc is None:
-        raise CompilerError("no C compiler found (set CC, or install gcc): needed for the "
-                            "compiled backend; use backend='vm' instead")  # fmt: skip
+        raise CompilerError(
+            "no C compiler found (set CC, or install gcc): needed for the "
+            "compiled backend; use backend='vm' instead"
+        )
     source = generate_source(functions, module)
     key = hashlib.sha256("\0".join([source, *FLAGS, ca.__version__]).encode()).hexdigest()[:20]
     folder = cache_dir() / key
@@ -70,8 +72,9 @@ def compiled(functions: list[ca.Function], module: str = "towopt_model") -> dict
             c_file = Path(tmp) / f"{module}.c"
             c_file.write_text(source)
             out = Path(tmp) / f"{module}.so"
-            run = subprocess.run([cc, *FLAGS, str(c_file), "-o", str(out), "-lm"],
-                                 capture_output=True, text=True)  # fmt: skip
+            run = subprocess.run(
+                [cc, *FLAGS, str(c_file), "-o", str(out), "-lm"], capture_output=True, text=True
+            )
             if run.returncode != 0:
                 raise CompilerError(f"compiling {module} failed: {run.stderr[-2000:]}")
             os.replace(out, library)  # atomic: concurrent compiles of one model are safe
@@ -119,8 +122,11 @@ def generate_program(system, out_dir: str | Path, tow_path=None, integrator=None
     q, v, a = (ca.MX.sym(s, system.nq) for s in "qva")
     tow, p = ca.MX.sym("tow", 9), ca.MX.sym("p", system.parameters.size)
     _, _, tension, _, position, euler = system.observe(q, v, a, tow, p)
-    observe = ca.Function("towopt_model_observe", [q, v, a, tow, p],
-                          [ca.vertcat(position, euler, tension[0], tension[-1])])  # fmt: skip
+    observe = ca.Function(
+        "towopt_model_observe",
+        [q, v, a, tow, p],
+        [ca.vertcat(position, euler, tension[0], tension[-1])],
+    )
     t = ca.SX.sym("t")
     path = ca.Function("towopt_model_tow", [t], tow_path.function(t))
 

@@ -90,10 +90,17 @@ def design(
     values = [_measure(r, target) for r in ends]
     if not min(values) <= target_value <= max(values):
         reach = f"reachable {min(values):.2f} to {max(values):.2f} m"
-        raise DesignError(f"target {target} {target_value:.2f} m is unreachable with "
-                          f"{solve_for} in [{lo:g}, {hi:g}] {unit}: {reach}")  # fmt: skip
-    x = brentq(lambda v: _measure(solve(v), target) - target_value, lo, hi, xtol=tolerance * 1e-3,
-               rtol=1e-10)  # fmt: skip
+        raise DesignError(
+            f"target {target} {target_value:.2f} m is unreachable with "
+            f"{solve_for} in [{lo:g}, {hi:g}] {unit}: {reach}"
+        )
+    x = brentq(
+        lambda v: _measure(solve(v), target) - target_value,
+        lo,
+        hi,
+        xtol=tolerance * 1e-3,
+        rtol=1e-10,
+    )
     res = solve(x)
     if abs(_measure(res, target) - target_value) > tolerance:
         raise DesignError(f"could not meet {target} {target_value} m within {tolerance} m")

@@ -69,9 +69,13 @@ def linearize(system: System, velocity=None, p: np.ndarray | None = None) -> Lin
     parts = ca.Function("linear_parts", [z, u, a_rel], blocks)
     Zm, Um = ca.MX.sym("z", 2 * n + 1), ca.MX.sym("u", 2)
     M_, _, _, R_ = parts(Zm, Um, ca.MX.zeros(n))
-    f = ca.Function("towed_dynamics", [Zm, Um],
-                    [ca.vertcat(Zm[n : 2 * n], -ca.solve(M_, R_, "csparse"), Um[1])],
-                    ["z", "u"], ["z_dot"])  # fmt: skip
+    f = ca.Function(
+        "towed_dynamics",
+        [Zm, Um],
+        [ca.vertcat(Zm[n : 2 * n], -ca.solve(M_, R_, "csparse"), Um[1])],
+        ["z", "u"],
+        ["z_dot"],
+    )
     x0 = steady.tow_point
     q_eq = steady.q.copy()
     q_eq[: 3 * lay.n_free_nodes] -= np.tile(x0, lay.n_free_nodes)

@@ -73,8 +73,11 @@ class Problem:
         """Seabed depth [m] under global X = x [m] (numbers or symbols)."""
         z = self.seabed_depth
         for xc, height, width in self.hills:
-            z = z - height * np.exp(-(((x - xc) / width) ** 2)) if isinstance(x, float) else (
-                z - height * ca.exp(-(((x - xc) / width) ** 2)))  # fmt: skip
+            z = (
+                z - height * np.exp(-(((x - xc) / width) ** 2))
+                if isinstance(x, float)
+                else (z - height * ca.exp(-(((x - xc) / width) ** 2)))
+            )
         return z
 
 
@@ -133,15 +136,30 @@ def load_problem(path) -> tuple[ProblemFile, Problem]:
     from .scenario import read_toml, validated
 
     spec = validated(ProblemFile, read_toml(path, "scenario and kind"), str(path))
-    limits = ShipLimits(spec.speed_min_knots * KNOT, spec.speed_max_knots * KNOT,
-                        math.radians(spec.turn_rate_max_deg_s), spec.acceleration_max,
-                        math.radians(spec.turn_acceleration_max_deg_s2))  # fmt: skip
-    problem = Problem(spec.kind, math.radians(spec.heading_change_deg), spec.depth_band,
-                      spec.depth_change, spec.intervals, limits, duration=spec.duration,
-                      seabed_depth=spec.seabed_depth, hills=tuple(tuple(h) for h in spec.hills),
-                      altitude=spec.altitude, clearance=spec.clearance, payout_max=spec.payout_max,
-                      length_bounds=(spec.length_min, spec.length_max),
-                      optimize_speed=spec.optimize_speed, corridor_x=spec.corridor_x)  # fmt: skip
+    limits = ShipLimits(
+        spec.speed_min_knots * KNOT,
+        spec.speed_max_knots * KNOT,
+        math.radians(spec.turn_rate_max_deg_s),
+        spec.acceleration_max,
+        math.radians(spec.turn_acceleration_max_deg_s2),
+    )
+    problem = Problem(
+        spec.kind,
+        math.radians(spec.heading_change_deg),
+        spec.depth_band,
+        spec.depth_change,
+        spec.intervals,
+        limits,
+        duration=spec.duration,
+        seabed_depth=spec.seabed_depth,
+        hills=tuple(tuple(h) for h in spec.hills),
+        altitude=spec.altitude,
+        clearance=spec.clearance,
+        payout_max=spec.payout_max,
+        length_bounds=(spec.length_min, spec.length_max),
+        optimize_speed=spec.optimize_speed,
+        corridor_x=spec.corridor_x,
+    )
     return spec, problem
 
 
@@ -150,8 +168,13 @@ def _body_depth_index(system: System) -> int:
     return lay.body_slice.start + 2 if lay.is_rigid else 3 * lay.n_free_nodes - 1
 
 
-def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
-             print_level: int = 0, max_iter: int = 300) -> OCPResult:  # fmt: skip
+def optimize(
+    system: System,
+    problem: Problem,
+    p: np.ndarray | None = None,
+    print_level: int = 0,
+    max_iter: int = 300,
+) -> OCPResult:
     """Solve the problem from the steady straight tow at the scenario's initial speed."""
     p = system.parameters if p is None else np.asarray(p, float)
     N, n, lim = problem.intervals, system.nq, problem.limits
@@ -179,8 +202,9 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
     tow = ca.vertcat(S[0, :], S[1, :], zero, U * c, U * s, zero, W[0, :], W[1, :], zero)
     F = system.residual_sx.map(N + 1)
     i_len = system.parameter_index("cable.sections.0.length")
-    P = ca.vertcat(ca.repmat(ca.DM(p[:i_len]), 1, N + 1), Lw[0, :],
-                   ca.repmat(ca.DM(p[i_len + 1 :]), 1, N + 1))  # fmt: skip
+    P = ca.vertcat(
+        ca.repmat(ca.DM(p[:i_len]), 1, N + 1), Lw[0, :], ca.repmat(ca.DM(p[i_len + 1 :]), 1, N + 1)
+    )
     R = F(Q, V, A, tow, P)
     g = [ca.vec(R[:, 1:])]  # node 0 is the steady state, consistent by construction
     g.append(ca.vec(Q[:, 1:] - Q[:, :-1] - h * V[:, :-1] - h**2 / 4 * (A[:, :-1] + A[:, 1:])))
@@ -271,11 +295,18 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
     lbx[w0], ubx[w0] = length0, length0  # the run starts at the steady tow
     lbx[w0 + 1], ubx[w0 + 1] = 0.0, 0.0
     winch0 = np.column_stack([np.full(N + 1, length0), np.zeros(N + 1)]).ravel()
-    x0 = np.concatenate([[guess_T], sim.q.T.ravel(order="F"), sim.v.T.ravel(order="F"),
-                         sim.a.T.ravel(order="F"), ship_guess.T.ravel(order="F"),
-                         np.vstack([U_guess, r_guess]).ravel(order="F"),
-                         accel_guess.T.ravel(order="F"),
-                         winch0])  # fmt: skip
+    x0 = np.concatenate(
+        [
+            [guess_T],
+            sim.q.T.ravel(order="F"),
+            sim.v.T.ravel(order="F"),
+            sim.a.T.ravel(order="F"),
+            ship_guess.T.ravel(order="F"),
+            np.vstack([U_guess, r_guess]).ravel(order="F"),
+            accel_guess.T.ravel(order="F"),
+            winch0,
+        ]
+    )
     options = {
         "ipopt.print_level": print_level,
         "print_time": False,
@@ -299,14 +330,25 @@ def optimize(system: System, problem: Problem, p: np.ndarray | None = None,
     q = block("Q", n)
     controls = block("C", 2)
     return OCPResult(
-        time=np.linspace(0.0, Tf, N + 1), q=q, v=block("V", n), a=block("A", n),
-        ship=block("S", 3), speed=controls[:, 0], turn_rate=controls[:, 1],
-        tow_acceleration=block("W", 2), cable_length=block("L", 2)[:, 0],
+        time=np.linspace(0.0, Tf, N + 1),
+        q=q,
+        v=block("V", n),
+        a=block("A", n),
+        ship=block("S", 3),
+        speed=controls[:, 0],
+        turn_rate=controls[:, 1],
+        tow_acceleration=block("W", 2),
+        cable_length=block("L", 2)[:, 0],
         payout_rate=block("L", 2)[:, 1],
-        body_depth=q[:, iz], final_time=Tf, status=str(stats.get("return_status")),
-        iterations=int(stats.get("iter_count", 0)), wall_time=wall, n_variables=nx,
-        n_constraints=len(lbg), success=bool(stats.get("success")),
-    )  # fmt: skip
+        body_depth=q[:, iz],
+        final_time=Tf,
+        status=str(stats.get("return_status")),
+        iterations=int(stats.get("iter_count", 0)),
+        wall_time=wall,
+        n_variables=nx,
+        n_constraints=len(lbg),
+        success=bool(stats.get("success")),
+    )
 
 
 def _warm_start(system, problem, steady, U0, p):
@@ -329,8 +371,13 @@ def _warm_start(system, problem, steady, U0, p):
     else:
         target = lim.speed_min if problem.depth_change > 0 else lim.speed_max
         T = abs(target - U0) / (0.5 * lim.acceleration_max) + 120.0
-        path = legs_path([Leg(1e6)], U0, 0.0, abs(target - U0) / (0.5 * lim.acceleration_max),
-                         speed_changes=((0.0, target),))  # fmt: skip
+        path = legs_path(
+            [Leg(1e6)],
+            U0,
+            0.0,
+            abs(target - U0) / (0.5 * lim.acceleration_max),
+            speed_changes=((0.0, target),),
+        )
     sim = Simulator(system, path, Newmark(), 1, p=p)
     initial = (steady.q, system.translation_velocity([U0, 0, 0]), np.zeros(system.nq))
     run = sim.run(T, T / N, initial=initial)
@@ -366,8 +413,18 @@ def tow_states(result: OCPResult) -> np.ndarray:
     """The optimizer's tow point state (x, v, a) [N+1, 9] at its nodes."""
     U, psi = result.speed, result.ship[:, 2]
     zero = np.zeros_like(U)
-    return np.column_stack([result.ship[:, 0], result.ship[:, 1], zero, U * np.cos(psi),
-                            U * np.sin(psi), zero, result.tow_acceleration, zero])  # fmt: skip
+    return np.column_stack(
+        [
+            result.ship[:, 0],
+            result.ship[:, 1],
+            zero,
+            U * np.cos(psi),
+            U * np.sin(psi),
+            zero,
+            result.tow_acceleration,
+            zero,
+        ]
+    )
 
 
 def resimulate(system: System, result: OCPResult, p: np.ndarray | None = None):

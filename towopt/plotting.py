@@ -83,8 +83,11 @@ def plot_run(run, folder: str | Path) -> list[Path]:
 
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(t, np.unwrap(np.radians(euler[:, 2])) * 180 / np.pi, label="body yaw")
-    heading = np.degrees(np.unwrap(np.arctan2(ds["tow_point_velocity"].values[:, 1],
-                                              ds["tow_point_velocity"].values[:, 0])))  # fmt: skip
+    heading = np.degrees(
+        np.unwrap(
+            np.arctan2(ds["tow_point_velocity"].values[:, 1], ds["tow_point_velocity"].values[:, 0])
+        )
+    )
     ax.plot(t, heading, "--", label="ship heading")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("[deg]")
@@ -123,8 +126,10 @@ def plot_envelope(ds, folder: str | Path) -> list[Path]:
     dims = list(ds["status"].dims)
     x = dims[0]
     outputs = [v for v in ds.data_vars if v not in ("status", "error")]
-    limit = {"tension": ds.attrs.get("max_tension_limit", 0.0),
-             "depth": ds.attrs.get("max_depth_limit", 0.0)}  # fmt: skip
+    limit = {
+        "tension": ds.attrs.get("max_tension_limit", 0.0),
+        "depth": ds.attrs.get("max_depth_limit", 0.0),
+    }
     paths = []
     for name in outputs:
         fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -149,8 +154,13 @@ def plot_envelope(ds, folder: str | Path) -> list[Path]:
             )
         kind = "tension" if "tension" in name else "depth" if "depth" in name else None
         if kind and limit[kind]:
-            ax.axhspan(limit[kind], max(limit[kind], np.nanmax(da.values)) * 1.05, color="red",
-                       alpha=0.15, label=f"above the {kind} limit")  # fmt: skip
+            ax.axhspan(
+                limit[kind],
+                max(limit[kind], np.nanmax(da.values)) * 1.05,
+                color="red",
+                alpha=0.15,
+                label=f"above the {kind} limit",
+            )
         ax.set_xlabel(x)
         ax.set_ylabel(f"{name} [{da.attrs.get('units', '')}]")
         if "depth" in name:

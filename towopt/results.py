@@ -98,7 +98,7 @@ class SimulationResult:
                 **{
                     k: v if isinstance(v, (str, int, float)) else json.dumps(v)
                     for k, v in self.attrs.items()
-                },  # fmt: skip
+                },
             }
         )
         return ds
@@ -127,8 +127,19 @@ class SimulationResult:
     def followed_by(self, later: "SimulationResult") -> "SimulationResult":
         """This run continued by `later`, which starts at this run's last sample."""
         join = {}
-        for name in ("time", "q", "v", "a", "nodes", "tension", "body_position", "body_euler",
-                     "body_velocity", "tow_point", "tow_point_velocity"):  # fmt: skip
+        for name in (
+            "time",
+            "q",
+            "v",
+            "a",
+            "nodes",
+            "tension",
+            "body_position",
+            "body_euler",
+            "body_velocity",
+            "tow_point",
+            "tow_point_velocity",
+        ):
             join[name] = np.concatenate([getattr(self, name), getattr(later, name)[1:]])
         attrs = {**self.attrs, **later.attrs, "resumed_at": float(self.time[-1])}
         return SimulationResult(**join, complete=later.complete, message=later.message, attrs=attrs)

@@ -145,14 +145,29 @@ _PAPER_TABLE2 = {
     "reference_area": 1.0,
     "reference_length": 3.81,
 }
-_STABLE = {"CDa2": 0.5, "CDb2": 0.5, "CYb": -1.0, "CZa": -1.0, "CKp": -0.1, "CMa": -1.0,
-           "CMq": -1.0, "CNb": 0.5, "CNr": -1.0}  # fmt: skip
+_STABLE = {
+    "CDa2": 0.5,
+    "CDb2": 0.5,
+    "CYb": -1.0,
+    "CZa": -1.0,
+    "CKp": -0.1,
+    "CMa": -1.0,
+    "CMq": -1.0,
+    "CNb": 0.5,
+    "CNr": -1.0,
+}
 PRESETS = {
-    "paper": {**_PAPER_TABLE2, "volume": 0.0180,
-              "coefficients": {**_STABLE, "CD0": 0.6260, "CZ0": -0.1191}},
-    "paper-total": {**_PAPER_TABLE2, "volume": 0.1216,
-                    "coefficients": {**_STABLE, "CD0": 0.0100, "CZ0": 0.2084}},
-}  # fmt: skip
+    "paper": {
+        **_PAPER_TABLE2,
+        "volume": 0.0180,
+        "coefficients": {**_STABLE, "CD0": 0.6260, "CZ0": -0.1191},
+    },
+    "paper-total": {
+        **_PAPER_TABLE2,
+        "volume": 0.1216,
+        "coefficients": {**_STABLE, "CD0": 0.0100, "CZ0": 0.2084},
+    },
+}
 
 
 class RigidBody(_Model):

@@ -88,8 +88,14 @@ class Simulator:
         lay = system.layout
         self.pitch_index = lay.nq - 2 if lay.is_rigid else None
         if backend == "compiled":
-            fast = step_function(system, tow_path.function, integrator, self.tolerance,
-                                 method="fast_newton", sx=expand_for(system))  # fmt: skip
+            fast = step_function(
+                system,
+                tow_path.function,
+                integrator,
+                self.tolerance,
+                method="fast_newton",
+                sx=expand_for(system),
+            )
             chunk = chunk_function(fast, output_every, self.pitch_index)
             self.chunk = compiled([chunk], "towopt_chunk")[chunk.name()]
         else:
@@ -127,9 +133,13 @@ class Simulator:
     def _check_pitch(self, t, q):
         if self.pitch_index is not None and abs(q[self.pitch_index]) >= PITCH_LIMIT:
             deg = math.degrees(q[self.pitch_index])
-            raise _StepFailure(t, 0.0, f"body pitch reached {deg:.1f} deg at t = {t:.3f} s: the "
-                               "Euler-angle body is singular at 90 deg (such states are "
-                               "outside the model)")  # fmt: skip
+            raise _StepFailure(
+                t,
+                0.0,
+                f"body pitch reached {deg:.1f} deg at t = {t:.3f} s: the "
+                "Euler-angle body is singular at 90 deg (such states are "
+                "outside the model)",
+            )
 
     def _robust_step(self, x, t, dt, halvings, stats, schedule=None):
         p = self.p if schedule is None else schedule(t + dt)
@@ -204,9 +214,11 @@ class Simulator:
                     done = times[-1] - t0
                     bar.set_postfix_str(f"wall {wall:.1f} s, {done / wall:.0f}x real time")
         except _StepFailure as fail:
-            message = (f"stopped at t = {fail.t:.4f} s: {fail.reason}; |residual| = "
-                       f"{fail.residual:.3e} N (tolerance {self.tolerance:.1e} N) after "
-                       f"{max_halvings} halvings of dt = {dt} s")  # fmt: skip
+            message = (
+                f"stopped at t = {fail.t:.4f} s: {fail.reason}; |residual| = "
+                f"{fail.residual:.3e} N (tolerance {self.tolerance:.1e} N) after "
+                f"{max_halvings} halvings of dt = {dt} s"
+            )
             if "pitch" in fail.reason:
                 message = f"stopped: {fail.reason}"
         except KeyboardInterrupt:
@@ -245,8 +257,9 @@ class Simulator:
             "newton_tolerance": self.tolerance,
             **attrs,
         }
-        return SimulationResult(time=times, q=q, v=v, a=a, complete=not message,
-                                message=message, attrs=info, **derived)  # fmt: skip
+        return SimulationResult(
+            time=times, q=q, v=v, a=a, complete=not message, message=message, attrs=info, **derived
+        )
 
 
 def resume(
@@ -280,8 +293,15 @@ def resume(
     initial = (saved.q[-1], saved.v[-1], saved.a[-1])
     output = path if output is None else output
     try:
-        later = simulate(system, duration=remaining, dt=dt, backend=backend, initial=initial,
-                         t0=t_last, progress=progress)  # fmt: skip
+        later = simulate(
+            system,
+            duration=remaining,
+            dt=dt,
+            backend=backend,
+            initial=initial,
+            t0=t_last,
+            progress=progress,
+        )
     except SimulationError as exc:
         merged = saved.followed_by(exc.result)
         merged.write(output)

@@ -189,8 +189,9 @@ def hanging_guess(system: System, tow_point, heading: float = 0.0, stretch: floa
     fixed anchor), slightly stretched, the body level under it with the given yaw [rad]."""
     sc, lay = system.scenario, system.layout
     x0 = np.asarray(tow_point, float)
-    L0 = np.concatenate([[0.0]] + [np.full(s.elements, s.length / s.elements)
-                                   for s in sc.cable.sections])  # fmt: skip
+    L0 = np.concatenate(
+        [[0.0]] + [np.full(s.elements, s.length / s.elements) for s in sc.cable.sections]
+    )
     s = np.cumsum(L0) * (1 + stretch)
     if lay.end == "fixed":
         nodes = _sagging_nodes(x0, np.asarray(sc.body.position, float), L0[1:], stretch)
@@ -232,8 +233,11 @@ def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
     ez = np.array([0.0, 0.0, 1.0])
     body = sc.body
     if body.type in ("rigid", "point"):
-        area = P["body.drag_area"] if body.type == "point" else (
-            P["body.reference_area"] * P["body.CD0"])  # fmt: skip
+        area = (
+            P["body.drag_area"]
+            if body.type == "point"
+            else (P["body.reference_area"] * P["body.CD0"])
+        )
         weight = (P["body.mass"] - rho * P["body.volume"]) * g
         F = -(weight * ez - 0.5 * rho * area * np.linalg.norm(flow) * flow)
     else:
@@ -361,8 +365,17 @@ def solve_steady(
         q, ok, it, res = stage(0.0, hanging_guess(system, x0, heading))
         total_it += it
         if not ok:
-            return _fail(solver, q, U, p, x0, total_it, res, raise_on_failure,
-                         "static (no-flow) equilibrium did not converge")  # fmt: skip
+            return _fail(
+                solver,
+                q,
+                U,
+                p,
+                x0,
+                total_it,
+                res,
+                raise_on_failure,
+                "static (no-flow) equilibrium did not converge",
+            )
         lam_ok, dlam = (0.0, 1.0) if np.linalg.norm(flow) > 0 else (1.0, 0.0)
         while lam_ok < 1.0:
             lam = min(1.0, lam_ok + dlam)
@@ -373,12 +386,23 @@ def solve_steady(
             else:
                 dlam /= 4
                 if dlam < 1e-3:
-                    return _fail(solver, q, U, p, x0, total_it, res, raise_on_failure,
-                                 f"continuation stalled at {lam_ok:.3f} of the flow")  # fmt: skip
+                    return _fail(
+                        solver,
+                        q,
+                        U,
+                        p,
+                        x0,
+                        total_it,
+                        res,
+                        raise_on_failure,
+                        f"continuation stalled at {lam_ok:.3f} of the flow",
+                    )
     result = _result(solver, q, U, p, x0, True, total_it, res, turn_rate=turn_rate)
     if sc.cable.compression == "bilateral" and result.tension.min() < 0:
-        result.message = (f"converged to a compressed configuration (min tension "
-                          f"{result.tension.min():.1f} N): likely a spurious root")  # fmt: skip
+        result.message = (
+            f"converged to a compressed configuration (min tension "
+            f"{result.tension.min():.1f} N): likely a spurious root"
+        )
         result.converged = False
         if raise_on_failure:
             raise SteadyError(result.message)
@@ -416,8 +440,10 @@ def _result(solver, q, U, p, x0, converged, iterations, residual, message="", tu
 
 
 def _fail(solver, q, U, p, x0, iterations, residual, raise_on_failure, why):
-    msg = (f"steady solve failed at speed {np.linalg.norm(U):.3f} m/s: {why}; "
-           f"|residual| = {residual:.3e} N after {iterations} Newton iterations")  # fmt: skip
+    msg = (
+        f"steady solve failed at speed {np.linalg.norm(U):.3f} m/s: {why}; "
+        f"|residual| = {residual:.3e} N after {iterations} Newton iterations"
+    )
     if raise_on_failure:
         raise SteadyError(msg)
     return _result(solver, q, U, p, x0, False, iterations, residual, msg)
@@ -449,8 +475,15 @@ def solve_steady_turn(
     done, step, res, iterations = 0.0, 1.0, straight, straight.iterations
     while done < 1.0:
         frac = min(1.0, done + step)
-        trial = solve_steady(system, U, p=p, solver=solver, guess=res.q,
-                             tow_point=straight.tow_point, turn_rate=frac * target)  # fmt: skip
+        trial = solve_steady(
+            system,
+            U,
+            p=p,
+            solver=solver,
+            guess=res.q,
+            tow_point=straight.tow_point,
+            turn_rate=frac * target,
+        )
         iterations += trial.iterations
         if trial.converged:
             res, done, step = trial, frac, step * 2
@@ -458,8 +491,10 @@ def solve_steady_turn(
             step /= 4
             if step < 1e-3:
                 reached = radius / max(done, 1e-12)
-                trial.message = (f"steady turn of radius {radius} m: continuation in 1/R stalled "
-                                 f"at R = {reached:.1f} m; {trial.message}")  # fmt: skip
+                trial.message = (
+                    f"steady turn of radius {radius} m: continuation in 1/R stalled "
+                    f"at R = {reached:.1f} m; {trial.message}"
+                )
                 if raise_on_failure:
                     raise SteadyError(trial.message)
                 return trial

@@ -25,11 +25,27 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from .results import write_dataset
 from .scenario import ScenarioError, load_scenario, parse_scenario, read_toml, validated
 
-STEADY_OUTPUTS = ("body_depth", "layback", "tension_tow_point", "tension_body", "roll_deg",
-                  "pitch_deg", "yaw_deg", "body_speed_through_water")  # fmt: skip
-UNITS = {"body_depth": "m", "layback": "m", "tension_tow_point": "N", "tension_body": "N",
-         "roll_deg": "deg", "pitch_deg": "deg", "yaw_deg": "deg",
-         "body_speed_through_water": "m/s", "body_turning_radius": "m"}  # fmt: skip
+STEADY_OUTPUTS = (
+    "body_depth",
+    "layback",
+    "tension_tow_point",
+    "tension_body",
+    "roll_deg",
+    "pitch_deg",
+    "yaw_deg",
+    "body_speed_through_water",
+)
+UNITS = {
+    "body_depth": "m",
+    "layback": "m",
+    "tension_tow_point": "N",
+    "tension_body": "N",
+    "roll_deg": "deg",
+    "pitch_deg": "deg",
+    "yaw_deg": "deg",
+    "body_speed_through_water": "m/s",
+    "body_turning_radius": "m",
+}
 SIM_VARIABLES = {"body_depth": "m", "tension_tow_point": "N", "tension_body": "N"}
 
 
@@ -64,8 +80,10 @@ class SimulationOutputs(BaseModel):
                 len(parts) == 3 and parts[0] == "at" and _is_float(parts[1])
             )
             if not ok or parts[-1] not in SIM_VARIABLES:
-                raise ValueError(f"output {spec!r}: use max:|min:|final:|at:T: followed by one "
-                                 f"of {', '.join(SIM_VARIABLES)}")  # fmt: skip
+                raise ValueError(
+                    f"output {spec!r}: use max:|min:|final:|at:T: followed by one "
+                    f"of {', '.join(SIM_VARIABLES)}"
+                )
         return self
 
 
@@ -84,8 +102,9 @@ class SweepFile(BaseModel):
     scenario: str  # base scenario file, relative to the sweep file
     compute: Literal["steady", "steady-turn", "simulation"] = "steady"
     # dotted scenario paths (and "turn.radius" for steady turns): lists or ranges
-    parameters: Annotated[dict[str, Annotated[list[Value], Field(min_length=1)] | Range],
-                          Field(min_length=1)]  # fmt: skip
+    parameters: Annotated[
+        dict[str, Annotated[list[Value], Field(min_length=1)] | Range], Field(min_length=1)
+    ]
     turn: TurnSettings = TurnSettings()
     simulation: SimulationOutputs = SimulationOutputs()
     limits: Limits = Limits()
@@ -116,8 +135,10 @@ class Sweep:
                 if spec.compute != "steady-turn" or not all(
                     isinstance(v, float) and v > 0 for v in axis
                 ):
-                    raise ScenarioError(f"{source}: parameters.turn.radius: positive numbers [m], "
-                                        "with compute = 'steady-turn'")  # fmt: skip
+                    raise ScenarioError(
+                        f"{source}: parameters.turn.radius: positive numbers [m], "
+                        "with compute = 'steady-turn'"
+                    )
                 continue
             for value in axis:
                 parse_scenario(
@@ -131,8 +152,10 @@ class Sweep:
 
     def cases(self) -> list[tuple[int, dict]]:
         """(flat index, {path: value}) for every grid point, C order."""
-        return [(i, dict(zip(self.paths, combo, strict=True)))
-                for i, combo in enumerate(itertools.product(*self.axes))]  # fmt: skip
+        return [
+            (i, dict(zip(self.paths, combo, strict=True)))
+            for i, combo in enumerate(itertools.product(*self.axes))
+        ]
 
 
 def load_sweep(path: str | Path) -> Sweep:
@@ -182,9 +205,19 @@ def _structure_key(sc) -> str:
     names, _ = scenario_parameters(sc)
     cable = sc.cable
     laws = [s.drag.model_dump() if s.drag.law == "table" else s.drag.law for s in cable.sections]
-    return json.dumps([names, [s.elements for s in cable.sections], laws, cable.drag_speed,
-                       cable.compression, cable.slack_blend, cable.quadrature, sc.body.type,
-                       getattr(sc.body, "coupling", None)])  # fmt: skip
+    return json.dumps(
+        [
+            names,
+            [s.elements for s in cable.sections],
+            laws,
+            cable.drag_speed,
+            cable.compression,
+            cable.slack_blend,
+            cable.quadrature,
+            sc.body.type,
+            getattr(sc.body, "coupling", None),
+        ]
+    )
 
 
 def _model(sc):
@@ -215,14 +248,19 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
         x0 = sc.tow.position if sc.tow.type == "fixed" else (0.0, 0.0, 0.0)
         res = solve_steady(system, sc.initial_tow_velocity, p=p, solver=solver, tow_point=x0)
         if res.converged and compute == "steady-turn":
-            res = solve_steady_turn(system, turn["radius"], turn["direction"], p=p, solver=solver,
-                                    straight=res)  # fmt: skip
+            res = solve_steady_turn(
+                system, turn["radius"], turn["direction"], p=p, solver=solver, straight=res
+            )
         if not res.converged:
             return {}, res.message or "steady solve failed"
         if compute != "simulation":
-            out = {"body_depth": res.depth, "layback": res.layback,
-                   "tension_tow_point": res.tension_tow_point, "tension_body": res.tension_body,
-                   "body_speed_through_water": res.body_speed_through_water}  # fmt: skip
+            out = {
+                "body_depth": res.depth,
+                "layback": res.layback,
+                "tension_tow_point": res.tension_tow_point,
+                "tension_body": res.tension_body,
+                "body_speed_through_water": res.body_speed_through_water,
+            }
             out.update(
                 dict(
                     zip(
@@ -374,20 +412,28 @@ def _write(sweep, output, status, values, errors, case_times):
             coords[path] = np.array(axis, float)
         else:  # vector values: an index coordinate, the values as an attribute
             coords[path] = xr.Variable((path,), np.arange(len(axis)), {"values": json.dumps(axis)})
-    data = {k: (dims, v.reshape(sweep.shape), {"units": UNITS.get(k.split(":")[-1], "")})
-            for k, v in values.items()}  # fmt: skip
+    data = {
+        k: (dims, v.reshape(sweep.shape), {"units": UNITS.get(k.split(":")[-1], "")})
+        for k, v in values.items()
+    }
     data["status"] = (dims, status.astype(str).reshape(sweep.shape))
     data["error"] = (dims, errors.astype(str).reshape(sweep.shape))
     ds = xr.Dataset(data, coords=coords)
-    ds.attrs.update({
-        "kind": "towopt sweep", "name": sweep.spec.name, "compute": sweep.spec.compute,
-        "sweep": json.dumps(sweep.spec.model_dump(mode="json")),
-        "base_scenario": json.dumps(sweep.base),
-        "cases": int(status.size), "ok": int(np.sum(status == "ok")),
-        "failed": int(np.sum(status == "failed")), "missing": int(np.sum(status == "missing")),
-        "median_case_seconds": float(np.median(case_times)) if case_times else 0.0,
-        "max_tension_limit": sweep.spec.limits.max_tension or 0.0,
-        "max_depth_limit": sweep.spec.limits.max_depth or 0.0,
-    })  # fmt: skip
+    ds.attrs.update(
+        {
+            "kind": "towopt sweep",
+            "name": sweep.spec.name,
+            "compute": sweep.spec.compute,
+            "sweep": json.dumps(sweep.spec.model_dump(mode="json")),
+            "base_scenario": json.dumps(sweep.base),
+            "cases": int(status.size),
+            "ok": int(np.sum(status == "ok")),
+            "failed": int(np.sum(status == "failed")),
+            "missing": int(np.sum(status == "missing")),
+            "median_case_seconds": float(np.median(case_times)) if case_times else 0.0,
+            "max_tension_limit": sweep.spec.limits.max_tension or 0.0,
+            "max_depth_limit": sweep.spec.limits.max_depth or 0.0,
+        }
+    )
     write_dataset(ds, output)
     return ds

@@ -168,8 +168,14 @@ def scenario_parameters(sc: Scenario) -> tuple[list[str], list[float]]:
     values += list(env.current)
     for s, sec in enumerate(sc.cable.sections):
         cn, ct = _drag_scales(sec.drag)
-        vals = (sec.axial_stiffness, sec.mass_per_length, sec.diameter,
-                sec.added_mass_coefficient, cn, ct)  # fmt: skip
+        vals = (
+            sec.axial_stiffness,
+            sec.mass_per_length,
+            sec.diameter,
+            sec.added_mass_coefficient,
+            cn,
+            ct,
+        )
         names.append(f"cable.sections.{s}.length")
         values.append(sec.length)
         names += [f"cable.sections.{s}.{f}" for f in SECTION_FIELDS]
@@ -179,14 +185,19 @@ def scenario_parameters(sc: Scenario) -> tuple[list[str], list[float]]:
     body = sc.body
     if body.type == "rigid":
         flat = {
-            "mass": body.mass, "volume": body.volume,
+            "mass": body.mass,
+            "volume": body.volume,
             **dict(zip(("Ixx", "Iyy", "Izz"), body.inertia, strict=True)),
-            **dict(zip(("buoyancy_x", "buoyancy_y", "buoyancy_z"), body.centre_of_buoyancy,
-                       strict=True)),
+            **dict(
+                zip(
+                    ("buoyancy_x", "buoyancy_y", "buoyancy_z"), body.centre_of_buoyancy, strict=True
+                )
+            ),
             **dict(zip(("tow_point_x", "tow_point_y", "tow_point_z"), body.tow_point, strict=True)),
-            "reference_area": body.reference_area, "reference_length": body.reference_length,
+            "reference_area": body.reference_area,
+            "reference_length": body.reference_length,
             **body.coefficients.model_dump(),
-        }  # fmt: skip
+        }
         names += [f"body.{n}" for n in RIGID_PARAMETERS]
         values += [flat[n] for n in RIGID_PARAMETERS]
     elif body.type == "point":

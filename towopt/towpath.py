@@ -111,8 +111,9 @@ def legs_path(
         level = target
 
     def distance(t):
-        return speed * t + sum(du * ramp_time * _ramp_integral_np((t - t0) / ramp_time)
-                               for t0, du in ramps)  # fmt: skip
+        return speed * t + sum(
+            du * ramp_time * _ramp_integral_np((t - t0) / ramp_time) for t0, du in ramps
+        )
 
     def speed_at(t):
         return speed + sum(du * _smoothstep_np((t - t0) / ramp_time) for t0, du in ramps)
@@ -141,8 +142,10 @@ def legs_path(
             n = np.array([-math.sin(psi), math.cos(psi)])
             c = p + leg.turn * leg.radius * n
             ang = psi + leg.turn * ds / leg.radius
-            xy = ca.vertcat(c[0] + leg.turn * leg.radius * ca.sin(ang),
-                            c[1] - leg.turn * leg.radius * ca.cos(ang))  # fmt: skip
+            xy = ca.vertcat(
+                c[0] + leg.turn * leg.radius * ca.sin(ang),
+                c[1] - leg.turn * leg.radius * ca.cos(ang),
+            )
         pieces.append(xy)
     p, psi = starts[-1], psis[-1]
     ds = s - s_starts[-1]
@@ -174,8 +177,10 @@ def read_track(path: Path) -> np.ndarray:
     data = []
     for i, row in enumerate(rows, start=1):
         if len(row) not in (3, 4) or not all(_is_number(c) for c in row):
-            raise ScenarioError(f"{path}: row {i} = {row!r}: need 3 or 4 numbers "
-                                "(time [s], x [m], y [m], optional z [m])")  # fmt: skip
+            raise ScenarioError(
+                f"{path}: row {i} = {row!r}: need 3 or 4 numbers "
+                "(time [s], x [m], y [m], optional z [m])"
+            )
         vals = [float(c) for c in row] + ([0.0] if len(row) == 3 else [])
         if not all(math.isfinite(v) for v in vals):
             raise ScenarioError(f"{path}: row {i} = {row!r}: NaN or infinite value")
@@ -185,8 +190,10 @@ def read_track(path: Path) -> np.ndarray:
     arr = np.array(data)
     bad = np.nonzero(np.diff(arr[:, 0]) <= 0)[0]
     if bad.size:
-        raise ScenarioError(f"{path}: time must increase strictly; row {bad[0] + 2} has "
-                            f"t = {arr[bad[0] + 1, 0]} after t = {arr[bad[0], 0]}")  # fmt: skip
+        raise ScenarioError(
+            f"{path}: time must increase strictly; row {bad[0] + 2} has "
+            f"t = {arr[bad[0] + 1, 0]} after t = {arr[bad[0], 0]}"
+        )
     return arr
 
 
@@ -206,7 +213,7 @@ def track_path(data: np.ndarray) -> TowPath:
     splines = [
         ca.interpolant(
             f"track_{c}", "bspline", [times.tolist()], data[:, i + 1].tolist(), {"degree": [5]}
-        )  # fmt: skip
+        )
         for i, c in enumerate("xyz")
     ]
     x = ca.vertcat(*(s(t) for s in splines))
@@ -219,8 +226,10 @@ def sampled_path(times, states) -> TowPath:
     own grid), not differentiable between them."""
     t = ca.SX.sym("t")
     grid = [list(np.asarray(times, float))]
-    parts = [ca.interpolant(f"tow_{i}", "linear", grid, list(np.asarray(states)[:, i]))(t)
-             for i in range(9)]  # fmt: skip
+    parts = [
+        ca.interpolant(f"tow_{i}", "linear", grid, list(np.asarray(states)[:, i]))(t)
+        for i in range(9)
+    ]
     x, v, a = ca.vertcat(*parts[:3]), ca.vertcat(*parts[3:6]), ca.vertcat(*parts[6:])
     f = ca.Function("tow_path", [t], [x, v, a], ["t"], ["x", "v", "a"])
     return TowPath(f, f"sampled tow point, {len(times)} samples")

@@ -49,10 +49,16 @@ def main():
             (n_el, "SX" if n_el <= EXPAND_LIMIT else "MX map", *per["vm"], *per["compiled"])
         )
         print(rows[-1], flush=True)
-    lines = ["# Compiled backend vs the Python (VM) path", "", f"Machine: {machine()}. 460 m cable refined,",
-             "U-turn at 15 kn from t = 0, dt = 0.1 s, medians of 3.", "",
-             "| elements | generated from | VM setup [s] | VM per step [us] | codegen + compile [s] |"
-             " compiled per step [us] | VM / compiled |", "|---:|---|---:|---:|---:|---:|---:|"]  # fmt: skip
+    lines = [
+        "# Compiled backend vs the Python (VM) path",
+        "",
+        f"Machine: {machine()}. 460 m cable refined,",
+        "U-turn at 15 kn from t = 0, dt = 0.1 s, medians of 3.",
+        "",
+        "| elements | generated from | VM setup [s] | VM per step [us] | codegen + compile [s] |"
+        " compiled per step [us] | VM / compiled |",
+        "|---:|---|---:|---:|---:|---:|---:|",
+    ]
     for n, src, vs, vp, cs, cp in rows:
         lines.append(f"| {n} | {src} | {vs:.2f} | {vp:.0f} | {cs:.1f} | {cp:.0f} | {vp / cp:.1f} |")
     (HERE / "codegen.md").write_text("\n".join(lines) + "\n")

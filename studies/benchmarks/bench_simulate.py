@@ -57,8 +57,10 @@ def paper_case(lines):
         "|---|---:|---:|---:|---:|---:|",
     ]
     for backend, setup, wall, per, mean_it, max_it, _ in rows:
-        lines.append(f"| {backend} | {setup:.2f} | {wall:.2f} | {per:.1f} | {2000 / wall:.0f}x |"
-                     f" {mean_it:.2f}, {max_it} |")  # fmt: skip
+        lines.append(
+            f"| {backend} | {setup:.2f} | {wall:.2f} | {per:.1f} | {2000 / wall:.0f}x |"
+            f" {mean_it:.2f}, {max_it} |"
+        )
     res = rows[0][-1]
     d, tb, tt = res.body_depth, res.tension_body, res.tension_tow_point
     before = res.time < 200

@@ -16,8 +16,10 @@ PAPER = HERE.parents[1] / "scenarios/paper/cable460_straight.toml"
 def scaled(n_total):
     """The 460 m paper cable with its sections refined to about n_total elements."""
     sc = load_scenario(PAPER)
-    sections = [s.model_copy(update={"elements": max(1, round(n_total * s.length / 460))})
-                for s in sc.cable.sections]  # fmt: skip
+    sections = [
+        s.model_copy(update={"elements": max(1, round(n_total * s.length / 460))})
+        for s in sc.cable.sections
+    ]
     return sc.model_copy(update={"cable": sc.cable.model_copy(update={"sections": sections})})
 
 
@@ -37,8 +39,18 @@ def main():
                 lambda U=U, system=system, solver=solver: solve_steady(system, U, solver=solver),
                 repeats=5,
             )
-        rows.append((sum(s.elements for s in sc.cable.sections), build, expand, prep, solve,
-                     res.iterations, res.depth, res.converged))  # fmt: skip
+        rows.append(
+            (
+                sum(s.elements for s in sc.cable.sections),
+                build,
+                expand,
+                prep,
+                solve,
+                res.iterations,
+                res.depth,
+                res.converged,
+            )
+        )
         print(rows[-1], flush=True)
     base = rows[0]
     lines = [
@@ -54,8 +66,10 @@ def main():
     ]
     for n, b, e, p, s, it, depth, ok in rows:
         ratio = (s / base[4]) / (n / base[0])
-        lines.append(f"| {n} | {b * 1e3:.1f} | {e * 1e3:.1f} | {p * 1e3:.1f} | {s * 1e3:.2f} | {s / n * 1e6:.1f}"
-                     f" | {ratio:.2f} | {it} | {depth:.2f}{'' if ok else ' (FAILED)'} |")  # fmt: skip
+        lines.append(
+            f"| {n} | {b * 1e3:.1f} | {e * 1e3:.1f} | {p * 1e3:.1f} | {s * 1e3:.2f} | {s / n * 1e6:.1f}"
+            f" | {ratio:.2f} | {it} | {depth:.2f}{'' if ok else ' (FAILED)'} |"
+        )
     (HERE / "steady.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -47,20 +47,29 @@ def main():
     system = build_system(load_scenario(BASE))
     solver = SteadySolver(system)
     single = median_time(lambda: solve_steady(system, [10 * KNOT, 0, 0], solver=solver), repeats=20)
-    lines = ["# Sweep benchmark", "", f"Machine: {machine()}.", "",
-             f"{rows[0][3]} of {speeds * 10} cases converged: steady straight tow of the 460 m paper cable,",
-             "speed 3-16 kn x bare-section length 100-600 m (9 elements, lengths scaled).", "",
-             "| workers | wall [s] | cases/s | speed-up | median case in the worker [ms] |",
-             "|---:|---:|---:|---:|---:|"]  # fmt: skip
+    lines = [
+        "# Sweep benchmark",
+        "",
+        f"Machine: {machine()}.",
+        "",
+        f"{rows[0][3]} of {speeds * 10} cases converged: steady straight tow of the 460 m paper cable,",
+        "speed 3-16 kn x bare-section length 100-600 m (9 elements, lengths scaled).",
+        "",
+        "| workers | wall [s] | cases/s | speed-up | median case in the worker [ms] |",
+        "|---:|---:|---:|---:|---:|",
+    ]
     for workers, wall, rate, _, case in rows:
         lines.append(
             f"| {workers} | {wall:.2f} | {rate:.1f} | {rate / rows[0][2]:.2f} | {case * 1e3:.1f} |"
         )
     overhead = rows[0][1] / (speeds * 10) - single
-    lines += ["", f"A single `solve_steady` (built solver reused) takes {single * 1e3:.2f} ms; the sweep's",
-              f"wall time per case with 1 worker is {rows[0][1] / (speeds * 10) * 1e3:.2f} ms, i.e. an overhead of",
-              f"{overhead * 1e3:.2f} ms per case (scenario validation for the case, parameter vector, result",
-              "gathering, periodic atomic saves; the model is built once per worker and structure)."]  # fmt: skip
+    lines += [
+        "",
+        f"A single `solve_steady` (built solver reused) takes {single * 1e3:.2f} ms; the sweep's",
+        f"wall time per case with 1 worker is {rows[0][1] / (speeds * 10) * 1e3:.2f} ms, i.e. an overhead of",
+        f"{overhead * 1e3:.2f} ms per case (scenario validation for the case, parameter vector, result",
+        "gathering, periodic atomic saves; the model is built once per worker and structure).",
+    ]
     (HERE / "sweep.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

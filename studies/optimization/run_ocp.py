@@ -29,20 +29,36 @@ def main():
     n = int(sys.argv[sys.argv.index("--intervals") + 1]) if "--intervals" in sys.argv else 100
     system = build_system(load_scenario(SCENARIO))
     (HERE / "figures").mkdir(exist_ok=True)
-    lines = ["# Optimization studies (460 m paper cable at 10 kn, 12 elements + rigid body)", "",
-             "Newmark-consistent transcription (average acceleration, as the simulator), IPOPT with",
-             "exact Hessian (MUMPS scaling off). Every solution is re-simulated with the time",
-             "integrator driven by the optimized tow point states, on the optimizer's grid.", "",
-             "| problem | intervals | variables | constraints | IPOPT iterations | wall [s] | status |"
-             " optimum | re-simulation: max depth diff [m] | max body tension diff [N] |",
-             "|---|---:|---:|---:|---:|---:|---|---|---:|---:|"]  # fmt: skip
-    problems = {"(a) fastest U-turn, depth within +-2 m": Problem("uturn", depth_band=2.0, intervals=n),
-                "(b) fastest U-turn with the body inside X <= 300 m, depth within +-40 m": Problem(
-                    "corridor", depth_band=40.0, corridor_x=300.0, intervals=n),
-                "(c) fastest 20 m depth increase by speed alone": Problem("depth", depth_change=20.0, intervals=n),
-                "winch: follow the seabed at 40 m altitude (clearance 20 m), 10 kn": Problem(
-                    "winch", intervals=120, duration=600.0, seabed_depth=330.0,
-                    hills=((1800.0, 80.0, 400.0),), altitude=40.0, clearance=20.0, payout_max=1.0)}  # fmt: skip
+    lines = [
+        "# Optimization studies (460 m paper cable at 10 kn, 12 elements + rigid body)",
+        "",
+        "Newmark-consistent transcription (average acceleration, as the simulator), IPOPT with",
+        "exact Hessian (MUMPS scaling off). Every solution is re-simulated with the time",
+        "integrator driven by the optimized tow point states, on the optimizer's grid.",
+        "",
+        "| problem | intervals | variables | constraints | IPOPT iterations | wall [s] | status |"
+        " optimum | re-simulation: max depth diff [m] | max body tension diff [N] |",
+        "|---|---:|---:|---:|---:|---:|---|---|---:|---:|",
+    ]
+    problems = {
+        "(a) fastest U-turn, depth within +-2 m": Problem("uturn", depth_band=2.0, intervals=n),
+        "(b) fastest U-turn with the body inside X <= 300 m, depth within +-40 m": Problem(
+            "corridor", depth_band=40.0, corridor_x=300.0, intervals=n
+        ),
+        "(c) fastest 20 m depth increase by speed alone": Problem(
+            "depth", depth_change=20.0, intervals=n
+        ),
+        "winch: follow the seabed at 40 m altitude (clearance 20 m), 10 kn": Problem(
+            "winch",
+            intervals=120,
+            duration=600.0,
+            seabed_depth=330.0,
+            hills=((1800.0, 80.0, 400.0),),
+            altitude=40.0,
+            clearance=20.0,
+            payout_max=1.0,
+        ),
+    }
     for label, problem in problems.items():
         res = optimize(system, problem, print_level=0)
         sim = resimulate(system, res)
@@ -51,8 +67,10 @@ def main():
         path = sampled_path(res.time, tow_states(res))
         obs = observe_samples(system, res.time, res.q, res.v, res.a, path, system.parameters)
         dT = np.abs(sim.tension_body - obs["tension"][:, -1]).max()
-        lines.append(f"| {label} | {problem.intervals} | {res.n_variables} | {res.n_constraints} | {res.iterations} |"
-                     f" {res.wall_time:.1f} | {res.status} | T = {res.final_time:.1f} s | {dz:.2e} | {dT:.1f} |")  # fmt: skip
+        lines.append(
+            f"| {label} | {problem.intervals} | {res.n_variables} | {res.n_constraints} | {res.iterations} |"
+            f" {res.wall_time:.1f} | {res.status} | T = {res.final_time:.1f} s | {dz:.2e} | {dT:.1f} |"
+        )
         print(lines[-1], flush=True)
         fig, axes = plt.subplots(2, 2, figsize=(11, 7))
         axes[0, 0].plot(res.time, res.speed / KNOT)
@@ -83,10 +101,16 @@ def main():
         plt.close(fig)
     lm = linearize(system)
     modes = lm.modes()
-    lines += ["", "## Linearized modes about the steady tow (inputs: ship speed, heading rate)", "",
-              f"{lm.A.shape[0]} states; max real part of the eigenvalues {lm.eigenvalues.real.max():.2e} (stable; one",
-              "zero eigenvalue: the ship heading). Slowest modes:", "",
-              "| natural frequency [rad/s] | damping ratio | real part [1/s] |", "|---:|---:|---:|"]  # fmt: skip
+    lines += [
+        "",
+        "## Linearized modes about the steady tow (inputs: ship speed, heading rate)",
+        "",
+        f"{lm.A.shape[0]} states; max real part of the eigenvalues {lm.eigenvalues.real.max():.2e} (stable; one",
+        "zero eigenvalue: the ship heading). Slowest modes:",
+        "",
+        "| natural frequency [rad/s] | damping ratio | real part [1/s] |",
+        "|---:|---:|---:|",
+    ]
     lines += [f"| {w:.4f} | {z:.3f} | {r:.4f} |" for w, z, r in modes[:10]]
     fig, ax = plt.subplots(figsize=(6, 4.5))
     ev = lm.eigenvalues
@@ -99,14 +123,19 @@ def main():
     fig.tight_layout()
     fig.savefig(HERE / "figures" / "eigenvalues.png", dpi=110)
     plt.close(fig)
-    lines += ["", "The winch problem keeps the NPFEM element equations with the top section's unstretched",
-              "length as a state: cable paid out at the tow point enters with the tow point's motion,",
-              "the mass of the section changes with its length, and the momentum flux of the entering",
-              "mass (d(mu l)/dt times the relative velocity) is not modelled (small at payout rates of",
-              "~1 m/s against tow speeds of ~5 m/s and cable mass ~5 kg/m: ~25 N).", "",
-              "Figures: `figures/ocp_uturn.png`, `figures/ocp_depth.png`, `figures/ocp_winch.png`, `figures/eigenvalues.png`.",
-              "Design charts (depth and tension vs speed for several cable lengths):",
-              "`towopt sweep scenarios/sweeps/paper460_envelope.toml -o envelope.nc && towopt plot envelope.nc`.", ""]  # fmt: skip
+    lines += [
+        "",
+        "The winch problem keeps the NPFEM element equations with the top section's unstretched",
+        "length as a state: cable paid out at the tow point enters with the tow point's motion,",
+        "the mass of the section changes with its length, and the momentum flux of the entering",
+        "mass (d(mu l)/dt times the relative velocity) is not modelled (small at payout rates of",
+        "~1 m/s against tow speeds of ~5 m/s and cable mass ~5 kg/m: ~25 N).",
+        "",
+        "Figures: `figures/ocp_uturn.png`, `figures/ocp_depth.png`, `figures/ocp_winch.png`, `figures/eigenvalues.png`.",
+        "Design charts (depth and tension vs speed for several cable lengths):",
+        "`towopt sweep scenarios/sweeps/paper460_envelope.toml -o envelope.nc && towopt plot envelope.nc`.",
+        "",
+    ]
     (HERE / "REPORT.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

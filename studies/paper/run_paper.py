@@ -28,12 +28,16 @@ CABLES = (125, 293, 460)
 SPEEDS = (5, 10, 15)
 # MODEL.md 9: read off the paper's figures (approximate)
 PAPER = {
-    (460, 5): (381, 31700, "deeper by ~2-3 m"), (460, 10): (272, 32600, "deeper"),
-    (460, 15): (220, 36800, "deeper"), (293, 5): (270, 31680, "deeper by < 1 m"),
-    (293, 10): (210, 32600, "deeper"), (293, 15): (174, 36800, "deeper"),
-    (125, 5): (126, 31676, "shallower"), (125, 10): (118, 32620, "shallower"),
+    (460, 5): (381, 31700, "deeper by ~2-3 m"),
+    (460, 10): (272, 32600, "deeper"),
+    (460, 15): (220, 36800, "deeper"),
+    (293, 5): (270, 31680, "deeper by < 1 m"),
+    (293, 10): (210, 32600, "deeper"),
+    (293, 15): (174, 36800, "deeper"),
+    (125, 5): (126, 31676, "shallower"),
+    (125, 10): (118, 32620, "shallower"),
     (125, 15): (104, 36900, "shallower"),
-}  # fmt: skip
+}
 FIT = {"body.volume": (0.03, 0.0, 2.0), "body.CD0": (0.62, 0.01, 5.0), "body.CZ0": (0.0, -2.0, 2.0)}
 
 
@@ -90,8 +94,11 @@ def straight(L):
 
 def run_calibration(convention):
     systems = [build_system(with_convention(straight(L), convention)) for L in CABLES]
-    obs = [Observation(i, kn * KNOT, PAPER[(L, kn)][0], PAPER[(L, kn)][1], f"{L} m, {kn} kn")
-           for i, L in enumerate(CABLES) for kn in SPEEDS]  # fmt: skip
+    obs = [
+        Observation(i, kn * KNOT, PAPER[(L, kn)][0], PAPER[(L, kn)][1], f"{L} m, {kn} kn")
+        for i, L in enumerate(CABLES)
+        for kn in SPEEDS
+    ]
     t0 = time.perf_counter()
     fit = calibrate(systems, obs, FIT, sigma_depth=2.0, sigma_tension=200.0)
     return fit, time.perf_counter() - t0
@@ -223,10 +230,15 @@ def main():
     for convention in ("total", "component"):
         fit, wall = run_calibration(convention)
         body = fit.parameters
-        results[convention] = {"parameters": body, "standard_errors": fit.standard_errors,
-                               "depth_residual": fit.depth_residual.tolist(),
-                               "tension_residual": fit.tension_residual.tolist(),
-                               "iterations": fit.iterations, "status": fit.status, "wall": wall}  # fmt: skip
+        results[convention] = {
+            "parameters": body,
+            "standard_errors": fit.standard_errors,
+            "depth_residual": fit.depth_residual.tolist(),
+            "tension_residual": fit.tension_residual.tolist(),
+            "iterations": fit.iterations,
+            "status": fit.status,
+            "wall": wall,
+        }
         print(convention, body, flush=True)
         steady = steady_table(convention, body)
         runs = {} if quick else uturn_runs(convention, body)
@@ -236,40 +248,69 @@ def main():
         for k, v in body.items():
             report.append(f"| {k} | {v:.4f} | {fit.standard_errors[k]:.4f} |")
         corr = np.array2string(fit.correlation, precision=2)
-        report += ["", f"IPOPT: {fit.status}, {fit.iterations} iterations, {wall:.1f} s. "
-                   f"Parameter correlation:", "", "```", corr, "```", ""]  # fmt: skip
-        report += ["### Steady straight tow: paper | towopt | difference", "",
-                   "| cable | speed | depth paper [m] | depth towopt [m] | diff [m] | tension paper [N] |"
-                   " tension towopt [N] | diff [N] | layback [m] |",
-                   "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+        report += [
+            "",
+            f"IPOPT: {fit.status}, {fit.iterations} iterations, {wall:.1f} s. "
+            f"Parameter correlation:",
+            "",
+            "```",
+            corr,
+            "```",
+            "",
+        ]
+        report += [
+            "### Steady straight tow: paper | towopt | difference",
+            "",
+            "| cable | speed | depth paper [m] | depth towopt [m] | diff [m] | tension paper [N] |"
+            " tension towopt [N] | diff [N] | layback [m] |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        ]
         for L in CABLES:
             for kn in SPEEDS:
                 s = steady[(L, kn)][0]
                 d, T, _ = PAPER[(L, kn)]
-                report.append(f"| {L} m | {kn} kn | {d} | {s.depth:.1f} | {s.depth - d:+.1f} | {T} |"
-                              f" {s.tension_body:.0f} | {s.tension_body - T:+.0f} | {s.layback:.1f} |")  # fmt: skip
-        report += ["", "### Turning: steady turn (R = 1000 m) and the U-turn runs", "",
-                   "| cable | speed | paper | steady-turn depth change [m] | U-turn mid-turn change [m] |"
-                   " mid-turn depth run vs steady turn [m] | body radius mid-turn [m] | body/ship speed |"
-                   " max roll [deg] |",
-                   "|---|---:|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
-        findings = {k: [] for k in ("long cable dives", "short cable rises", "long: inside the circle",
-                                    "short: outside the circle", "tension falls as depth grows",
-                                    "roll grows with speed")}  # fmt: skip
+                report.append(
+                    f"| {L} m | {kn} kn | {d} | {s.depth:.1f} | {s.depth - d:+.1f} | {T} |"
+                    f" {s.tension_body:.0f} | {s.tension_body - T:+.0f} | {s.layback:.1f} |"
+                )
+        report += [
+            "",
+            "### Turning: steady turn (R = 1000 m) and the U-turn runs",
+            "",
+            "| cable | speed | paper | steady-turn depth change [m] | U-turn mid-turn change [m] |"
+            " mid-turn depth run vs steady turn [m] | body radius mid-turn [m] | body/ship speed |"
+            " max roll [deg] |",
+            "|---|---:|---|---:|---:|---:|---:|---:|---:|",
+        ]
+        findings = {
+            k: []
+            for k in (
+                "long cable dives",
+                "short cable rises",
+                "long: inside the circle",
+                "short: outside the circle",
+                "tension falls as depth grows",
+                "roll grows with speed",
+            )
+        }
         for L in CABLES:
             rolls = []
             for kn in SPEEDS:
                 s, turn = steady[(L, kn)]
                 dz = turn.depth - s.depth
                 if not runs:
-                    report.append(f"| {L} m | {kn} kn | {PAPER[(L, kn)][2]} | {dz:+.2f} | - | - | "
-                                  f"{turn.body_turning_radius:.1f} | - | - |")  # fmt: skip
+                    report.append(
+                        f"| {L} m | {kn} kn | {PAPER[(L, kn)][2]} | {dz:+.2f} | - | - | "
+                        f"{turn.body_turning_radius:.1f} | - | - |"
+                    )
                     continue
                 m = turn_metrics(runs[(L, kn)], kn)
                 rolls.append(m["roll_max"])
-                report.append(f"| {L} m | {kn} kn | {PAPER[(L, kn)][2]} | {dz:+.2f} | {m['depth_change']:+.2f} |"
-                              f" {m['mid_depth'] - turn.depth:+.3f} | {m['radius']:.1f} | {m['speed_ratio']:.3f} |"
-                              f" {m['roll_max']:.2f} |")  # fmt: skip
+                report.append(
+                    f"| {L} m | {kn} kn | {PAPER[(L, kn)][2]} | {dz:+.2f} | {m['depth_change']:+.2f} |"
+                    f" {m['mid_depth'] - turn.depth:+.3f} | {m['radius']:.1f} | {m['speed_ratio']:.3f} |"
+                    f" {m['roll_max']:.2f} |"
+                )
                 # a finding counts only beyond 1 cm in depth and 0.5 m in radius
                 if L == 460:
                     findings["long cable dives"].append(m["depth_change"] > 0.01)
@@ -282,16 +323,29 @@ def main():
             if rolls:
                 findings["roll grows with speed"].append(bool(np.all(np.diff(rolls) > 0)))
         if runs:
-            report += ["", "### The paper's qualitative findings", "",
-                       "| finding | reproduced (cases) |", "|---|---|"]  # fmt: skip
+            report += [
+                "",
+                "### The paper's qualitative findings",
+                "",
+                "| finding | reproduced (cases) |",
+                "|---|---|",
+            ]
             for k, v in findings.items():
                 report.append(f"| {k} | {sum(v)} of {len(v)} |")
             s = runs["seatrial"]
-            report += ["", f"Sea-trial 270 deg turn (reconstructed track): depth {s.body_depth[0]:.1f} m "
-                       f"before, {s.body_depth.max():.1f} m deepest, body tension "
-                       f"{s.tension_body.min():.0f}-{s.tension_body.max():.0f} N.", ""]  # fmt: skip
-        report += ["", f"Figures: `figures/steady_profiles_{convention}.png`, "
-                   f"`figures/uturn_histories_{convention}.png`, `figures/tracks_{convention}.png`.", ""]  # fmt: skip
+            report += [
+                "",
+                f"Sea-trial 270 deg turn (reconstructed track): depth {s.body_depth[0]:.1f} m "
+                f"before, {s.body_depth.max():.1f} m deepest, body tension "
+                f"{s.tension_body.min():.0f}-{s.tension_body.max():.0f} N.",
+                "",
+            ]
+        report += [
+            "",
+            f"Figures: `figures/steady_profiles_{convention}.png`, "
+            f"`figures/uturn_histories_{convention}.png`, `figures/tracks_{convention}.png`.",
+            "",
+        ]
     report += DISCUSSION
     (HERE / "calibration.json").write_text(json.dumps(results, indent=2))
     (HERE / "REPORT.md").write_text("\n".join(report) + "\n")

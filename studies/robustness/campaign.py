@@ -17,13 +17,28 @@ HERE = Path(__file__).parent
 
 
 def scenario(length, elements, knots, current, radius, body):
-    section = {"length": length, "elements": elements, "diameter": 0.0411, "mass_per_length": 5.2,
-               "axial_stiffness": 2.625e7, "drag": {"law": "bare", "scale": 1.8}}  # fmt: skip
-    bodies = {"rigid": {"type": "rigid", "preset": "paper"},
-              "point": {"type": "point", "mass": 800.0, "volume": 0.1, "drag_area": 0.3}}  # fmt: skip
+    section = {
+        "length": length,
+        "elements": elements,
+        "diameter": 0.0411,
+        "mass_per_length": 5.2,
+        "axial_stiffness": 2.625e7,
+        "drag": {"law": "bare", "scale": 1.8},
+    }
+    bodies = {
+        "rigid": {"type": "rigid", "preset": "paper"},
+        "point": {"type": "point", "mass": 800.0, "volume": 0.1, "drag_area": 0.3},
+    }
     tow = {"type": "uturn", "speed_knots": knots, "radius": radius, "turn_start": 5.0}
-    return parse_scenario({"name": "campaign case", "environment": {"current": list(current)},
-                           "cable": {"sections": [section]}, "body": bodies[body], "tow": tow})  # fmt: skip
+    return parse_scenario(
+        {
+            "name": "campaign case",
+            "environment": {"current": list(current)},
+            "cable": {"sections": [section]},
+            "body": bodies[body],
+            "tow": tow,
+        }
+    )
 
 
 def run_case(length, elements, knots, current, radius, body, duration=20.0, dt=0.2):
@@ -52,11 +67,14 @@ def _steady(res):
 
 
 def draw(rng):
-    return dict(length=float(rng.uniform(50, 1000)), elements=int(rng.integers(1, 31)),
-                knots=float(rng.uniform(1, 16)),
-                current=(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 0.0),
-                radius=float(np.exp(rng.uniform(np.log(100), np.log(5000)))),
-                body=str(rng.choice(["rigid", "point"])))  # fmt: skip
+    return dict(
+        length=float(rng.uniform(50, 1000)),
+        elements=int(rng.integers(1, 31)),
+        knots=float(rng.uniform(1, 16)),
+        current=(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 0.0),
+        radius=float(np.exp(rng.uniform(np.log(100), np.log(5000)))),
+        body=str(rng.choice(["rigid", "point"])),
+    )
 
 
 def main():
@@ -75,11 +93,17 @@ def main():
             if result.startswith("DEFECT"):
                 defects.append((case, stage, result))
         print(i, outcome, flush=True)
-    lines = ["# Robustness campaign", "", f"{n} random cases (seed 2026) in {time.perf_counter() - t0:.0f} s:",
-             "cable 50-1000 m with 1-30 elements, 1-16 kn, horizontal current up to 1 m/s each way,",
-             "U-turn radius 100-5000 m, rigid paper body or point body; steady straight tow, steady",
-             "turn and a 20 s run (dt = 0.2 s) through the start of the U-turn.", "",
-             "| stage | outcome | cases |", "|---|---|---:|"]  # fmt: skip
+    lines = [
+        "# Robustness campaign",
+        "",
+        f"{n} random cases (seed 2026) in {time.perf_counter() - t0:.0f} s:",
+        "cable 50-1000 m with 1-30 elements, 1-16 kn, horizontal current up to 1 m/s each way,",
+        "U-turn radius 100-5000 m, rigid paper body or point body; steady straight tow, steady",
+        "turn and a 20 s run (dt = 0.2 s) through the start of the U-turn.",
+        "",
+        "| stage | outcome | cases |",
+        "|---|---|---:|",
+    ]
     for (stage, result), k in sorted(counts.items()):
         lines.append(f"| {stage} | {result} | {k} |")
     lines += ["", f"Defects: {len(defects)}"] + [f"- {c}: {s}: {r}" for c, s, r in defects]

@@ -83,8 +83,14 @@ class MoorDynRun:
                     p = np.array(moordyn.GetPointPos(body))
                     if not np.all(np.isfinite(p)) or abs(p[2]) > 1e5:
                         return None, time.perf_counter() - t0
-                    out.append([t - spinup, *(_up(p)), moordyn.GetLineFairTen(top),
-                                np.linalg.norm(moordyn.GetLineNodeTen(bottom, 0))])  # fmt: skip
+                    out.append(
+                        [
+                            t - spinup,
+                            *(_up(p)),
+                            moordyn.GetLineFairTen(top),
+                            np.linalg.norm(moordyn.GetLineNodeTen(bottom, 0)),
+                        ]
+                    )
         except RuntimeError:  # MoorDyn's own NaN detection: the explicit scheme went unstable
             return None, time.perf_counter() - t0
         wall = time.perf_counter() - t0
@@ -113,14 +119,18 @@ def tow_point_force(system, res):
 
 
 def steady_comparison(lines):
-    lines += ["## (a) Steady straight tow, nine configurations", "",
-              "MoorDyn: tow point driven from rest to the speed by a 100 s smooth ramp, then 1100 s",
-              "more (RK2, dtM = 5 ms); towopt: Newton on the steady equations. Tow-point force: the",
-              "net force the cable exerts at its top node (MoorDyn's fairlead tension).", "",
-              "| cable | speed | depth towopt [m] | depth MoorDyn [m] | diff | layback towopt [m] |"
-              " layback MoorDyn [m] | diff | body tension towopt [N] | MoorDyn | diff |"
-              " tow-point force towopt [N] | MoorDyn | diff |",
-              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+    lines += [
+        "## (a) Steady straight tow, nine configurations",
+        "",
+        "MoorDyn: tow point driven from rest to the speed by a 100 s smooth ramp, then 1100 s",
+        "more (RK2, dtM = 5 ms); towopt: Newton on the steady equations. Tow-point force: the",
+        "net force the cable exerts at its top node (MoorDyn's fairlead tension).",
+        "",
+        "| cable | speed | depth towopt [m] | depth MoorDyn [m] | diff | layback towopt [m] |"
+        " layback MoorDyn [m] | diff | body tension towopt [N] | MoorDyn | diff |"
+        " tow-point force towopt [N] | MoorDyn | diff |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
     worst = 0.0
     for L, (bare, n) in CONFIGS.items():
         for knots in (5, 10, 15):
@@ -177,12 +187,16 @@ def uturn_comparison(lines):
     fig.tight_layout()
     fig.savefig(HERE / "uturn_histories.png", dpi=110)
     plt.close(fig)
-    lines += ["## (b) 460 m U-turn at 10 kn", "",
-              f"Body depth: max difference {np.abs(d_to - out[:, 3]).max():.3f} m "
-              f"(depth change in the turn: towopt {run.body_depth.max() - run.body_depth[0]:.2f} m, "
-              f"MoorDyn {out[:, 3].max() - out[0, 3]:.2f} m). Body tension: max difference "
-              f"{np.abs(T_to - out[:, 5]).max():.0f} N of {out[:, 5].mean():.0f} N. "
-              "Figure: `uturn_histories.png`.", ""]  # fmt: skip
+    lines += [
+        "## (b) 460 m U-turn at 10 kn",
+        "",
+        f"Body depth: max difference {np.abs(d_to - out[:, 3]).max():.3f} m "
+        f"(depth change in the turn: towopt {run.body_depth.max() - run.body_depth[0]:.2f} m, "
+        f"MoorDyn {out[:, 3].max() - out[0, 3]:.2f} m). Body tension: max difference "
+        f"{np.abs(T_to - out[:, 5]).max():.0f} N of {out[:, 5].mean():.0f} N. "
+        "Figure: `uturn_histories.png`.",
+        "",
+    ]
 
 
 def accuracy_and_speed(lines):
@@ -220,17 +234,24 @@ def accuracy_and_speed(lines):
         mref = depth if mref is None else mref
         md_rows.append((dtm, wall, np.abs(depth - mref).max(), ""))
         print("moordyn", md_rows[-1], flush=True)
-    lines += ["## (c) Wall time for 2000 s simulated at equal accuracy (460 m U-turn, 10 kn)", "",
-              "Error: max |body depth - own reference| over the run (every 10 s); reference: each",
-              "code's smallest step. towopt: compiled backend, Newmark (implicit, exact Newton);",
-              "MoorDyn: RK2 (explicit), internal step dtM, coupling step 0.5 s, started from its",
-              "steady tow (1200 s spin-up, its wall time prorated out); towopt's steady start is",
-              "not timed either.", "",
-              "| code | step [s] | wall [s] | error [m] | note |", "|---|---:|---:|---:|---|"]  # fmt: skip
+    lines += [
+        "## (c) Wall time for 2000 s simulated at equal accuracy (460 m U-turn, 10 kn)",
+        "",
+        "Error: max |body depth - own reference| over the run (every 10 s); reference: each",
+        "code's smallest step. towopt: compiled backend, Newmark (implicit, exact Newton);",
+        "MoorDyn: RK2 (explicit), internal step dtM, coupling step 0.5 s, started from its",
+        "steady tow (1200 s spin-up, its wall time prorated out); towopt's steady start is",
+        "not timed either.",
+        "",
+        "| code | step [s] | wall [s] | error [m] | note |",
+        "|---|---:|---:|---:|---|",
+    ]
     for name, rows in (("towopt", to_rows), ("MoorDyn", md_rows)):
         for dt, wall, err, note in rows:
-            lines.append(f"| {name} | {dt} | {'' if wall is None else f'{wall:.2f}'} | "
-                         f"{'' if err is None else f'{err:.4f}'} | {note} |")  # fmt: skip
+            lines.append(
+                f"| {name} | {dt} | {'' if wall is None else f'{wall:.2f}'} | "
+                f"{'' if err is None else f'{err:.4f}'} | {note} |"
+            )
     best_to = min(
         (w for dt, w, e, _ in to_rows if e is not None and e < 0.01 and dt > to_rows[0][0]),
         default=None,
@@ -240,27 +261,39 @@ def accuracy_and_speed(lines):
         default=None,
     )
     if best_to and best_md:
-        lines += ["", f"At equal accuracy (error < 1 cm): towopt {best_to:.2f} s, MoorDyn {best_md:.2f} s: "
-                  f"towopt is {best_md / best_to:.1f}x faster.", ""]  # fmt: skip
+        lines += [
+            "",
+            f"At equal accuracy (error < 1 cm): towopt {best_to:.2f} s, MoorDyn {best_md:.2f} s: "
+            f"towopt is {best_md / best_to:.1f}x faster.",
+            "",
+        ]
 
 
 def main():
-    lines = ["# towopt and MoorDyn v2 on the same problem", "",
-             f"MoorDyn {getattr(moordyn, '__version__', '2.7.2')}; towopt from this repository. The problem: the "
-             "paper's cables with crossflow drag (bare Cn = 1.8, Ct = 0.0106; faired Cn = 0.15,",
-             "Ct = 0.041, MoorDyn CdAx = Ct/pi), the same wet weights and added mass, and the",
-             "calibrated paper body as a point (3250 kg, 0.018 m^3, CdA 0.626 m^2). Generated by",
-             "`python studies/peers/moordyn/compare.py` (translation: `translate.py`).", ""]  # fmt: skip
+    lines = [
+        "# towopt and MoorDyn v2 on the same problem",
+        "",
+        f"MoorDyn {getattr(moordyn, '__version__', '2.7.2')}; towopt from this repository. The problem: the "
+        "paper's cables with crossflow drag (bare Cn = 1.8, Ct = 0.0106; faired Cn = 0.15,",
+        "Ct = 0.041, MoorDyn CdAx = Ct/pi), the same wet weights and added mass, and the",
+        "calibrated paper body as a point (3250 kg, 0.018 m^3, CdA 0.626 m^2). Generated by",
+        "`python studies/peers/moordyn/compare.py` (translation: `translate.py`).",
+        "",
+    ]
     steady_comparison(lines)
     uturn_comparison(lines)
     accuracy_and_speed(lines)
-    lines += ["## Differences above 1 %", "",
-              "- Tow-point force: MoorDyn's fairlead tension is the net force on its lumped end node;",
-              "  towopt's is the first element's end force from its consistent mass and drag",
-              "  distribution. Both include the top half-element's weight and drag; the remaining",
-              "  difference is the discretization of the distributed loads (lumped vs consistent).",
-              "- Layback at 5 kn, short cables: small absolute values make small absolute",
-              "  differences large in per cent.", ""]  # fmt: skip
+    lines += [
+        "## Differences above 1 %",
+        "",
+        "- Tow-point force: MoorDyn's fairlead tension is the net force on its lumped end node;",
+        "  towopt's is the first element's end force from its consistent mass and drag",
+        "  distribution. Both include the top half-element's weight and drag; the remaining",
+        "  difference is the discretization of the distributed loads (lumped vs consistent).",
+        "- Layback at 5 kn, short cables: small absolute values make small absolute",
+        "  differences large in per cent.",
+        "",
+    ]
     (HERE / "REPORT.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -22,8 +22,10 @@ def moordyn_input(scenario, water_depth: float = 6000.0, dt: float = 0.005) -> s
         if s.drag.law != "crossflow":
             raise ValueError(f"section {i}: MoorDyn comparison needs crossflow drag")
         ba = cab.damping.stiffness * s.axial_stiffness
-        types.append(f"sec{i}  {s.diameter!r}  {s.mass_per_length!r}  {s.axial_stiffness!r}  {ba!r}  0  "
-                     f"{s.drag.normal!r}  {s.added_mass_coefficient!r}  {s.drag.tangential / math.pi!r}  0")  # fmt: skip
+        types.append(
+            f"sec{i}  {s.diameter!r}  {s.mass_per_length!r}  {s.axial_stiffness!r}  {ba!r}  0  "
+            f"{s.drag.normal!r}  {s.added_mass_coefficient!r}  {s.drag.tangential / math.pi!r}  0"
+        )
     below = 0.0
     for i, s in enumerate(cab.sections):  # initial guesses: hanging straight down
         below += s.length
@@ -35,34 +37,36 @@ def moordyn_input(scenario, water_depth: float = 6000.0, dt: float = 0.005) -> s
     )
     for i, s in enumerate(cab.sections):  # line i: from the point below (A) to the one above (B)
         lines.append(f"{i + 1}  sec{i}  {i + 2}  {i + 1}  {s.length!r}  {s.elements}  -")
-    return "\n".join([
-        "--------------------- MoorDyn Input File ------------------------------------",
-        f"towopt scenario: {''.join(c for c in scenario.name if c.isalnum() or c in ' .,-')}",
-        "---------------------- LINE TYPES ----------------------------------------------",
-        "TypeName Diam Mass/m EA BA/-zeta EI Cd Ca CdAx CaAx",
-        "(name) (m) (kg/m) (N) (N-s/-) (N-m^2) (-) (-) (-) (-)",
-        *types,
-        "---------------------- POINTS ---------------------------------------------------",
-        "ID Attachment X Y Z Mass Volume CdA Ca",
-        "(#) (word/ID) (m) (m) (m) (kg) (m^3) (m^2) (-)",
-        *points,
-        "---------------------- LINES ----------------------------------------------------",
-        "ID LineType AttachA AttachB UnstrLen NumSegs LineOutputs",
-        "(#) (name) (ID) (ID) (m) (-) (-)",
-        *lines,
-        "---------------------- OPTIONS --------------------------------------------------",
-        f"{dt!r} dtM",
-        "rk2 tScheme",
-        f"{env.gravity!r} g",
-        f"{env.water_density!r} rho",
-        f"{water_depth!r} WtrDpth",
-        "0 writeLog",
-        "1 disableOutput",
-        "1 disableOutTime",
-        "---------------------- OUTPUTS --------------------------------------------------",
-        "---------------------- END ------------------------------------------------------",
-        "",
-    ])  # fmt: skip
+    return "\n".join(
+        [
+            "--------------------- MoorDyn Input File ------------------------------------",
+            f"towopt scenario: {''.join(c for c in scenario.name if c.isalnum() or c in ' .,-')}",
+            "---------------------- LINE TYPES ----------------------------------------------",
+            "TypeName Diam Mass/m EA BA/-zeta EI Cd Ca CdAx CaAx",
+            "(name) (m) (kg/m) (N) (N-s/-) (N-m^2) (-) (-) (-) (-)",
+            *types,
+            "---------------------- POINTS ---------------------------------------------------",
+            "ID Attachment X Y Z Mass Volume CdA Ca",
+            "(#) (word/ID) (m) (m) (m) (kg) (m^3) (m^2) (-)",
+            *points,
+            "---------------------- LINES ----------------------------------------------------",
+            "ID LineType AttachA AttachB UnstrLen NumSegs LineOutputs",
+            "(#) (name) (ID) (ID) (m) (-) (-)",
+            *lines,
+            "---------------------- OPTIONS --------------------------------------------------",
+            f"{dt!r} dtM",
+            "rk2 tScheme",
+            f"{env.gravity!r} g",
+            f"{env.water_density!r} rho",
+            f"{water_depth!r} WtrDpth",
+            "0 writeLog",
+            "1 disableOutput",
+            "1 disableOutTime",
+            "---------------------- OUTPUTS --------------------------------------------------",
+            "---------------------- END ------------------------------------------------------",
+            "",
+        ]
+    )
 
 
 def peer_scenario_data(
@@ -72,13 +76,30 @@ def peer_scenario_data(
     with the calibrated body as a point mass: a towopt scenario mapping."""
     sections = []
     if length_bare > 0:
-        sections.append({"name": "bare", "length": length_bare, "elements": elements_bare,
-                         "diameter": 0.0411, "mass_per_length": 5.2, "axial_stiffness": 2.625e7,
-                         "added_mass_coefficient": 1.0,
-                         "drag": {"law": "crossflow", "normal": 1.8, "tangential": 1.8 * 0.0059}})  # fmt: skip
-    sections.append({"name": "fairing", "length": 125.0, "elements": 3, "diameter": 0.08,
-                     "mass_per_length": 8.32, "axial_stiffness": 2.625e7, "added_mass_coefficient": 0.25,
-                     "drag": {"law": "crossflow", "normal": 0.15, "tangential": 0.15 * 0.273}})  # fmt: skip
+        sections.append(
+            {
+                "name": "bare",
+                "length": length_bare,
+                "elements": elements_bare,
+                "diameter": 0.0411,
+                "mass_per_length": 5.2,
+                "axial_stiffness": 2.625e7,
+                "added_mass_coefficient": 1.0,
+                "drag": {"law": "crossflow", "normal": 1.8, "tangential": 1.8 * 0.0059},
+            }
+        )
+    sections.append(
+        {
+            "name": "fairing",
+            "length": 125.0,
+            "elements": 3,
+            "diameter": 0.08,
+            "mass_per_length": 8.32,
+            "axial_stiffness": 2.625e7,
+            "added_mass_coefficient": 0.25,
+            "drag": {"law": "crossflow", "normal": 0.15, "tangential": 0.15 * 0.273},
+        }
+    )
     return {
         "name": f"peer: {length_bare + 125:.0f} m cable at {knots} kn, point body",
         "cable": {"sections": sections, "damping": {"stiffness": 0.01}},
