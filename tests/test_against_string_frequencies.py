@@ -40,7 +40,7 @@ def taut(n):
 
 def measured_frequency(n, periods=4, steps_per_period=400):
     system = taut(n)
-    sim = Simulator(system, build_tow_path(system.scenario.tow), Newmark(), 1)
+    sim = Simulator(system, build_tow_path(system.scenario.tow), integrator=Newmark(), output_every=1)
     q, v, _ = sim.initial_state()
     x = q.reshape(-1, 3)[:, 0]
     q = q.reshape(-1, 3).copy()

@@ -41,7 +41,7 @@ def pendulum():
 
 def energy_history(dt, duration=20.0):
     system = pendulum()
-    sim = Simulator(system, build_tow_path(system.scenario.tow), Newmark(), 10)
+    sim = Simulator(system, build_tow_path(system.scenario.tow), integrator=Newmark(), output_every=10)
     x = np.arange(1, N + 1) * LE * 1.005
     q0 = np.column_stack([x, np.zeros(N), np.zeros(N)]).ravel()
     res = sim.run(duration, dt, initial=(q0, np.zeros(3 * N)))

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from towopt import build_system, load_scenario, simulate
-from towopt.codegen import build_program, find_compiler, generate_program
+from towopt.codegen import build_program, generate_program
+from towopt.compile import find_compiler
 
 UTURN = "scenarios/paper/cable460_uturn_15kn.toml"
 pytestmark = pytest.mark.skipif(

@@ -107,7 +107,7 @@ def test_failed_steps_are_retried_with_halved_steps():
 
 def test_body_near_the_pitch_singularity_stops_cleanly():
     system = build_system(load_scenario(UTURN))
-    sim = Simulator(system, build_tow_path(system.scenario.tow), Newmark(), 10)
+    sim = Simulator(system, build_tow_path(system.scenario.tow), integrator=Newmark(), output_every=10)
     q, v, _ = sim.initial_state()
     q, v = q.copy(), v.copy()
     q[-2], v[-2] = math.radians(84.0), 3.0  # pitching up at 3 rad/s
@@ -117,13 +117,13 @@ def test_body_near_the_pitch_singularity_stops_cleanly():
 
 
 def test_large_models_compile_from_the_map_graph_and_match_the_virtual_machine():
-    from towopt.codegen import EXPAND_LIMIT
+    from towopt.compile import SX_CODEGEN_ELEMENTS
 
     sc = load_scenario(UTURN)
     sections = [s.model_copy(update={"elements": s.elements * 6}) for s in sc.cable.sections]
     sc = sc.model_copy(update={"cable": sc.cable.model_copy(update={"sections": sections})})
     system = build_system(sc)
-    assert system.layout.n_elements > EXPAND_LIMIT  # generated from the MX map graph
+    assert system.layout.n_elements > SX_CODEGEN_ELEMENTS  # generated from the MX map graph
     vm = simulate(system, duration=20.0, backend="vm")
     c = simulate(system, duration=20.0, backend="compiled")
     np.testing.assert_allclose(c.body_depth, vm.body_depth, rtol=1e-9)

@@ -1,54 +1,105 @@
-"""towopt: dynamics, design and optimal control of cable-towed-body systems (NPFEM, CasADi)."""
+"""towopt: dynamics, design and optimal control of cable-towed-body systems (NPFEM, CasADi).
 
-from .calibration import Observation, calibrate
-from .codegen import generate_program
-from .design import DesignError, design
-from .frames import KNOT
-from .integrators import GeneralizedAlpha, Newmark
-from .linearize import LinearModel, linearize
-from .ocp import Problem, ShipLimits, optimize, resimulate
-from .results import SimulationResult, load_result
-from .scenario import Scenario, ScenarioError, load_scenario, parse_scenario
-from .simulate import SimulationError, Simulator, resume, simulate
-from .steady import SteadyError, SteadyResult, SteadySolver, solve_steady, solve_steady_turn
-from .sweep import load_sweep, run_sweep
-from .system import System, build_system
-from .towpath import TowPath, build_tow_path
+The names below are imported on first use (PEP 562), so that `import towopt` and the command
+line stay fast: the model and its solvers pull in CasADi, the results xarray, design scipy.
+The equations are in docs/model.md.
+"""
 
-__all__ = [
-    "DesignError",
-    "LinearModel",
-    "Observation",
-    "Problem",
-    "ShipLimits",
-    "calibrate",
-    "design",
-    "generate_program",
-    "linearize",
-    "load_sweep",
-    "optimize",
-    "resimulate",
-    "resume",
-    "run_sweep",
-    "solve_steady_turn",
-    "KNOT",
-    "GeneralizedAlpha",
-    "Newmark",
-    "SimulationError",
-    "SimulationResult",
-    "Simulator",
-    "TowPath",
-    "build_tow_path",
-    "load_result",
-    "simulate",
-    "Scenario",
-    "ScenarioError",
-    "SteadyError",
-    "SteadyResult",
-    "SteadySolver",
-    "System",
-    "build_system",
-    "load_scenario",
-    "parse_scenario",
-    "solve_steady",
-]
+from importlib import import_module
+from typing import TYPE_CHECKING
+
+_HOMES = {
+    "build_system": "system",
+    "System": "system",
+    "Layout": "system",
+    "structure_key": "system",
+    "load_scenario": "scenario",
+    "parse_scenario": "scenario",
+    "Scenario": "scenario",
+    "solve_steady": "steady",
+    "solve_steady_turn": "steady",
+    "SteadySolver": "steady",
+    "SteadyResult": "steady",
+    "simulate": "simulate",
+    "resume": "simulate",
+    "Simulator": "simulate",
+    "SimulationResult": "results",
+    "load_result": "results",
+    "Newmark": "integrators",
+    "GeneralizedAlpha": "integrators",
+    "TowPath": "towpath",
+    "build_tow_path": "towpath",
+    "design": "design",
+    "DesignResult": "design",
+    "linearize": "linearize",
+    "LinearModel": "linearize",
+    "calibrate": "calibration",
+    "Observation": "calibration",
+    "CalibrationResult": "calibration",
+    "optimize": "ocp",
+    "resimulate": "ocp",
+    "load_problem": "ocp",
+    "ShipLimits": "ocp",
+    "OCPResult": "ocp",
+    "load_sweep": "sweep",
+    "run_sweep": "sweep",
+    "generate_program": "codegen",
+    "build_program": "codegen",
+    "KNOT": "frames",
+    "Status": "errors",
+    "TowoptError": "errors",
+    "InputError": "errors",
+    "ScenarioError": "errors",
+    "CompilerError": "errors",
+    "SolveError": "errors",
+    "SteadyError": "errors",
+    "SimulationError": "errors",
+    "DesignError": "errors",
+    "OptimizationError": "errors",
+    "CalibrationError": "errors",
+}
+
+__all__ = sorted(_HOMES)
+
+
+def __getattr__(name: str):
+    home = _HOMES.get(name)
+    if home is None:
+        raise AttributeError(f"module 'towopt' has no attribute {name!r}")
+    value = getattr(import_module(f".{home}", __name__), name)
+    globals()[name] = value  # the next access is a plain lookup
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
+
+
+if TYPE_CHECKING:  # the same names, for type checkers and editors
+    from .calibration import CalibrationResult, Observation, calibrate
+    from .codegen import build_program, generate_program
+    from .design import DesignResult, design
+    from .errors import (
+        CalibrationError,
+        CompilerError,
+        DesignError,
+        InputError,
+        OptimizationError,
+        ScenarioError,
+        SimulationError,
+        SolveError,
+        Status,
+        SteadyError,
+        TowoptError,
+    )
+    from .frames import KNOT
+    from .integrators import GeneralizedAlpha, Newmark
+    from .linearize import LinearModel, linearize
+    from .ocp import OCPResult, ShipLimits, load_problem, optimize, resimulate
+    from .results import SimulationResult, load_result
+    from .scenario import Scenario, load_scenario, parse_scenario
+    from .simulate import Simulator, resume, simulate
+    from .steady import SteadyResult, SteadySolver, solve_steady, solve_steady_turn
+    from .sweep import load_sweep, run_sweep
+    from .system import Layout, System, build_system, structure_key
+    from .towpath import TowPath, build_tow_path

@@ -6,26 +6,20 @@ are Eq. 23 (global, N) and the rotation rows the symmetrized Eq. 29 (N m), so th
 J^T f of a force f applied at a body point gives the coupled equations exactly.
 """
 
+import math
+
 import casadi as ca
 
 from .cable import ENVIRONMENT_PARAMETERS, FLOW_REGULARIZATION
 from .frames import euler_rate_matrix, global_to_body, smooth_norm
 
 COEFFICIENTS = (
-    "CD0",
-    "CDa2",
-    "CDb2",  # axial force CX = -(CD0 + CDa2 a^2 + CDb2 b^2)
-    "CYb",
-    "CYr",  # side force CY = CYb b + CYr r'
-    "CZ0",
-    "CZa",
-    "CZq",  # normal force CZ = CZ0 + CZa a + CZq q'
-    "CKp",  # roll moment CK = CKp p'
-    "CM0",
-    "CMa",
-    "CMq",  # pitch moment CM = CM0 + CMa a + CMq q'
-    "CNb",
-    "CNr",  # yaw moment CN = CNb b + CNr r'
+    *("CD0", "CDa2", "CDb2"),  # axial force CX = -(CD0 + CDa2 a^2 + CDb2 b^2)
+    *("CYb", "CYr"),  # side force CY = CYb b + CYr r'
+    *("CZ0", "CZa", "CZq"),  # normal force CZ = CZ0 + CZa a + CZq q'
+    *("CKp",),  # roll moment CK = CKp p'
+    *("CM0", "CMa", "CMq"),  # pitch moment CM = CM0 + CMa a + CMq q'
+    *("CNb", "CNr"),  # yaw moment CN = CNb b + CNr r'
 )
 RIGID_PARAMETERS = (
     ("mass", "volume", "Ixx", "Iyy", "Izz")
@@ -34,6 +28,9 @@ RIGID_PARAMETERS = (
     + COEFFICIENTS
 )
 POINT_PARAMETERS = ("mass", "volume", "drag_area", "added_mass")
+PITCH_LIMIT = math.radians(85.0)
+"""The Euler-angle body is singular at |pitch| = 90 deg: runs stop, and the optimal control
+bounds roll and pitch, before this."""
 
 
 def _split(p, names):

@@ -8,10 +8,12 @@ Cable parameters are never fitted.
 """
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import casadi as ca
 import numpy as np
 
+from .errors import CalibrationError, Solved, Status
 from .steady import SteadySolver, solve_steady
 from .system import System
 
@@ -28,7 +30,12 @@ class Observation:
 
 
 @dataclass
-class CalibrationResult:
+class CalibrationResult(Solved):
+    """The fitted parameters, their uncertainty and the model at the fit (docs/model.md §9)."""
+
+    error: ClassVar[type[CalibrationError]] = CalibrationError
+    status: Status
+    message: str
     parameters: dict[str, float]  # fitted values
     standard_errors: dict[str, float]  # from the Gauss-Newton covariance at the optimum
     correlation: np.ndarray  # parameter correlation matrix
@@ -37,7 +44,7 @@ class CalibrationResult:
     tension: np.ndarray  # model body tension per observation [N]
     observations: list[Observation] = field(default_factory=list)
     iterations: int = 0
-    status: str = ""
+    ipopt_status: str = ""
     objective: float = 0.0
 
     @property
@@ -55,7 +62,9 @@ def calibrate(
     parameters: dict[str, tuple[float, float, float]],
     sigma_depth: float = 1.0,
     sigma_tension: float = 100.0,
+    *,
     print_level: int = 0,
+    throw: bool = True,
 ) -> CalibrationResult:
     """Fit `parameters` {name: (initial, lower, upper)} to the observations.
 
@@ -69,11 +78,13 @@ def calibrate(
     theta0 = np.array([parameters[n][0] for n in names])
     for obs in observations:
         system, solver = systems[obs.case], solvers[obs.case]
-        p = _parameters_with(system, names, theta)
+        p = system.with_parameters({n: theta[i] for i, n in enumerate(names)})
         U = np.array([obs.speed, 0.0, 0.0])
-        start = solve_steady(system, U, p=_numeric(system, names, theta0), solver=solver)
-        if not start.converged:
-            raise RuntimeError(f"calibration start: {obs.label or obs}: {start.message}")
+        p_start = system.with_parameters(dict(zip(names, theta0, strict=True)))
+        start = solve_steady(system, U, p=p_start, solver=solver, throw=False)
+        if not start.ok:
+            why = f"calibration start: {obs.label or obs}: {start.message}"
+            raise CalibrationError(why, start)
         q = ca.MX.sym(f"q{len(x_parts)}", system.nq)
         x_parts.append(q)
         x0_parts.append(start.q)
@@ -121,7 +132,11 @@ def calibrate(
     cov = s2 * np.linalg.pinv((S * W).T @ (S * W))
     se = np.sqrt(np.maximum(np.diag(cov), 0))
     corr = cov / np.outer(se, se) if np.all(se > 0) else np.full_like(cov, np.nan)
-    return CalibrationResult(
+    ok = bool(stats.get("success"))
+    ipopt = str(stats.get("return_status", ""))
+    result = CalibrationResult(
+        status=Status.SUCCESS if ok else Status.NOT_SOLVED,
+        message="" if ok else f"IPOPT: {ipopt} after {stats.get('iter_count', 0)} iterations",
         parameters=dict(zip(names, fitted.tolist(), strict=True)),
         standard_errors=dict(zip(names, se.tolist(), strict=True)),
         correlation=corr,
@@ -130,23 +145,10 @@ def calibrate(
         tension=y[:, 1],
         observations=list(observations),
         iterations=int(stats.get("iter_count", 0)),
-        status=str(stats.get("return_status", "")),
+        ipopt_status=ipopt,
         objective=float(sol["f"]),
     )
-
-
-def _parameters_with(system: System, names, theta):
-    p = [ca.MX(v) for v in system.parameters]
-    for i, name in enumerate(names):
-        p[system.parameter_index(name)] = theta[i]
-    return ca.vertcat(*p)
-
-
-def _numeric(system: System, names, values) -> np.ndarray:
-    p = system.parameters.copy()
-    for name, value in zip(names, values, strict=True):
-        p[system.parameter_index(name)] = value
-    return p
+    return result.returned(throw)
 
 
 def _outputs(system: System, q, U, p):

@@ -1,8 +1,7 @@
-"""towopt command line.
+"""towopt command line: every subcommand, one exit-code table (see EXIT_CODES).
 
-towopt steady SCENARIO.toml [--speed-knots U] [--json] [--plot FILE.png]
-towopt run SCENARIO.toml [-o results.nc] [--plot DIR] [--duration T] [--dt DT]
-towopt plot results.nc [--out DIR]
+Heavy modules are imported inside the commands, so that `towopt --help` and input errors
+answer at once.
 """
 
 import argparse
@@ -10,13 +9,28 @@ import json
 import math
 import sys
 
-import numpy as np
-
-from .codegen import CompilerError
+from .errors import (
+    CompilerError,
+    InputError,
+    OptimizationError,
+    SimulationError,
+    SolveError,
+    TowoptError,
+)
 from .frames import KNOT
-from .scenario import ScenarioError, load_scenario
-from .steady import SteadyError, solve_steady, solve_steady_turn
-from .system import build_system
+
+EXIT_CODES: tuple[tuple[type[TowoptError], int], ...] = (
+    (InputError, 2),  # bad input: a file, a field, an argument
+    (CompilerError, 2),  # no C compiler, or a failed build
+    (SimulationError, 3),  # a run that stopped early (its partial result is written)
+    (OptimizationError, 2),  # IPOPT did not solve
+    (SolveError, 2),  # steady, turn, design, calibration: no answer
+)
+"""Exit status of each error class (first match); 0 is success, 1 an unexpected error."""
+
+
+def exit_code(exc: TowoptError) -> int:
+    return next(code for cls, code in EXIT_CODES if isinstance(exc, cls))
 
 
 def _steady_table(res, scenario) -> str:
@@ -35,9 +49,9 @@ def _steady_table(res, scenario) -> str:
         f"  body depth           {res.depth:10.2f} m",
         f"  layback              {res.layback:10.2f} m",
         f"  body speed in water  {res.body_speed_through_water:10.3f} m/s",
-        f"  body position        {np.array2string(res.body_position, precision=2)} m",
+        "  body position        " + "  ".join(f"{x:.2f}" for x in res.body_position) + " m",
         "  roll, pitch, yaw     "
-        + "  ".join(f"{a:7.2f}" for a in np.degrees(res.body_euler))
+        + "  ".join(f"{math.degrees(a):7.2f}" for a in res.body_euler)
         + " deg",
         f"  tension at tow point {res.tension_tow_point:10.1f} N",
         f"  tension at body      {res.tension_body:10.1f} N",
@@ -52,27 +66,30 @@ def _steady_table(res, scenario) -> str:
 
 
 def _cmd_steady(args) -> int:
+    from .scenario import load_scenario
+    from .steady import solve_steady, solve_steady_turn
+    from .system import build_system
+
     scenario = load_scenario(args.scenario)
     system = build_system(scenario)
     velocity = None
     if args.speed_knots is not None:
         if not math.isfinite(args.speed_knots) or args.speed_knots < 0:
-            raise ScenarioError(f"--speed-knots = {args.speed_knots}: must be a number >= 0")
+            raise InputError(f"--speed-knots = {args.speed_knots}: must be a number >= 0")
         heading = math.radians(getattr(scenario.tow, "heading_deg", 0.0))
         u = args.speed_knots * KNOT
         velocity = (u * math.cos(heading), u * math.sin(heading), 0.0)
     if args.turn_radius is not None:
         if not math.isfinite(args.turn_radius) or args.turn_radius <= 0:
-            raise ScenarioError(f"--turn-radius = {args.turn_radius}: must be a number > 0 [m]")
-        res = solve_steady_turn(system, args.turn_radius, args.turn, velocity)
+            raise InputError(f"--turn-radius = {args.turn_radius}: must be a number > 0 [m]")
+        res = solve_steady_turn(system, args.turn_radius, args.turn, velocity, throw=False)
     else:
-        res = solve_steady(system, velocity)
+        res = solve_steady(system, velocity, throw=False)
     if args.json:
         print(json.dumps(res.to_dict(), allow_nan=False))
-    elif res.converged:
+    elif res.ok:
         print(_steady_table(res, scenario))
-    if not res.converged:
-        raise SteadyError(res.message)
+    res.raise_if_failed()
     if args.plot:
         from .plotting import plot_profiles
 
@@ -95,36 +112,45 @@ def _positive(name):
     return parse
 
 
+def _built(path):
+    """(scenario, system) of a scenario file."""
+    from .scenario import load_scenario
+    from .system import build_system
+
+    scenario = load_scenario(path)
+    return scenario, build_system(scenario)
+
+
 def _cmd_run(args) -> int:
     from pathlib import Path
 
-    from .simulate import SimulationError, resume, simulate
+    from .simulate import resume, simulate
 
-    scenario = load_scenario(args.scenario)
-    system = build_system(scenario)
+    scenario, system = _built(args.scenario)
     output = args.output or Path(args.scenario).with_suffix(".nc").name
-    try:
-        if args.resume:
-            if not Path(output).exists():
-                raise ScenarioError(f"--resume: no results file {output} to continue")
-            result = resume(
-                system, output, args.duration, backend=args.backend, progress=not args.quiet
-            )
-        else:
-            result = simulate(
-                system,
-                duration=args.duration,
-                dt=args.dt,
-                backend=args.backend,
-                progress=not args.quiet,
-                output=output,
-            )
-        status = 0
-    except SimulationError as exc:
-        result, status = exc.result, 3
-        print(f"towopt: error: {exc}", file=sys.stderr)
-        if result is None:
-            return status
+    if args.resume:
+        if not Path(output).exists():
+            raise InputError(f"--resume: no results file {output} to continue")
+        result = resume(
+            system,
+            output,
+            duration=args.duration,
+            backend=args.backend,
+            progress=not args.quiet,
+            throw=False,
+        )
+    else:
+        result = simulate(
+            system,
+            duration=args.duration,
+            dt=args.dt,
+            backend=args.backend,
+            progress=not args.quiet,
+            output=output,
+            throw=False,
+        )
+    if not result.ok:
+        print(f"towopt: error: {result.message}", file=sys.stderr)
         print(f"towopt: partial result (marked incomplete) written to {output}", file=sys.stderr)
     d, tb = result.body_depth, result.tension_body
     info = result.attrs
@@ -140,7 +166,7 @@ def _cmd_run(args) -> int:
 
         for path in plot_run(result, args.plot):
             print(f"  figure: {path}")
-    return status
+    return 0 if result.ok else exit_code(result.error(result.message, result))
 
 
 def _cmd_plot(args) -> int:
@@ -151,11 +177,11 @@ def _cmd_plot(args) -> int:
 
     path = Path(args.results)
     if not path.exists():
-        raise ScenarioError(f"{path}: no such results file")
+        raise InputError(f"{path}: no such results file")
     try:
         ds = load_result(path)
     except (OSError, ValueError) as exc:
-        raise ScenarioError(f"{path}: not a towopt results file ({exc})") from None
+        raise InputError(f"{path}: not a towopt results file ({exc})") from None
     if ds.attrs.get("kind") == "towopt sweep":
         from .plotting import plot_envelope
 
@@ -163,7 +189,7 @@ def _cmd_plot(args) -> int:
     elif "body_depth" in ds:
         figures = plot_run(ds, args.out or path.with_suffix(""))
     else:
-        raise ScenarioError(f"{path}: neither a run nor a sweep result")
+        raise InputError(f"{path}: neither a run nor a sweep result")
     for fig in figures:
         print(f"figure: {fig}")
     return 0
@@ -173,7 +199,7 @@ def _cmd_sweep(args) -> int:
     from .sweep import load_sweep, run_sweep
 
     if args.workers < 1:
-        raise ScenarioError(f"--workers = {args.workers}: must be >= 1")
+        raise InputError(f"--workers = {args.workers}: must be >= 1")
     sweep = load_sweep(args.sweep)
     ds = run_sweep(
         sweep,
@@ -192,17 +218,18 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_design(args) -> int:
-    from .design import DesignError, design
+    from .design import design
 
-    scenario = load_scenario(args.scenario)
-    system = build_system(scenario)
+    scenario, system = _built(args.scenario)
     speed = None if args.speed_knots is None else args.speed_knots * KNOT
-    try:
-        result = design(
-            system, args.target_depth, "depth", args.solve_for, speed, max_tension=args.max_tension
-        )
-    except DesignError as exc:
-        raise ScenarioError(str(exc)) from None
+    result = design(
+        system,
+        args.target_depth,
+        "depth",
+        solve_for=args.solve_for,
+        speed=speed,
+        max_tension=args.max_tension,
+    )
     res = result.steady
     if args.json:
         data = res.to_dict()
@@ -223,16 +250,13 @@ def _cmd_design(args) -> int:
 def _cmd_optimize(args) -> int:
     from pathlib import Path
 
+    import numpy as np
+
     from .ocp import load_problem, optimize, resimulate
 
     spec, problem = load_problem(args.problem)
-    scenario = load_scenario(Path(args.problem).parent / spec.scenario)
-    system = build_system(scenario)
+    scenario, system = _built(Path(args.problem).parent / spec.scenario)
     res = optimize(system, problem)
-    if not res.success:
-        raise SteadyError(
-            f"optimization did not converge: IPOPT {res.status} after {res.iterations} iterations"
-        )
     sim = resimulate(system, res)
     dz = float(np.abs(sim.body_depth - res.body_depth).max())
     summary = {
@@ -242,7 +266,8 @@ def _cmd_optimize(args) -> int:
         "wall_time": res.wall_time,
         "variables": res.n_variables,
         "constraints": res.n_constraints,
-        "status": res.status,
+        "status": res.status.value,
+        "ipopt_status": res.ipopt_status,
         "resimulation_max_depth_difference": dz,
         "time": res.time.tolist(),
         "speed": res.speed.tolist(),
@@ -264,8 +289,8 @@ def _cmd_optimize(args) -> int:
 def _cmd_codegen(args) -> int:
     from .codegen import build_program, generate_program
 
-    scenario = load_scenario(args.scenario)
-    out = generate_program(build_system(scenario), args.out)
+    scenario, system = _built(args.scenario)
+    out = generate_program(system, args.out)
     print(f"generated C for {scenario.name} in {out}")
     if args.build:
         exe = build_program(out)
@@ -354,9 +379,9 @@ def main(argv=None) -> int:
     args = parser().parse_args(argv)
     try:
         return args.run(args)
-    except (ScenarioError, SteadyError, CompilerError) as exc:
+    except TowoptError as exc:
         print(f"towopt: error: {exc}", file=sys.stderr)
-        return 2
+        return exit_code(exc)
 
 
 if __name__ == "__main__":

@@ -1,85 +1,26 @@
-"""C code generation and a compile cache for CasADi Functions (MODEL.md 11).
+"""Self-contained C for a scenario's simulation: `towopt codegen` (docs/model.md §11).
 
-`compiled(functions)` generates C for the Functions with CasADi's code generator, compiles it
-with the system C compiler into a shared library in a cache folder keyed by a hash of the
-source and flags, and loads the Functions back with `casadi.external`. The second time the
-same model is compiled, the library is reused. The cache is `$TOWOPT_CACHE` or
-`~/.cache/towopt`.
+The generated model (steps with their Newton iterations, outputs, the tow path), its data
+(steady initial state, parameters, tolerances) and hand-written templates (an embedding API,
+a driver, a Makefile) are written into one folder that builds with `make` and a plain C
+compiler. Compiling Functions for the simulator itself is `towopt.compile`.
 """
 
-import hashlib
 import os
 import shutil
 import subprocess
-import tempfile
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
-FLAGS = ("-O1", "-fPIC", "-shared")
-EXPAND_LIMIT = 60
-"""Models with more elements are generated from the MX map graph (one element Function and
-its derivatives, compiled in seconds at any size) instead of the flat SX expansion, whose
-C grows with the model (10 s of gcc at 50 elements, out of memory near 1000)."""
-"""-O1: for large straight-line SX code gcc -O2 compiles ~7x slower for little gain."""
-
-
-class CompilerError(RuntimeError):
-    """No C compiler, or the compile failed."""
-
-
-def cache_dir() -> Path:
-    return Path(os.environ.get("TOWOPT_CACHE", Path.home() / ".cache" / "towopt"))
-
-
-def find_compiler() -> str | None:
-    """The C compiler to use: $CC, else cc, gcc or clang on the PATH."""
-    for name in (os.environ.get("CC"), "cc", "gcc", "clang"):
-        if name and shutil.which(name):
-            return shutil.which(name)
-    return None
-
-
-def expand_for(system) -> bool:
-    """Whether generated code should come from the SX expansion (small models)."""
-    return system.layout.n_elements <= EXPAND_LIMIT
-
-
-def generate_source(functions: list[ca.Function], module: str) -> str:
-    """C source defining the Functions (CasADi's calling convention)."""
-    cg = ca.CodeGenerator(f"{module}.c", {"with_header": False})
-    for f in functions:
-        cg.add(f)
-    return cg.dump()
-
-
-def compiled(functions: list[ca.Function], module: str = "towopt_model") -> dict:
-    """The Functions compiled to C and loaded back, by name (cached on disk)."""
-    cc = find_compiler()
-    if cc is None:
-        raise CompilerError(
-            "no C compiler found (set CC, or install gcc): needed for the "
-            "compiled backend; use backend='vm' instead"
-        )
-    source = generate_source(functions, module)
-    key = hashlib.sha256("\0".join([source, *FLAGS, ca.__version__]).encode()).hexdigest()[:20]
-    folder = cache_dir() / key
-    library = folder / f"{module}.so"
-    if not library.exists():
-        folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=folder) as tmp:
-            c_file = Path(tmp) / f"{module}.c"
-            c_file.write_text(source)
-            out = Path(tmp) / f"{module}.so"
-            run = subprocess.run(
-                [cc, *FLAGS, str(c_file), "-o", str(out), "-lm"], capture_output=True, text=True
-            )
-            if run.returncode != 0:
-                raise CompilerError(f"compiling {module} failed: {run.stderr[-2000:]}")
-            os.replace(out, library)  # atomic: concurrent compiles of one model are safe
-    return {f.name(): ca.external(f.name(), str(library)) for f in functions}
-
+from .body import PITCH_LIMIT
+from .compile import expand_for, find_compiler
+from .errors import CompilerError
+from .integrators import ACCEPT, STEP_TOLERANCE, integrator_from, step_function
+from .steady import solve_steady
+from .system import System
+from .towpath import build_tow_path
 
 TEMPLATES = Path(__file__).parent / "templates"
 
@@ -97,23 +38,19 @@ def _array(name: str, values) -> str:
     return f"static const double {name}[] = {{{body}}};\n"
 
 
-def generate_program(system, out_dir: str | Path, tow_path=None, integrator=None) -> Path:
+def generate_program(system: System, out_dir: str | Path, tow_path=None, integrator=None) -> Path:
     """Write self-contained C for the system's scenario into out_dir: the generated model
     (steps with their Newton iterations, outputs, tow path), its data (steady initial state,
     parameters), the embedding API, a driver `main.c` and a Makefile. Returns out_dir."""
-    from .integrators import integrator_from, step_function
-    from .simulate import ACCEPT, PITCH_LIMIT, TOLERANCE
-    from .steady import solve_steady
-    from .towpath import build_tow_path
 
     sc = system.scenario
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     tow_path = tow_path or build_tow_path(sc.tow, Path(sc.source or "."))
     integrator = integrator or integrator_from(sc.simulation)
-    tolerance = TOLERANCE * system.force_scale()
+    tolerance = STEP_TOLERANCE * system.force_scale()
     x0, v0, _ = tow_path.state(0.0)
-    steady = solve_steady(system, v0, tow_point=x0, raise_on_failure=True)
+    steady = solve_steady(system, v0, tow_point=x0)
     q0, v_init = steady.q, system.translation_velocity(v0)
 
     kw = {"tolerance": tolerance, "method": "fast_newton", "sx": expand_for(system)}
@@ -136,7 +73,7 @@ def generate_program(system, out_dir: str | Path, tow_path=None, integrator=None
     cg.generate(str(out) + "/")
 
     lay = system.layout
-    pitch_index = lay.nq - 2 if lay.is_rigid else -1
+    pitch_index = -1 if lay.pitch_index is None else lay.pitch_index
     tow_iw, tow_w = path.sz_iw(), path.sz_w()
     settings = sc.simulation
     data = [

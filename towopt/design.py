@@ -1,4 +1,4 @@
-"""Steady design: the cable length or tow speed that meets a target (MODEL.md 10).
+"""Steady design: the cable length or tow speed that meets a target (docs/model.md §10.1).
 
 The design variable is one entry of the parameter vector (the length of a cable section,
 with its element count fixed and its element length scaled) or the tow speed; the target is
@@ -10,23 +10,27 @@ the bounds can reach is reported with the reachable range.
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
-from scipy.optimize import brentq
 
+from .errors import DesignError, InputError, Solved, Status
 from .steady import SteadyResult, SteadySolver, solve_steady
 from .system import System
-
-
-class DesignError(ValueError):
-    """A design target that cannot be met; the message says why and what is reachable."""
+from .towpath import start_velocity
 
 
 @dataclass
-class DesignResult:
+class DesignResult(Solved):
+    """The design variable's value and the steady state it gives (the last one tried when
+    the design failed: see `status`, `message`)."""
+
+    error: ClassVar[type[DesignError]] = DesignError
+    status: Status
+    message: str
     variable: str  # "length" [m] or "speed" [m/s]
     value: float
-    steady: SteadyResult
+    steady: SteadyResult | None
     evaluations: int
 
 
@@ -38,75 +42,87 @@ def design(
     system: System,
     target_value: float,
     target: str = "depth",
+    *,
     solve_for: str = "length",
     speed: float | None = None,
     section: int = 0,
     bounds: tuple[float, float] | None = None,
     max_tension: float | None = None,
     tolerance: float = 1e-3,
+    throw: bool = True,
 ) -> DesignResult:
     """Find the section length [m] (solve_for "length", at tow `speed` [m/s]) or the tow
-    speed [m/s] (solve_for "speed") that puts the body at `target_value` (depth or layback
-    [m]). bounds: of the design variable (default 1 m to 5x the section length, or 0.2 to
-    20 m/s); max_tension [N] at the tow point. Raises DesignError when unreachable."""
+        speed [m/s] (solve_for "speed") that puts the body at `target_value` (depth or layback
+        [m]). bounds: of the design variable (default 1 m to 5x the section length, or 0.2 to
+        20 m/s); max_tension [N] at the tow point. An unreachable target (status UNREACHABLE,
+    the message gives the reachable range) or a violated limit (LIMIT_EXCEEDED) raises
+    DesignError carrying the result, or with throw=False returns it."""
+    from scipy.optimize import brentq  # here, not at the top: scipy is slow to import
+
     if target not in ("depth", "layback"):
-        raise ValueError(f"target must be 'depth' or 'layback', not {target!r}")
+        raise InputError(f"target must be 'depth' or 'layback', not {target!r}")
     if solve_for not in ("length", "speed"):
-        raise ValueError(f"solve_for must be 'length' or 'speed', not {solve_for!r}")
+        raise InputError(f"solve_for must be 'length' or 'speed', not {solve_for!r}")
     if not math.isfinite(target_value) or target_value <= 0:
-        raise DesignError(f"target {target} = {target_value}: must be a number > 0 [m]")
+        raise InputError(f"target {target} = {target_value}: must be a number > 0 [m]")
     sc = system.scenario
     solver = SteadySolver(system)
-    heading = np.array(sc.initial_tow_velocity)
+    heading = start_velocity(sc)
     norm = np.linalg.norm(heading)
     heading = heading / norm if norm > 0 else np.array([1.0, 0.0, 0.0])
-    base_speed = speed if speed is not None else float(np.linalg.norm(sc.initial_tow_velocity))
+    base_speed = speed if speed is not None else float(norm)
     name = f"cable.sections.{section}.length"
     if solve_for == "length":
         if section >= len(sc.cable.sections):
-            raise DesignError(f"section {section}: the cable has {len(sc.cable.sections)} sections")
+            raise InputError(f"section {section}: the cable has {len(sc.cable.sections)} sections")
         lo, hi = bounds or (1.0, 5.0 * sc.cable.sections[section].length)
     else:
         lo, hi = bounds or (0.2, 20.0)
-    state = {"guess": None, "count": 0, "last": None}
+    state = {"guess": None, "count": 0}
+
+    class _Failed(Exception):
+        def __init__(self, x, res):
+            self.x, self.res = x, res
 
     def solve(x):
         if solve_for == "length":
-            p, velocity = (
-                system.with_parameters(**{name.replace(".", "__"): x}),
-                base_speed * heading,
-            )
+            p, velocity = system.with_parameters({name: x}), base_speed * heading
         else:
             p, velocity = system.parameters, x * heading
-        res = solve_steady(system, velocity, p=p, solver=solver, guess=state["guess"])
+        res = solve_steady(system, velocity, p=p, solver=solver, guess=state["guess"], throw=False)
         state["count"] += 1
-        if not res.converged:
-            raise DesignError(f"steady solve failed at {solve_for} = {x:.3f}: {res.message}")
-        state["guess"], state["last"] = res.q, res
+        if not res.ok:
+            raise _Failed(x, res)
+        state["guess"] = res.q
         return res
 
+    def outcome(status, message, x, res):
+        out = DesignResult(status, message, solve_for, float(x), res, state["count"])
+        return out.returned(throw)
+
     unit = "m" if solve_for == "length" else "m/s"
-    ends = [solve(lo), solve(hi)]
-    values = [_measure(r, target) for r in ends]
-    if not min(values) <= target_value <= max(values):
-        reach = f"reachable {min(values):.2f} to {max(values):.2f} m"
-        raise DesignError(
-            f"target {target} {target_value:.2f} m is unreachable with "
-            f"{solve_for} in [{lo:g}, {hi:g}] {unit}: {reach}"
-        )
-    x = brentq(
-        lambda v: _measure(solve(v), target) - target_value,
-        lo,
-        hi,
-        xtol=tolerance * 1e-3,
-        rtol=1e-10,
-    )
-    res = solve(x)
+    try:
+        ends = [solve(lo), solve(hi)]
+        values = [_measure(r, target) for r in ends]
+        if not min(values) <= target_value <= max(values):
+            reach = f"reachable {min(values):.2f} to {max(values):.2f} m"
+            message = (
+                f"target {target} {target_value:.2f} m is unreachable with "
+                f"{solve_for} in [{lo:g}, {hi:g}] {unit}: {reach}"
+            )
+            best = int(np.argmin([abs(v - target_value) for v in values]))
+            return outcome(Status.UNREACHABLE, message, (lo, hi)[best], ends[best])
+        miss = lambda v: _measure(solve(v), target) - target_value  # noqa: E731
+        x = brentq(miss, lo, hi, xtol=tolerance * 1e-3, rtol=1e-10)
+        res = solve(x)
+    except _Failed as fail:
+        message = f"steady solve failed at {solve_for} = {fail.x:.3f}: {fail.res.message}"
+        return outcome(fail.res.status, message, fail.x, fail.res)
     if abs(_measure(res, target) - target_value) > tolerance:
-        raise DesignError(f"could not meet {target} {target_value} m within {tolerance} m")
+        message = f"could not meet {target} {target_value} m within {tolerance} m"
+        return outcome(Status.NOT_SOLVED, message, x, res)
     if max_tension is not None and res.tension_tow_point > max_tension:
         tension = f"tension {res.tension_tow_point:.0f} N exceeds max_tension = {max_tension:.0f} N"
-        raise DesignError(
-            f"{solve_for} = {x:.3f} {unit} meets the target but the tow-point {tension}"
-        )
-    return DesignResult(solve_for, float(x), res, state["count"])
+        message = f"{solve_for} = {x:.3f} {unit} meets the target but the tow-point {tension}"
+        return outcome(Status.LIMIT_EXCEEDED, message, x, res)
+    return outcome(Status.SUCCESS, "", x, res)

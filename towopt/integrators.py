@@ -13,6 +13,12 @@ import casadi as ca
 
 from .system import System
 
+STEP_TOLERANCE = 1e-9
+"""A step's Newton converges when |R|_inf <= STEP_TOLERANCE x the system's force scale
+(`System.force_scale`: its wet weight plus 1e-6 EA per section) [N]."""
+ACCEPT = 100.0
+"""A step is accepted when its residual is within ACCEPT x the Newton tolerance."""
+
 
 @dataclass(frozen=True)
 class Newmark:

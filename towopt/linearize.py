@@ -44,10 +44,10 @@ class LinearModel:
         return sorted(out)
 
 
-def linearize(system: System, velocity=None, p: np.ndarray | None = None) -> LinearModel:
+def linearize(system: System, velocity=None, *, p: np.ndarray | None = None) -> LinearModel:
     """Linear model about the steady straight tow at `velocity` [m/s] (default the
     scenario's initial tow velocity)."""
-    steady = solve_steady(system, velocity, p=p, raise_on_failure=True)
+    steady = solve_steady(system, velocity, p=p)
     p = system.parameters if p is None else np.asarray(p, float)
     lay = system.layout
     n = system.nq
@@ -57,9 +57,7 @@ def linearize(system: System, velocity=None, p: np.ndarray | None = None) -> Lin
     U, r = u[0], u[1]
     v0 = ca.vertcat(U * ca.cos(psi), U * ca.sin(psi), 0)
     a0 = ca.vertcat(-U * r * ca.sin(psi), U * r * ca.cos(psi), 0)
-    translating = np.ones(n)
-    if lay.is_rigid:
-        translating[-3:] = 0.0  # Euler angles do not translate
+    translating = lay.position_mask  # Euler angles do not translate
     V = ca.DM(translating) * ca.repmat(v0, n // 3, 1)
     A0 = ca.DM(translating) * ca.repmat(a0, n // 3, 1)
     R = F(q_rel, w + V, a_rel + A0, ca.vertcat(0, 0, 0, v0, a0), p)
@@ -77,10 +75,7 @@ def linearize(system: System, velocity=None, p: np.ndarray | None = None) -> Lin
         ["z_dot"],
     )
     x0 = steady.tow_point
-    q_eq = steady.q.copy()
-    q_eq[: 3 * lay.n_free_nodes] -= np.tile(x0, lay.n_free_nodes)
-    if lay.is_rigid:
-        q_eq[lay.body_slice][:3] -= x0  # (a view: edits q_eq)
+    q_eq = steady.q - translating * np.tile(x0, n // 3)
     speed = float(np.linalg.norm(steady.velocity))
     heading = float(np.arctan2(steady.velocity[1], steady.velocity[0])) if speed > 0 else 0.0
     z_eq = np.concatenate([q_eq, np.zeros(n), [heading]])

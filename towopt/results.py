@@ -1,13 +1,18 @@
-"""Simulation results: the in-memory result object and its NetCDF file (MODEL.md 8)."""
+"""Simulation results: the in-memory result object and its NetCDF file (docs/model.md §8)."""
 
 import json
 import os
 import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
-import xarray as xr
+
+from .errors import SimulationError, Solved, Status
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 UNITS = {
     "body_position": "m",
@@ -27,12 +32,14 @@ UNITS = {
 
 
 @dataclass
-class SimulationResult:
+class SimulationResult(Solved):
     """Output samples of a run; positions global [m], Z down, angles in rad.
 
-    `complete` is False when the run stopped early (`message` says why); every sample up to
-    the stop is kept.
+    `status` is not SUCCESS (and `complete` False) when the run stopped early (`message`
+    says why); every sample up to the stop is kept.
     """
+
+    error: ClassVar[type[SimulationError]] = SimulationError
 
     time: np.ndarray  # [n] s
     q: np.ndarray  # [n, nq] generalized coordinates
@@ -45,9 +52,14 @@ class SimulationResult:
     body_velocity: np.ndarray  # [n, 3] m/s
     tow_point: np.ndarray  # [n, 3] m
     tow_point_velocity: np.ndarray  # [n, 3] m/s
-    complete: bool = True
+    status: Status = Status.SUCCESS
     message: str = ""
     attrs: dict = field(default_factory=dict)
+
+    @property
+    def complete(self) -> bool:
+        """The run reached its duration."""
+        return self.ok
 
     @property
     def body_depth(self) -> np.ndarray:
@@ -61,8 +73,10 @@ class SimulationResult:
     def tension_body(self) -> np.ndarray:
         return self.tension[:, -1]
 
-    def to_dataset(self) -> xr.Dataset:
+    def to_dataset(self) -> "xr.Dataset":
         """xarray Dataset with coordinates time [s], node, element, xyz, angle."""
+        import xarray as xr
+
         n_nodes = self.nodes.shape[1]
         ds = xr.Dataset(
             {
@@ -93,6 +107,7 @@ class SimulationResult:
         ds.attrs.update(
             {
                 "complete": int(self.complete),
+                "status": self.status.value,
                 "message": self.message,
                 "frame": "global: X forward, Y starboard, Z down; tow point at t = 0 at origin",
                 **{
@@ -104,9 +119,12 @@ class SimulationResult:
         return ds
 
     @classmethod
-    def from_dataset(cls, ds: xr.Dataset) -> "SimulationResult":
+    def from_dataset(cls, ds: "xr.Dataset") -> "SimulationResult":
         """The result a saved file holds (see `to_dataset`)."""
-        attrs = {k: v for k, v in ds.attrs.items() if k not in ("complete", "message", "frame")}
+        meta = ("complete", "status", "message", "frame")
+        attrs = {k: v for k, v in ds.attrs.items() if k not in meta}
+        complete = bool(ds.attrs.get("complete", 1))
+        status = Status(ds.attrs.get("status", "success" if complete else "interrupted"))
         return cls(
             time=ds["time"].values,
             q=ds["state_q"].values,
@@ -119,7 +137,7 @@ class SimulationResult:
             body_velocity=ds["body_velocity"].values,
             tow_point=ds["tow_point_position"].values,
             tow_point_velocity=ds["tow_point_velocity"].values,
-            complete=bool(ds.attrs.get("complete", 1)),
+            status=status,
             message=str(ds.attrs.get("message", "")),
             attrs=attrs,
         )
@@ -142,14 +160,14 @@ class SimulationResult:
         ):
             join[name] = np.concatenate([getattr(self, name), getattr(later, name)[1:]])
         attrs = {**self.attrs, **later.attrs, "resumed_at": float(self.time[-1])}
-        return SimulationResult(**join, complete=later.complete, message=later.message, attrs=attrs)
+        return SimulationResult(**join, status=later.status, message=later.message, attrs=attrs)
 
     def write(self, path: str | Path) -> Path:
         """Write NetCDF atomically: a temporary file in the same folder, then renamed."""
         return write_dataset(self.to_dataset(), path)
 
 
-def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
+def write_dataset(ds: "xr.Dataset", path: str | Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.parent / f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp"
@@ -162,8 +180,10 @@ def write_dataset(ds: xr.Dataset, path: str | Path) -> Path:
     return path
 
 
-def load_result(path: str | Path) -> xr.Dataset:
+def load_result(path: str | Path) -> "xr.Dataset":
     """Open a saved run (fully loaded, file closed)."""
+    import xarray as xr
+
     with xr.open_dataset(path, engine="h5netcdf") as ds:
         return ds.load()
 
@@ -174,12 +194,11 @@ def observe_samples(system, time, q, v, a, tow_path, p) -> dict:
     tow = np.vstack([np.array(w) for w in tow_path.function.map(n)(np.reshape(time, (1, n)))])
     f = system.observe.map(n)
     p = system.parameters if p is None else p
-    nodes, node_v, tension, _, pos, euler = f(q.T, v.T, a.T, tow, p)
+    nodes, _, tension, _, pos, euler = f(q.T, v.T, a.T, tow, p)
     N1 = system.layout.n_elements + 1
     nodes = np.array(nodes).reshape(3, N1, n, order="F").transpose(2, 1, 0)
-    node_v = np.array(node_v).reshape(3, N1, n, order="F").transpose(2, 1, 0)
     lay = system.layout
-    body_v = v[:, lay.body_slice][:, :3] if lay.is_rigid else node_v[:, -1, :]
+    body_v = lay.body_velocity(v)
     return {
         "nodes": nodes,
         "tension": np.array(tension).reshape(n, lay.n_elements),

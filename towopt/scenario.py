@@ -6,14 +6,13 @@ is validated on load; errors name the file, the field, the value and what is all
 Units are SI unless the key says otherwise (`speed_knots`, `heading_deg`, `angle_deg`).
 """
 
-import math
 import tomllib
 from pathlib import Path
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, model_validator
 
-from .frames import KNOT
+from .errors import ScenarioError
 
 MAX_ELEMENTS = 5000
 Positive = Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]
@@ -21,10 +20,6 @@ NonNegative = Annotated[float, Strict(), Field(ge=0, allow_inf_nan=False)]
 Finite = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 Vector3 = Annotated[tuple[Finite, Finite, Finite], Strict(False)]  # TOML gives lists
 PositiveTriple = Annotated[tuple[Positive, Positive, Positive], Strict(False)]
-
-
-class ScenarioError(ValueError):
-    """A scenario (or related input file) that cannot be used; the message says why."""
 
 
 class _Model(BaseModel):
@@ -291,7 +286,7 @@ class TrackTow(_Model):
     file: str
 
 
-TowPath = Annotated[
+Tow = Annotated[
     FixedTow | StraightTow | TurnTow | UTurnTow | LegsTow | TrackTow, Field(discriminator="type")
 ]
 
@@ -313,22 +308,9 @@ class Scenario(_Model):
     environment: Environment = Environment()
     cable: Cable
     body: Body
-    tow: TowPath
+    tow: Tow
     simulation: Simulation = Simulation()
     source: str = Field(default="", exclude=True)  # directory of the file it came from
-
-    @property
-    def initial_tow_velocity(self) -> tuple[float, float, float]:
-        """Tow point velocity at t = 0 [m/s, global] (a recorded track: its spline's)."""
-        if self.tow.type == "fixed":
-            return (0.0, 0.0, 0.0)
-        if self.tow.type == "track":
-            from .towpath import build_tow_path
-
-            return tuple(build_tow_path(self.tow, Path(self.source)).state(0.0)[1])
-        u = self.tow.speed_knots * KNOT
-        psi = math.radians(self.tow.heading_deg)
-        return (u * math.cos(psi), u * math.sin(psi), 0.0)
 
 
 def _describe(err: dict) -> str:

@@ -1,11 +1,13 @@
-"""Time-domain simulation driver: steady start, fixed steps, checked Newton, outputs.
+"""Time-domain simulation driver: steady start, fixed steps, checked Newton, outputs
+(docs/model.md §7).
 
 The run starts from the steady straight tow at the tow path's initial velocity and advances
 with fixed steps dt, `output_every` steps per call of a compiled chunk Function. Every step's
 Newton residual is checked; a chunk with a failed step is replayed step by step, a failed
 step retried with up to `max_halvings` halvings of dt; if that fails too the run stops with a
-SimulationError naming the time and residual, and the result so far is kept (and written,
-when an output file is given) marked incomplete. The same happens on Ctrl-C.
+result whose status and message name the time and residual (raised as SimulationError with
+throw=True), and the samples so far are kept (and written, when an output file is given)
+marked incomplete. The same happens on Ctrl-C.
 """
 
 import math
@@ -18,38 +20,34 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .codegen import compiled, expand_for, find_compiler
-from .integrators import GeneralizedAlpha, Newmark, chunk_function, integrator_from, step_function
+from .body import PITCH_LIMIT
+from .compile import compiled, expand_for, find_compiler
+from .errors import InputError, SimulationError, Status
+from .integrators import (
+    ACCEPT,
+    STEP_TOLERANCE,
+    GeneralizedAlpha,
+    Newmark,
+    chunk_function,
+    integrator_from,
+    step_function,
+)
 from .results import SimulationResult, observe_samples
 from .steady import SteadySolver, solve_steady
 from .system import System
 from .towpath import TowPath, build_tow_path
 
-TOLERANCE = 1e-9
-"""Newton converged when |R|_inf <= TOLERANCE * force scale (see System.force_scale)."""
-ACCEPT = 100.0
-"""A step is accepted when its residual is within ACCEPT x the Newton tolerance."""
 AUTO_COMPILE_STEPS = 5000
 AUTO_COMPILE_ELEMENTS = 2000
 """backend="auto" compiles runs of at least this many steps of models up to this size:
 compiling costs 4-10 s (cached), each step then costs ~7x less up to 60 elements (SX
-expansion) and ~2.5x less at 1000 elements (MX map graph, see codegen.EXPAND_LIMIT)."""
-PITCH_LIMIT = math.radians(85.0)
-"""The Euler-angle body is singular at |pitch| = 90 deg: runs stop before this."""
-
-
-class SimulationError(RuntimeError):
-    """A run that could not go on; `result` holds the samples up to the stop."""
-
-    def __init__(self, message: str, result: SimulationResult | None = None):
-        super().__init__(message)
-        self.result = result
+expansion) and ~2.5x less at 1000 elements (MX map graph, see compile.SX_CODEGEN_ELEMENTS)."""
 
 
 class _StepFailure(Exception):
-    def __init__(self, t, residual, reason):
+    def __init__(self, t, residual, reason, status=Status.STEP_FAILED):
         super().__init__(reason)
-        self.t, self.residual, self.reason = t, residual, reason
+        self.t, self.residual, self.reason, self.status = t, residual, reason, status
 
 
 @dataclass
@@ -71,22 +69,22 @@ class Simulator:
         self,
         system: System,
         tow_path: TowPath,
+        *,
         integrator: Newmark | GeneralizedAlpha = Newmark(),  # noqa: B008 (frozen)
         output_every: int = 10,
         p: np.ndarray | None = None,
         backend: str = "vm",
     ):
         if backend not in ("vm", "compiled"):
-            raise ValueError(f"backend must be 'vm' or 'compiled', not {backend!r}")
+            raise InputError(f"backend must be 'vm' or 'compiled', not {backend!r}")
         self.system, self.tow_path, self.integrator = system, tow_path, integrator
         self.backend = backend
         self._steady: SteadySolver | None = None
         self.p = system.parameters if p is None else np.asarray(p, float)
-        self.tolerance = TOLERANCE * system.force_scale(self.p)
+        self.tolerance = STEP_TOLERANCE * system.force_scale(self.p)
         self.output_every = output_every
         self.step = step_function(system, tow_path.function, integrator, self.tolerance)
-        lay = system.layout
-        self.pitch_index = lay.nq - 2 if lay.is_rigid else None
+        self.pitch_index = system.layout.pitch_index
         if backend == "compiled":
             fast = step_function(
                 system,
@@ -107,9 +105,11 @@ class Simulator:
         if steady_solver is None:  # built once per simulator, on first use
             self._steady = self._steady or SteadySolver(self.system)
             steady_solver = self._steady
-        res = solve_steady(self.system, v0, p=self.p, solver=steady_solver, tow_point=x0)
-        if not res.converged:
-            raise SimulationError(f"initial steady state: {res.message}")
+        res = solve_steady(
+            self.system, v0, p=self.p, solver=steady_solver, tow_point=x0, throw=False
+        )
+        if not res.ok:
+            raise SimulationError(f"initial steady state: {res.message}", res)
         v = self.system.translation_velocity(v0)
         return res.q, v, np.zeros(self.system.nq)
 
@@ -136,9 +136,10 @@ class Simulator:
             raise _StepFailure(
                 t,
                 0.0,
-                f"body pitch reached {deg:.1f} deg at t = {t:.3f} s: the "
+                f"stopped: body pitch reached {deg:.1f} deg at t = {t:.3f} s: the "
                 "Euler-angle body is singular at 90 deg (such states are "
                 "outside the model)",
+                Status.PITCH_LIMIT,
             )
 
     def _robust_step(self, x, t, dt, halvings, stats, schedule=None):
@@ -160,6 +161,7 @@ class Simulator:
         self,
         duration: float,
         dt: float,
+        *,
         initial=None,
         max_halvings: int = 4,
         progress: bool = False,
@@ -167,12 +169,14 @@ class Simulator:
         t0: float = 0.0,
         attrs: dict | None = None,
         schedule=None,
+        throw: bool = True,
     ) -> SimulationResult:
         """Simulate `duration` [s] from t0 with step dt [s]. initial: (q, v, a), or (q, v) with
         the consistent acceleration, default the steady straight tow.
 
-        Returns the result; on failure raises SimulationError carrying the partial result.
-        `output`: NetCDF path written (atomically) at the end, complete or not.
+        Returns the result; a run that stops early (status STEP_FAILED, PITCH_LIMIT or
+        INTERRUPTED) raises SimulationError carrying the partial result, or with throw=False
+        returns it. `output`: NetCDF path written (atomically) at the end, complete or not.
         schedule: t -> p, parameters varying in time (a winch's cable length), each step
         taking them at its end time; steps then run one by one.
         """
@@ -185,7 +189,7 @@ class Simulator:
                 x = (*x, self.consistent_acceleration(*x, t0))
         n_steps = int(round(duration / dt))
         times, states = [t0], [x]
-        stats, message = _Stats(), ""
+        stats, message, status = _Stats(), "", Status.SUCCESS
         start = wallclock.perf_counter()
         bar = _progress(duration, progress)
         step_i = 0
@@ -214,33 +218,32 @@ class Simulator:
                     done = times[-1] - t0
                     bar.set_postfix_str(f"wall {wall:.1f} s, {done / wall:.0f}x real time")
         except _StepFailure as fail:
-            message = (
-                f"stopped at t = {fail.t:.4f} s: {fail.reason}; |residual| = "
-                f"{fail.residual:.3e} N (tolerance {self.tolerance:.1e} N) after "
-                f"{max_halvings} halvings of dt = {dt} s"
-            )
-            if "pitch" in fail.reason:
-                message = f"stopped: {fail.reason}"
+            status = fail.status
+            message = fail.reason
+            if status is Status.STEP_FAILED:
+                message = (
+                    f"stopped at t = {fail.t:.4f} s: {fail.reason}; |residual| = "
+                    f"{fail.residual:.3e} N (tolerance {self.tolerance:.1e} N) after "
+                    f"{max_halvings} halvings of dt = {dt} s"
+                )
         except KeyboardInterrupt:
-            message = f"interrupted at t = {times[-1]:.4f} s"
+            status, message = Status.INTERRUPTED, f"interrupted at t = {times[-1]:.4f} s"
         finally:
             interrupt.restore()
             if bar is not None:
                 bar.close()
         wall = wallclock.perf_counter() - start
-        result = self._result(np.array(times), states, message, dt, wall, stats, attrs or {})
+        result = self._result(np.array(times), states, status, message, dt, wall, stats, attrs)
         if output is not None:
             result.write(output)
-        if message:
-            raise SimulationError(message, result)
-        return result
+        return result.returned(throw)
 
     def _replay(self, x, t, dt, m, max_halvings, stats, schedule=None):
         for i in range(m):
             x = self._robust_step(x, t + i * dt, dt, max_halvings, stats, schedule)
         return x
 
-    def _result(self, times, states, message, dt, wall, stats, attrs):
+    def _result(self, times, states, status, message, dt, wall, stats, attrs):
         q, v, a = (np.array([s[i] for s in states]) for i in range(3))
         derived = observe_samples(self.system, times, q, v, a, self.tow_path, self.p)
         info = {
@@ -255,20 +258,22 @@ class Simulator:
             "wall_time": wall,
             "tow_path": self.tow_path.description,
             "newton_tolerance": self.tolerance,
-            **attrs,
+            **(attrs or {}),
         }
         return SimulationResult(
-            time=times, q=q, v=v, a=a, complete=not message, message=message, attrs=info, **derived
+            time=times, q=q, v=v, a=a, status=status, message=message, attrs=info, **derived
         )
 
 
 def resume(
     system: System,
     path: str | Path,
+    *,
     duration: float | None = None,
     output: str | Path | None = None,
     backend: str = "auto",
     progress: bool = False,
+    throw: bool = True,
 ) -> SimulationResult:
     """Continue an interrupted run saved in `path` (marked incomplete) from its last sample
     to `duration` [s, default the scenario's], with the same step; writes `output` (default
@@ -281,34 +286,29 @@ def resume(
     saved = SimulationResult.from_dataset(ds)
     sc = system.scenario
     if saved.complete:
-        raise SimulationError(f"{path}: the run is complete; nothing to resume")
+        raise InputError(f"{path}: the run is complete; nothing to resume")
     if json.loads(ds.attrs.get("scenario", "null")) != sc.model_dump(mode="json"):
-        raise SimulationError(f"{path}: was run from a different scenario than {sc.name!r}")
+        raise InputError(f"{path}: was run from a different scenario than {sc.name!r}")
     duration = duration or sc.simulation.duration
     dt = float(saved.attrs["dt"])
     t_last = float(saved.time[-1])
     remaining = round((duration - t_last) / dt) * dt
     if remaining <= 0:
-        raise SimulationError(f"{path}: already at t = {t_last} s >= duration {duration} s")
+        raise InputError(f"{path}: already at t = {t_last} s >= duration {duration} s")
     initial = (saved.q[-1], saved.v[-1], saved.a[-1])
-    output = path if output is None else output
-    try:
-        later = simulate(
-            system,
-            duration=remaining,
-            dt=dt,
-            backend=backend,
-            initial=initial,
-            t0=t_last,
-            progress=progress,
-        )
-    except SimulationError as exc:
-        merged = saved.followed_by(exc.result)
-        merged.write(output)
-        raise SimulationError(str(exc), merged) from None
+    later = simulate(
+        system,
+        duration=remaining,
+        dt=dt,
+        backend=backend,
+        initial=initial,
+        t0=t_last,
+        progress=progress,
+        throw=False,
+    )
     merged = saved.followed_by(later)
-    merged.write(output)
-    return merged
+    merged.write(path if output is None else output)
+    return merged.returned(throw)
 
 
 class _Interrupt:
@@ -349,20 +349,29 @@ def _progress(duration, enabled):
 def simulate(
     system: System,
     tow_path: TowPath | None = None,
+    *,
     duration: float | None = None,
     dt: float | None = None,
     integrator: Newmark | GeneralizedAlpha | None = None,
     output_every: int | None = None,
     backend: str = "auto",
-    **run_options,
+    p: np.ndarray | None = None,
+    initial=None,
+    max_halvings: int | None = None,
+    progress: bool = False,
+    output: str | Path | None = None,
+    t0: float = 0.0,
+    schedule=None,
+    throw: bool = True,
 ) -> SimulationResult:
-    """Simulate a built system; every argument left None comes from its scenario.
+    """Simulate a built system; every setting left None comes from its scenario's
+    [simulation] table (duration, dt [s], integrator, output_every [steps], max_halvings).
 
-    tow_path: the ship's tow point (default: the scenario's [tow]); duration, dt [s];
-    integrator: Newmark(beta, gamma) or GeneralizedAlpha(rho_inf); output_every [steps];
-    backend "vm", "compiled" (alias "c") or "auto" (compiled for long runs of models up to
-    AUTO_COMPILE_ELEMENTS elements when a C compiler is found).
-    run_options go to Simulator.run (initial, max_halvings, progress, output, ...).
+    tow_path: the ship's tow point (default: the scenario's [tow]); integrator:
+    Newmark(beta, gamma) or GeneralizedAlpha(rho_inf); backend "vm", "compiled" (alias "c")
+    or "auto" (compiled for long runs of models up to AUTO_COMPILE_ELEMENTS elements when a
+    C compiler is found); p: parameters (default the scenario's); initial, output, t0,
+    schedule, throw: see `Simulator.run`.
     """
     sc = system.scenario
     settings = sc.simulation
@@ -375,13 +384,22 @@ def simulate(
     sim = Simulator(
         system,
         tow_path or build_tow_path(sc.tow, Path(sc.source or ".")),
-        integrator or integrator_from(settings),
-        output_every or settings.output_every,
-        run_options.pop("p", None),
-        backend,
+        integrator=integrator or integrator_from(settings),
+        output_every=output_every or settings.output_every,
+        p=p,
+        backend=backend,
     )
-    run_options.setdefault("max_halvings", settings.max_halvings)
-    run_options.setdefault(
-        "attrs", {"scenario": sc.model_dump(mode="json"), "scenario_name": sc.name}
+    attrs = {"scenario": sc.model_dump(mode="json"), "scenario_name": sc.name}
+    halvings = settings.max_halvings if max_halvings is None else max_halvings
+    return sim.run(
+        duration,
+        dt,
+        initial=initial,
+        max_halvings=halvings,
+        progress=progress,
+        output=output,
+        t0=t0,
+        attrs=attrs,
+        schedule=schedule,
+        throw=throw,
     )
-    return sim.run(duration, dt, **run_options)

@@ -1,4 +1,4 @@
-"""Steady straight tow and static equilibrium (MODEL.md 6).
+"""Steady straight tow, steady turn and static equilibrium (docs/model.md §6).
 
 Every point moves with the tow point's constant velocity U, so the equations of motion with
 v = U (all nodes, the body's CG; no rotation) and a = 0 give the equilibrium of all cable
@@ -9,26 +9,26 @@ velocity scaled by lambda from 0, the hanging cable, to 1).
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import casadi as ca
 import numpy as np
 
-from .frames import global_to_body
+from .errors import InputError, Solved, Status, SteadyError
 from .system import System, section_element, section_parameters
+from .towpath import start_position, start_velocity
 
 TOLERANCE = 1e-9
 """Convergence: |residual|_inf <= TOLERANCE * force scale (the system's weight plus EA 1e-6)."""
 
 
-class SteadyError(RuntimeError):
-    """A steady solve that did not converge; the message says where and why."""
-
-
 @dataclass
-class SteadyResult:
-    """A steady state. Positions global [m] with the tow point at `tow_point`."""
+class SteadyResult(Solved):
+    """A steady state (or how close a failed solve came: see `status`, `message`).
+    Positions global [m] with the tow point at `tow_point`."""
 
-    converged: bool
+    error: ClassVar[type[SteadyError]] = SteadyError
+    status: Status
     velocity: np.ndarray  # tow point velocity [m/s, global]
     q: np.ndarray  # generalized coordinates
     nodes: np.ndarray  # [N+1, 3] node positions [m]
@@ -42,6 +42,11 @@ class SteadyResult:
     turn_rate: float = 0.0  # [rad/s], + to starboard; 0: straight tow
     body_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [m/s] global
     current: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [m/s] global
+
+    @property
+    def converged(self) -> bool:
+        """The solve met its tolerance (status SUCCESS)."""
+        return self.ok
 
     @property
     def turning_centre(self) -> np.ndarray | None:
@@ -95,6 +100,7 @@ class SteadyResult:
         """Plain-JSON view (SI units, angles in degrees where named _deg)."""
         return {
             "converged": self.converged,
+            "status": self.status.value,
             "message": self.message,
             "speed": self.speed,
             "velocity": self.velocity.tolist(),
@@ -135,7 +141,7 @@ class SteadySolver:
         v, a = system.rigid_motion(q, x0, U, omega)
         R = F(q, v, a, ca.vertcat(x0, U, ca.cross(ca.vertcat(0, 0, omega), U)), p)
         if lay.is_rigid:  # yaw is undetermined with no flow past the body: anchor it then
-            iy = lay.nq - 1
+            iy = lay.yaw_index
             R = R + anchor[0] * (q[iy] - anchor[1]) * ca.DM(np.eye(lay.nq)[iy])
         J = ca.jacobian(R, q)
         names = ["q", "tow_point", "U", "p", "yaw_anchor", "turn_rate"]
@@ -184,37 +190,20 @@ def _sagging_nodes(x0, x1, lengths, stretch):
     return nodes(hi)
 
 
-def hanging_guess(system: System, tow_point, heading: float = 0.0, stretch: float = 1e-4):
+def hanging_guess(system: System, tow_point, heading: float = 0.0, stretch: float = 1e-4, p=None):
     """Initial guess: the cable hanging straight down from the tow point (or sagging to a
     fixed anchor), slightly stretched, the body level under it with the given yaw [rad]."""
-    sc, lay = system.scenario, system.layout
+    P = system.view(p)
+    n_sec = system.layout.section_elements
+    L0 = np.concatenate([[0.0]] + [np.full(n, P[f"cable.sections.{s}.length"] / n)
+                                   for s, n in enumerate(n_sec)])
     x0 = np.asarray(tow_point, float)
-    L0 = np.concatenate(
-        [[0.0]] + [np.full(s.elements, s.length / s.elements) for s in sc.cable.sections]
-    )
-    s = np.cumsum(L0) * (1 + stretch)
-    if lay.end == "fixed":
-        nodes = _sagging_nodes(x0, np.asarray(sc.body.position, float), L0[1:], stretch)
+    anchor = system.anchor(p)
+    if anchor is not None:
+        nodes = _sagging_nodes(x0, anchor, L0[1:], stretch)
     else:
-        nodes = x0 + np.outer(s, [0, 0, 1])
-    return _coordinates(system, nodes, np.array([0.0, 0.0, -1.0]), heading)
-
-
-def _coordinates(system: System, nodes, up, heading: float) -> np.ndarray:
-    """q from node positions [N+1, 3]; a rigid body is placed level at `heading` [rad]
-    under the cable end (pinned: its tow point on the end node; rigid link: its CG one link
-    length from the end node against the unit vector `up`, pointing up the cable)."""
-    lay = system.layout
-    q = nodes[1 : 1 + lay.n_free_nodes].ravel()
-    if not lay.is_rigid:
-        return q
-    rt = np.asarray(system.scenario.body.tow_point, float)
-    if lay.end == "pinned":
-        T = np.array(ca.DM(global_to_body(ca.DM([0, 0, heading]))))
-        cg = nodes[-1] - T.T @ rt
-    else:
-        cg = nodes[-1] - np.linalg.norm(rt) * up
-    return np.concatenate([q, cg, [0.0, 0.0, heading]])
+        nodes = x0 + np.outer(np.cumsum(L0) * (1 + stretch), [0, 0, 1])
+    return system.place(nodes, np.array([0.0, 0.0, -1.0]), heading, p)
 
 
 def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
@@ -227,23 +216,11 @@ def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
     """
     system = solver.system
     sc = system.scenario
-    P = dict(zip(system.parameter_names, p, strict=True))
-    rho, g = P["environment.water_density"], P["environment.gravity"]
-    flow = np.asarray(velocity, float) - p[2:5]  # body velocity through the water [m/s]
-    ez = np.array([0.0, 0.0, 1.0])
-    body = sc.body
-    if body.type in ("rigid", "point"):
-        area = (
-            P["body.drag_area"]
-            if body.type == "point"
-            else (P["body.reference_area"] * P["body.CD0"])
-        )
-        weight = (P["body.mass"] - rho * P["body.volume"]) * g
-        F = -(weight * ez - 0.5 * rho * area * np.linalg.norm(flow) * flow)
-    else:
-        F = np.zeros(3)
-    P["cable.damping.mass"] = 0.0
+    P = system.view(p)
     env = p[:5]
+    F = system.body_end_load(np.asarray(velocity, float) - system.current(p), p)
+    ez = np.array([0.0, 0.0, 1.0])
+    P["cable.damping.mass"] = 0.0
     blend = 2 * sc.cable.slack_blend if sc.cable.compression == "none" else 0.0
     V = np.tile(velocity, 2)
     spans = []
@@ -263,7 +240,7 @@ def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
             F = F - G
     spans = np.array(spans[::-1])  # element vectors from the top, pointing up the cable
     nodes = np.asarray(tow_point, float) + np.vstack([np.zeros(3), -np.cumsum(spans, axis=0)])
-    return _coordinates(system, nodes, spans[-1] / np.linalg.norm(spans[-1]), heading)
+    return system.place(nodes, spans[-1] / np.linalg.norm(spans[-1]), heading, p)
 
 
 def _evaluate(solver, q, args):
@@ -284,7 +261,7 @@ def _newton(solver, q, args, tol, max_step, max_iter=40):
 
     Returns (q, converged, iterations, |R|_inf).
     """
-    natural = solver.system.layout.end != "rigid-link"
+    natural = not solver.system.layout.has_rigid_link
     R, dq = _evaluate(solver, q, args)
     norm = np.linalg.norm(R, np.inf)
     if norm <= tol:
@@ -315,29 +292,30 @@ def _newton(solver, q, args, tol, max_step, max_iter=40):
 def solve_steady(
     system: System,
     velocity=None,
+    *,
     p: np.ndarray | None = None,
     guess: np.ndarray | None = None,
     solver: SteadySolver | None = None,
     tow_point=None,
-    raise_on_failure: bool = False,
     turn_rate: float = 0.0,
+    throw: bool = True,
 ) -> SteadyResult:
     """Steady straight tow at tow point velocity `velocity` [m/s, global, default: the
     scenario's initial tow velocity]; p: parameters (default the scenario's). With a
     `turn_rate` [rad/s, + starboard], the steady turn (see `solve_steady_turn`).
 
     Starts from the shape marched up from the body (or `guess`), falling back on the hanging
-    cable with continuation in the flow.
+    cable with continuation in the flow. A failed solve raises SteadyError (carrying the
+    result), or with throw=False returns it with its `status` and `message`.
     """
     solver = solver or SteadySolver(system)
     sc = system.scenario
     p = system.parameters if p is None else np.asarray(p, float)
-    U = np.asarray(sc.initial_tow_velocity if velocity is None else velocity, float)
-    if tow_point is None:
-        tow_point = sc.tow.position if sc.tow.type == "fixed" else (0.0, 0.0, 0.0)
-    x0 = np.asarray(tow_point, float)
+    U = np.asarray(start_velocity(sc) if velocity is None else velocity, float)
+    x0 = np.asarray(start_position(sc.tow) if tow_point is None else tow_point, float)
     tol = TOLERANCE * system.force_scale(p)
-    current = p[2:5].copy()
+    current = system.current(p)
+    i_current = system.parameter_slice("environment.current")
     flow = U - current
     heading = math.atan2(flow[1], flow[0]) if np.linalg.norm(flow[:2]) > 0 else 0.0
     if sc.tow.type == "straight" and np.linalg.norm(flow[:2]) == 0:
@@ -345,14 +323,21 @@ def solve_steady(
 
     def stage(lam, q):
         pl = p.copy()
-        pl[2:5] = lam * current
+        pl[i_current] = lam * current
         still = lam * np.linalg.norm(flow) < 1e-9
         args = (x0, lam * U, pl, [1.0 if still else 0.0, heading], lam * turn_rate)
         return _newton(solver, q, args, tol, solver.max_step)
 
+    def result(q, status, iterations, residual, why=""):
+        message = "" if not why else (
+            f"steady solve failed at speed {np.linalg.norm(U):.3f} m/s: {why}; "
+            f"|residual| = {residual:.3e} N after {iterations} Newton iterations")
+        out = _result(solver, q, U, p, x0, status, iterations, residual, message, turn_rate)
+        return out.returned(throw)
+
     total_it, lam_ok = 0, None
     starts = [] if guess is None else [np.asarray(guess, float)]
-    if system.layout.end != "fixed" and np.linalg.norm(flow) > 0:
+    if not system.layout.is_anchored and np.linalg.norm(flow) > 0:
         # the shape marched up from the body is usually closer than a neighbouring solution
         starts.insert(0, towed_guess(solver, x0, U, p, heading))
     for start in starts:
@@ -362,20 +347,11 @@ def solve_steady(
             lam_ok = 1.0
             break
     if lam_ok is None:
-        q, ok, it, res = stage(0.0, hanging_guess(system, x0, heading))
+        q, ok, it, res = stage(0.0, hanging_guess(system, x0, heading, p=p))
         total_it += it
         if not ok:
-            return _fail(
-                solver,
-                q,
-                U,
-                p,
-                x0,
-                total_it,
-                res,
-                raise_on_failure,
-                "static (no-flow) equilibrium did not converge",
-            )
+            why = "static (no-flow) equilibrium did not converge"
+            return result(q, Status.NEWTON_FAILED, total_it, res, why)
         lam_ok, dlam = (0.0, 1.0) if np.linalg.norm(flow) > 0 else (1.0, 0.0)
         while lam_ok < 1.0:
             lam = min(1.0, lam_ok + dlam)
@@ -386,43 +362,25 @@ def solve_steady(
             else:
                 dlam /= 4
                 if dlam < 1e-3:
-                    return _fail(
-                        solver,
-                        q,
-                        U,
-                        p,
-                        x0,
-                        total_it,
-                        res,
-                        raise_on_failure,
-                        f"continuation stalled at {lam_ok:.3f} of the flow",
-                    )
-    result = _result(solver, q, U, p, x0, True, total_it, res, turn_rate=turn_rate)
-    if sc.cable.compression == "bilateral" and result.tension.min() < 0:
-        result.message = (
+                    why = f"continuation stalled at {lam_ok:.3f} of the flow"
+                    return result(q, Status.CONTINUATION_STALLED, total_it, res, why)
+    out = _result(solver, q, U, p, x0, Status.SUCCESS, total_it, res, "", turn_rate)
+    if sc.cable.compression == "bilateral" and out.tension.min() < 0:
+        out.status = Status.SPURIOUS_ROOT
+        out.message = (
             f"converged to a compressed configuration (min tension "
-            f"{result.tension.min():.1f} N): likely a spurious root"
+            f"{out.tension.min():.1f} N): likely a spurious root"
         )
-        result.converged = False
-        if raise_on_failure:
-            raise SteadyError(result.message)
-    return result
+    return out.returned(throw)
 
 
-def _result(solver, q, U, p, x0, converged, iterations, residual, message="", turn_rate=0.0):
+def _result(solver, q, U, p, x0, status, iterations, residual, message, turn_rate):
     system = solver.system
     v, a = (np.array(w).ravel() for w in solver.motion(q, x0, U, turn_rate))
     tow = np.concatenate([x0, U, np.cross([0, 0, turn_rate], U)])
     nodes, _, tension, _, pos, euler = system.observe(q, v, a, tow, p)
-    lay = system.layout
-    if lay.is_rigid:
-        body_v = v[lay.body_slice][:3]
-    elif lay.end == "fixed":
-        body_v = np.zeros(3)
-    else:  # the body is the last free node
-        body_v = v[3 * lay.n_free_nodes - 3 : 3 * lay.n_free_nodes]
     return SteadyResult(
-        converged=converged,
+        status=status,
         velocity=U,
         q=np.asarray(q, float),
         nodes=np.array(nodes).T,
@@ -434,19 +392,9 @@ def _result(solver, q, U, p, x0, converged, iterations, residual, message="", tu
         message=message,
         tow_point=x0,
         turn_rate=turn_rate,
-        body_velocity=body_v,
-        current=p[2:5].copy(),
+        body_velocity=system.layout.body_velocity(v),
+        current=system.current(p),
     )
-
-
-def _fail(solver, q, U, p, x0, iterations, residual, raise_on_failure, why):
-    msg = (
-        f"steady solve failed at speed {np.linalg.norm(U):.3f} m/s: {why}; "
-        f"|residual| = {residual:.3e} N after {iterations} Newton iterations"
-    )
-    if raise_on_failure:
-        raise SteadyError(msg)
-    return _result(solver, q, U, p, x0, False, iterations, residual, msg)
 
 
 def solve_steady_turn(
@@ -454,49 +402,42 @@ def solve_steady_turn(
     radius: float,
     direction: str = "starboard",
     velocity=None,
+    *,
     p: np.ndarray | None = None,
     solver: SteadySolver | None = None,
     straight: SteadyResult | None = None,
-    raise_on_failure: bool = False,
+    throw: bool = True,
 ) -> SteadyResult:
-    """Steady turn (MODEL.md 6): the tow point on a circle of `radius` [m] at the speed of
-    `velocity` [m/s, its direction the instantaneous heading]; equilibrium in the frame
-    rotating with the ship, by continuation in 1/R from the straight tow."""
+    """Steady turn (docs/model.md §6.2): the tow point on a circle of `radius` [m] at the
+    speed of `velocity` [m/s, its direction the instantaneous heading]; equilibrium in the
+    frame rotating with the ship, by continuation in 1/R from the straight tow."""
     if not (radius > 0 and math.isfinite(radius)):
-        raise ValueError(f"turn radius must be a number > 0, not {radius!r}")
+        raise InputError(f"turn radius must be a number > 0, not {radius!r}")
     if direction not in ("starboard", "port"):
-        raise ValueError(f"direction must be 'starboard' or 'port', not {direction!r}")
+        raise InputError(f"direction must be 'starboard' or 'port', not {direction!r}")
     solver = solver or SteadySolver(system)
-    straight = straight or solve_steady(system, velocity, p=p, solver=solver)
-    if not straight.converged:
-        return straight
+    straight = straight or solve_steady(system, velocity, p=p, solver=solver, throw=False)
+    if not straight.ok:
+        return straight.returned(throw)
     U = straight.velocity
     target = (1 if direction == "starboard" else -1) * np.linalg.norm(U) / radius
     done, step, res, iterations = 0.0, 1.0, straight, straight.iterations
     while done < 1.0:
         frac = min(1.0, done + step)
-        trial = solve_steady(
-            system,
-            U,
-            p=p,
-            solver=solver,
-            guess=res.q,
-            tow_point=straight.tow_point,
-            turn_rate=frac * target,
-        )
+        trial = solve_steady(system, U, p=p, solver=solver, guess=res.q, throw=False,
+                             tow_point=straight.tow_point, turn_rate=frac * target)
         iterations += trial.iterations
-        if trial.converged:
+        if trial.ok:
             res, done, step = trial, frac, step * 2
         else:
             step /= 4
             if step < 1e-3:
                 reached = radius / max(done, 1e-12)
+                trial.status = Status.CONTINUATION_STALLED
                 trial.message = (
                     f"steady turn of radius {radius} m: continuation in 1/R stalled "
                     f"at R = {reached:.1f} m; {trial.message}"
                 )
-                if raise_on_failure:
-                    raise SteadyError(trial.message)
-                return trial
+                return trial.returned(throw)
     res.iterations = iterations
     return res

@@ -22,8 +22,9 @@ import numpy as np
 import xarray as xr
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from .errors import ScenarioError, TowoptError
 from .results import write_dataset
-from .scenario import ScenarioError, load_scenario, parse_scenario, read_toml, validated
+from .scenario import load_scenario, parse_scenario, read_toml, validated
 
 STEADY_OUTPUTS = (
     "body_depth",
@@ -198,33 +199,11 @@ def _case_scenario(base, changes, base_dir):
     return parse_scenario({k: v for k, v in data.items() if k != "source"}, "case", str(base_dir))
 
 
-def _structure_key(sc) -> str:
-    """What fixes the symbolic model: everything but the numbers in the parameter vector."""
-    from .system import scenario_parameters
-
-    names, _ = scenario_parameters(sc)
-    cable = sc.cable
-    laws = [s.drag.model_dump() if s.drag.law == "table" else s.drag.law for s in cable.sections]
-    return json.dumps(
-        [
-            names,
-            [s.elements for s in cable.sections],
-            laws,
-            cable.drag_speed,
-            cable.compression,
-            cable.slack_blend,
-            cable.quadrature,
-            sc.body.type,
-            getattr(sc.body, "coupling", None),
-        ]
-    )
-
-
 def _model(sc):
     from .steady import SteadySolver
-    from .system import build_system, scenario_parameters
+    from .system import build_system, scenario_parameters, structure_key
 
-    key = _structure_key(sc)
+    key = structure_key(sc)
     if key not in _MODELS:
         system = build_system(sc)
         _MODELS[key] = (system, SteadySolver(system))
@@ -234,24 +213,39 @@ def _model(sc):
 
 def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict, sim: dict):
     """One case: (outputs dict, error or ''); never raises for a failed computation.
-    changes: {dotted scenario path: value}, and "turn.radius" for steady turns."""
+    changes: {dotted scenario path: value}, and "turn.radius" for steady turns. A simulation
+    case runs exactly as `towopt run` would run the case's scenario (its integrator, step,
+    output interval, retries; the automatic backend choice)."""
     changes = dict(changes)
-    from .simulate import SimulationError, Simulator
+    from .integrators import integrator_from
+    from .simulate import simulate
     from .steady import solve_steady, solve_steady_turn
-    from .towpath import build_tow_path
+    from .towpath import build_tow_path, start_position, start_velocity
 
     try:
         turn = {**turn, "radius": changes.pop("turn.radius", turn["radius"])}
         sc = _case_scenario(base, changes, base_dir)
         system, solver, p = _model(sc)
         # the case's own tow velocity and tow point: the cached model may come from another case
-        x0 = sc.tow.position if sc.tow.type == "fixed" else (0.0, 0.0, 0.0)
-        res = solve_steady(system, sc.initial_tow_velocity, p=p, solver=solver, tow_point=x0)
-        if res.converged and compute == "steady-turn":
+        res = solve_steady(
+            system,
+            start_velocity(sc),
+            p=p,
+            solver=solver,
+            tow_point=start_position(sc.tow),
+            throw=False,
+        )
+        if res.ok and compute == "steady-turn":
             res = solve_steady_turn(
-                system, turn["radius"], turn["direction"], p=p, solver=solver, straight=res
+                system,
+                turn["radius"],
+                turn["direction"],
+                p=p,
+                solver=solver,
+                straight=res,
+                throw=False,
             )
-        if not res.converged:
+        if not res.ok:
             return {}, res.message or "steady solve failed"
         if compute != "simulation":
             out = {
@@ -261,28 +255,32 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
                 "tension_body": res.tension_body,
                 "body_speed_through_water": res.body_speed_through_water,
             }
-            out.update(
-                dict(
-                    zip(
-                        ("roll_deg", "pitch_deg", "yaw_deg"),
-                        np.degrees(res.body_euler),
-                        strict=True,
-                    )
-                )
+            out |= dict(
+                zip(("roll_deg", "pitch_deg", "yaw_deg"), np.degrees(res.body_euler), strict=True)
             )
             if compute == "steady-turn":
                 out["body_turning_radius"] = res.body_turning_radius
             return out, ""
-        duration = sim["duration"] or sc.simulation.duration
-        dt = sim["dt"] or sc.simulation.dt
-        simulator = Simulator(system, build_tow_path(sc.tow, Path(base_dir)), p=p)
+        settings = (
+            sc.simulation
+        )  # the case's own, not those of the scenario the model was built for
         initial = (res.q, system.translation_velocity(res.velocity), np.zeros(system.nq))
-        try:
-            run = simulator.run(duration, dt, initial=initial)
-        except SimulationError as exc:
-            return {}, str(exc)
+        run = simulate(
+            system,
+            build_tow_path(sc.tow, Path(base_dir)),
+            duration=sim["duration"] or settings.duration,
+            dt=sim["dt"] or settings.dt,
+            integrator=integrator_from(settings),
+            output_every=settings.output_every,
+            max_halvings=settings.max_halvings,
+            p=p,
+            initial=initial,
+            throw=False,
+        )
+        if not run.ok:
+            return {}, run.message
         return {spec: _summary(run, spec) for spec in sim["outputs"]}, ""
-    except (ScenarioError, ValueError, RuntimeError) as exc:
+    except (TowoptError, RuntimeError) as exc:  # RuntimeError: raised inside CasADi's solvers
         return {}, f"{type(exc).__name__}: {exc}"
 
 

@@ -14,14 +14,18 @@ Every physical number is an entry of the parameter vector p (`System.parameter_n
 one built model serves sweeps, calibration and design by changing p, not by rebuilding.
 """
 
+import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
 from .body import POINT_PARAMETERS, RIGID_PARAMETERS, point_body_function, rigid_body_function
 from .cable import ELEMENT_PARAMETERS, DragLaw, element_function
+from .errors import InputError
 from .frames import euler_rate_matrix, global_to_body
 from .scenario import Scenario
 
@@ -29,14 +33,14 @@ SECTION_FIELDS = ELEMENT_PARAMETERS[1:7]  # per-section values; element length =
 RIGID_LINK_STIFFNESS = 10.0
 """EA of the rigid-link bar as a multiple of the lowest section's EA: stiff enough that the
 bar stretches by microns, soft enough that its force stays resolvable in double precision."""
-EXPAND_LIMIT = 400
+SX_SOLVER_ELEMENTS = 400
 """Solvers expand models with at most this many elements to SX: a compact symbolic Jacobian,
 fast to evaluate, but its construction grows with the model (~0.5 s at 200 elements)."""
 
 
 @dataclass(frozen=True)
 class Layout:
-    """Where things are in q."""
+    """Where things are in q (docs/model.md §4): the one place that knows the order."""
 
     n_elements: int
     n_free_nodes: int  # cable nodes in q
@@ -58,6 +62,57 @@ class Layout:
     @property
     def is_rigid(self) -> bool:
         return self.n_body == 6
+
+    @property
+    def is_anchored(self) -> bool:
+        """The lower end is a fixed anchor (no body, nothing towed)."""
+        return self.end == "fixed"
+
+    @property
+    def has_rigid_link(self) -> bool:
+        return self.end == "rigid-link"
+
+    @property
+    def body_position_index(self) -> int | None:
+        """Index in q of the body's X (CG of a rigid body, else the end node); None when
+        anchored (the anchor is not in q). Y and Z follow it."""
+        if self.is_rigid:
+            return self.body_slice.start
+        return None if self.is_anchored else 3 * self.n_free_nodes - 3
+
+    @property
+    def body_depth_index(self) -> int | None:
+        i = self.body_position_index
+        return None if i is None else i + 2
+
+    @property
+    def euler_indices(self) -> tuple[int, int, int] | None:
+        """Indices in q of roll, pitch, yaw of a rigid body (None otherwise)."""
+        return (self.nq - 3, self.nq - 2, self.nq - 1) if self.is_rigid else None
+
+    @property
+    def pitch_index(self) -> int | None:
+        return self.nq - 2 if self.is_rigid else None
+
+    @property
+    def yaw_index(self) -> int | None:
+        return self.nq - 1 if self.is_rigid else None
+
+    @property
+    def position_mask(self) -> np.ndarray:
+        """1 for the coordinates of q that are global positions [m], 0 for angles [rad]."""
+        mask = np.ones(self.nq)
+        if self.is_rigid:
+            mask[-3:] = 0.0
+        return mask
+
+    def body_velocity(self, v: np.ndarray) -> np.ndarray:
+        """The body's velocity [m/s, global] (CG, or end node; zero when anchored) from
+        generalized velocities v [..., nq]."""
+        i = self.body_position_index
+        if i is None:
+            return np.zeros((*np.shape(v)[:-1], 3))
+        return np.asarray(v)[..., i : i + 3]
 
 
 @dataclass
@@ -89,7 +144,7 @@ class System:
     @property
     def prefers_sx(self) -> bool:
         """Whether solvers should work on `residual_sx` (small and medium models)."""
-        return self.layout.n_elements <= EXPAND_LIMIT
+        return self.layout.n_elements <= SX_SOLVER_ELEMENTS
 
     def symbolic_residual(self, sx: bool | None = None):
         """(residual Function, symbol class) for building derived Functions: SX when `sx`
@@ -104,20 +159,50 @@ class System:
             return self.parameter_names.index(name)
         except ValueError:
             known = ", ".join(self.parameter_names)
-            raise KeyError(f"no parameter {name!r}; known: {known}") from None
+            raise InputError(f"no parameter {name!r}; known: {known}") from None
 
-    def with_parameters(self, **values: float) -> np.ndarray:
-        """A copy of p with named entries replaced (names with '.' written as '__')."""
-        p = self.parameters.copy()
-        for name, value in values.items():
-            p[self.parameter_index(name.replace("__", "."))] = value
-        return p
+    def parameter_slice(self, name: str) -> slice:
+        """Where a named parameter, or a vector of them ('environment.current' for
+        'environment.current[0..2]'), sits in p."""
+        hits = [i for i, n in enumerate(self.parameter_names) if n == name or
+                n.startswith(name + "[")]  # fmt: skip
+        if not hits:
+            self.parameter_index(name)  # raises, listing the known names
+        return slice(hits[0], hits[-1] + 1)
+
+    def view(self, p: np.ndarray | None = None) -> dict[str, float]:
+        """p as {parameter name: value}."""
+        p = self.parameters if p is None else p
+        return dict(zip(self.parameter_names, np.asarray(p, float).tolist(), strict=True))
+
+    def current(self, p: np.ndarray | None = None) -> np.ndarray:
+        """The uniform current [m/s, global] in p."""
+        p = self.parameters if p is None else p
+        return np.asarray(p, float)[self.parameter_slice("environment.current")].copy()
+
+    def with_parameters(
+        self, values: Mapping[str, Any] | None = None, /, *, p=None, **named: Any
+    ) -> Any:
+        """A copy of p (default the scenario's) with named entries replaced: `values` by
+        their dotted names ({'cable.sections.0.length': 300.0}), or as keywords with '.'
+        written '__'. Symbolic values (CasADi) give a symbolic p."""
+        changes = dict(values or {}) | {k.replace("__", "."): v for k, v in named.items()}
+        base = self.parameters if p is None else p
+        index = {self.parameter_index(k): v for k, v in changes.items()}
+        if any(isinstance(v, (ca.MX, ca.SX)) for v in index.values()) or not isinstance(
+            base, np.ndarray
+        ):
+            entries = [index.get(i, base[i]) for i in range(self.parameters.size)]
+            return ca.vertcat(*entries)
+        out = np.array(base, float)
+        for i, v in index.items():
+            out[i] = v
+        return out
 
     def force_scale(self, p: np.ndarray | None = None) -> float:
         """A force [N] against which residuals are judged: the system's total wet weight
         plus 1e-6 EA of each section (so that a weightless cable still has a scale)."""
-        p = self.parameters if p is None else p
-        P = dict(zip(self.parameter_names, p, strict=True))
+        P = self.view(p)
         rho, g = P["environment.water_density"], P["environment.gravity"]
         scale = 1.0
         for s in range(len(self.layout.section_elements)):
@@ -152,70 +237,136 @@ class System:
 
     def translation_velocity(self, velocity) -> np.ndarray:
         """Generalized velocity v of the whole system translating at `velocity` [m/s]."""
-        v = np.tile(np.asarray(velocity, float), self.layout.n_free_nodes)
-        if self.layout.is_rigid:
-            v = np.concatenate([v, velocity, np.zeros(3)])
-        return v
+        lay = self.layout  # every position row moves with it, the Euler angles do not
+        return lay.position_mask * np.tile(np.asarray(velocity, float), lay.nq // 3)
+
+    def place(self, nodes, up, heading: float, p: np.ndarray | None = None) -> np.ndarray:
+        """q from cable node positions [N+1, 3, m, global]; a rigid body is placed level at
+        `heading` [rad] under the cable end (pinned: its tow point on the end node; rigid
+        link: its CG one link length from the end node against the unit vector `up`,
+        pointing up the cable)."""
+        lay = self.layout
+        nodes = np.asarray(nodes, float)
+        q = nodes[1 : 1 + lay.n_free_nodes].ravel()
+        if not lay.is_rigid:
+            return q
+        P = self.view(p)
+        rt = np.array([P[f"body.tow_point_{c}"] for c in "xyz"])
+        if lay.end == "pinned":
+            T = np.array(ca.DM(global_to_body(ca.DM([0, 0, heading]))))
+            cg = nodes[-1] - T.T @ rt
+        else:
+            cg = nodes[-1] - np.linalg.norm(rt) * np.asarray(up, float)
+        return np.concatenate([q, cg, [0.0, 0.0, heading]])
+
+    def anchor(self, p: np.ndarray | None = None) -> np.ndarray | None:
+        """The fixed lower end [m, global], or None when something is towed."""
+        if not self.layout.is_anchored:
+            return None
+        return np.asarray(self.parameters if p is None else p, float)[
+            self.parameter_slice("body.position")
+        ]
+
+    def body_end_load(self, flow, p: np.ndarray | None = None) -> np.ndarray:
+        """The load [N, global] the body's wet weight and its drag at zero incidence put on
+        the cable end in a flow of `flow` [m/s, body velocity through the water]: what the
+        steady initial guess marches up from (rigid body: CD0 S; point body: Cd A)."""
+        lay, P = self.layout, self.view(p)
+        if lay.is_anchored or lay.end == "free":
+            return np.zeros(3)
+        rho, g = P["environment.water_density"], P["environment.gravity"]
+        if lay.is_rigid:
+            area = P["body.reference_area"] * P["body.CD0"]
+        else:
+            area = P["body.drag_area"]
+        flow = np.asarray(flow, float)
+        weight = (P["body.mass"] - rho * P["body.volume"]) * g
+        return -(
+            weight * np.array([0.0, 0.0, 1.0]) - 0.5 * rho * area * np.linalg.norm(flow) * flow
+        )
+
+
+def _parameter_entries(sc: Scenario) -> list[tuple[str, str | None, float]]:
+    """(name in p, scenario path it comes from or None, value) for every entry of p."""
+    env = sc.environment
+    out: list[tuple[str, str | None, float]] = [
+        ("environment.water_density", "environment.water_density", env.water_density),
+        ("environment.gravity", "environment.gravity", env.gravity),
+    ]
+    out += [
+        (f"environment.current[{i}]", "environment.current", c) for i, c in enumerate(env.current)
+    ]
+    for s, sec in enumerate(sc.cable.sections):
+        here = f"cable.sections.{s}"
+        (cn, n_path), (ct, t_path) = _drag_scales(sec.drag)
+        out.append((f"{here}.length", f"{here}.length", sec.length))
+        values = (sec.axial_stiffness, sec.mass_per_length, sec.diameter)
+        values += (sec.added_mass_coefficient, cn, ct)
+        paths = [f"{here}.{f}" for f in SECTION_FIELDS[:4]]
+        paths += [n_path and f"{here}.{n_path}", t_path and f"{here}.{t_path}"]
+        out += [
+            (f"{here}.{f}", q, v) for f, q, v in zip(SECTION_FIELDS, paths, values, strict=True)
+        ]
+    damping = sc.cable.damping
+    out.append(("cable.damping.mass", "cable.damping.mass", damping.mass))
+    out.append(("cable.damping.stiffness", "cable.damping.stiffness", damping.stiffness))
+    body = sc.body
+    if body.type == "rigid":
+        vectors = {
+            "inertia": ("Ixx", "Iyy", "Izz"),
+            "tow_point": ("tow_point_x", "tow_point_y", "tow_point_z"),
+            "centre_of_buoyancy": ("buoyancy_x", "buoyancy_y", "buoyancy_z"),
+        }
+        flat = {"mass": ("body.mass", body.mass), "volume": ("body.volume", body.volume)}
+        for key, names in vectors.items():
+            flat |= {n: (f"body.{key}", v) for n, v in zip(names, getattr(body, key), strict=True)}
+        flat |= {n: (f"body.{n}", getattr(body, n)) for n in ("reference_area", "reference_length")}
+        flat |= {
+            n: (f"body.coefficients.{n}", v) for n, v in body.coefficients.model_dump().items()
+        }
+        out += [(f"body.{n}", *flat[n]) for n in RIGID_PARAMETERS]
+    elif body.type == "point":
+        out += [(f"body.{n}", f"body.{n}", getattr(body, n)) for n in POINT_PARAMETERS]
+    elif body.type == "fixed":
+        out += [(f"body.position[{i}]", "body.position", x) for i, x in enumerate(body.position)]
+    return [(name, path, float(value)) for name, path, value in out]
 
 
 def scenario_parameters(sc: Scenario) -> tuple[list[str], list[float]]:
     """(names, values) of the parameter vector p a scenario defines (same order as
     `System.parameter_names`): models of the same structure share the names."""
-    env = sc.environment
-    names = ["environment.water_density", "environment.gravity"]
-    values = [env.water_density, env.gravity]
-    names += [f"environment.current[{i}]" for i in range(3)]
-    values += list(env.current)
-    for s, sec in enumerate(sc.cable.sections):
-        cn, ct = _drag_scales(sec.drag)
-        vals = (
-            sec.axial_stiffness,
-            sec.mass_per_length,
-            sec.diameter,
-            sec.added_mass_coefficient,
-            cn,
-            ct,
-        )
-        names.append(f"cable.sections.{s}.length")
-        values.append(sec.length)
-        names += [f"cable.sections.{s}.{f}" for f in SECTION_FIELDS]
-        values += list(vals)
-    names += ["cable.damping.mass", "cable.damping.stiffness"]
-    values += [sc.cable.damping.mass, sc.cable.damping.stiffness]
-    body = sc.body
-    if body.type == "rigid":
-        flat = {
-            "mass": body.mass,
-            "volume": body.volume,
-            **dict(zip(("Ixx", "Iyy", "Izz"), body.inertia, strict=True)),
-            **dict(
-                zip(
-                    ("buoyancy_x", "buoyancy_y", "buoyancy_z"), body.centre_of_buoyancy, strict=True
-                )
-            ),
-            **dict(zip(("tow_point_x", "tow_point_y", "tow_point_z"), body.tow_point, strict=True)),
-            "reference_area": body.reference_area,
-            "reference_length": body.reference_length,
-            **body.coefficients.model_dump(),
-        }
-        names += [f"body.{n}" for n in RIGID_PARAMETERS]
-        values += [flat[n] for n in RIGID_PARAMETERS]
-    elif body.type == "point":
-        names += [f"body.{n}" for n in POINT_PARAMETERS]
-        values += [getattr(body, n) for n in POINT_PARAMETERS]
-    elif body.type == "fixed":
-        names += [f"body.position[{i}]" for i in range(3)]
-        values += list(body.position)
-    return names, [float(v) for v in values]
+    entries = _parameter_entries(sc)
+    return [e[0] for e in entries], [e[2] for e in entries]
 
 
-def _drag_scales(drag) -> tuple[float, float]:
-    """(normal, tangential) multipliers of a drag law: D0, (Cn, Ct) or 1 for tables."""
+NOT_IN_MODEL = ("name", "description", "tow", "simulation", "body.preset")
+"""Scenario fields the built model does not depend on (the tow path and the run settings are
+given to the solvers, a preset only fills in parameters)."""
+
+
+def structure_key(sc: Scenario) -> str:
+    """What fixes the symbolic model of a scenario: every field except those that only
+    feed the parameter vector p and those in NOT_IN_MODEL. Scenarios with equal keys can
+    share one built System (changing p, not rebuilding). A new scenario field is part of
+    the key unless it is declared a parameter, so a cache keyed by it is never stale."""
+    data = sc.model_dump(mode="json")
+    for path in NOT_IN_MODEL + tuple(p for _, p, _ in _parameter_entries(sc) if p):
+        *parents, last = path.split(".")
+        node = data
+        for key in parents:
+            node = node[int(key)] if isinstance(node, list) else node[key]
+        node.pop(last, None)
+    return json.dumps(data, sort_keys=True)
+
+
+def _drag_scales(drag) -> tuple[tuple[float, str | None], tuple[float, str | None]]:
+    """(normal, tangential) multipliers of a drag law, D0, (Cn, Ct) or 1 for tables, each
+    with the field of the law it comes from (relative to the section)."""
     if drag.law == "crossflow":
-        return drag.normal, drag.tangential
+        return (drag.normal, "drag.normal"), (drag.tangential, "drag.tangential")
     if drag.law == "table":
-        return 1.0, 1.0
-    return drag.scale, drag.scale
+        return (1.0, None), (1.0, None)
+    return (drag.scale, "drag.scale"), (drag.scale, "drag.scale")
 
 
 def _drag_law(drag) -> DragLaw:

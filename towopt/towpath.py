@@ -16,10 +16,9 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import brentq
 
+from .errors import InputError, ScenarioError
 from .frames import KNOT
-from .scenario import ScenarioError
 
 
 @dataclass(frozen=True)
@@ -85,6 +84,8 @@ def legs_path(
     """The tow point running the legs in order from `origin` at initial `speed` [m/s] and
     `heading` [rad from X towards Y]; the last leg is extended straight for ever.
     speed_changes: (time [s], speed [m/s]) ramps at given times, e.g. a stop and restart."""
+    from scipy.optimize import brentq  # here, not at the top: scipy is slow to import
+
     if ramp_time <= 0:
         raise ValueError("ramp_time must be > 0")
     # geometry by arc length s: start point and heading of each leg
@@ -263,5 +264,22 @@ def build_tow_path(tow, base_dir: Path | None = None) -> TowPath:
         changes = tuple((c.time, c.speed_knots * KNOT) for c in tow.speed_changes)
         return legs_path(legs, speed, heading, tow.ramp_time, speed_changes=changes)
     else:
-        raise ValueError(f"unknown tow type {kind!r}")
+        raise InputError(f"unknown tow type {kind!r}")
     return legs_path(legs, speed, heading, 60.0)
+
+
+def start_position(tow) -> np.ndarray:
+    """The tow point at t = 0 [m, global] of a scenario's [tow] (the origin unless fixed)."""
+    return np.asarray(tow.position if tow.type == "fixed" else (0.0, 0.0, 0.0), float)
+
+
+def start_velocity(scenario) -> np.ndarray:
+    """The tow point velocity at t = 0 [m/s, global] of a scenario's tow (a recorded
+    track: its spline's)."""
+    tow = scenario.tow
+    if tow.type == "fixed":
+        return np.zeros(3)
+    if tow.type == "track":
+        return build_tow_path(tow, Path(scenario.source or ".")).state(0.0)[1]
+    u, psi = tow.speed_knots * KNOT, math.radians(tow.heading_deg)
+    return np.array([u * math.cos(psi), u * math.sin(psi), 0.0])

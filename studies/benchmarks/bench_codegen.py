@@ -1,5 +1,5 @@
 """Benchmark: per-step cost of the compiled backend against the Python (VM) backend as the
-model grows, with generation and compile times (SX expansion up to codegen.EXPAND_LIMIT
+model grows, with generation and compile times (SX expansion up to compile.SX_CODEGEN_ELEMENTS
 elements, the MX map graph above).
 
 Run: python studies/benchmarks/bench_codegen.py  -> studies/benchmarks/codegen.md
@@ -14,7 +14,7 @@ from bench_steady import scaled
 from timing import machine, median_time
 
 from towopt import build_system, load_scenario
-from towopt.codegen import EXPAND_LIMIT
+from towopt.compile import SX_CODEGEN_ELEMENTS
 from towopt.integrators import Newmark
 from towopt.simulate import Simulator
 from towopt.towpath import build_tow_path
@@ -37,7 +37,7 @@ def main():
         per = {}
         for backend in ("vm", "compiled"):
             t0 = time.perf_counter()
-            sim = Simulator(system, path, Newmark(), 10, backend=backend)
+            sim = Simulator(system, path, integrator=Newmark(), output_every=10, backend=backend)
             setup = time.perf_counter() - t0
             x = sim.initial_state()
             wall = median_time(
@@ -46,7 +46,7 @@ def main():
             per[backend] = (setup, wall / steps * 1e6)
         n_el = system.layout.n_elements
         rows.append(
-            (n_el, "SX" if n_el <= EXPAND_LIMIT else "MX map", *per["vm"], *per["compiled"])
+            (n_el, "SX" if n_el <= SX_CODEGEN_ELEMENTS else "MX map", *per["vm"], *per["compiled"])
         )
         print(rows[-1], flush=True)
     lines = [

@@ -40,7 +40,7 @@ def paper_case(lines):
     rows = []
     for backend in ("vm", "compiled"):
         t0 = time.perf_counter()
-        sim = Simulator(system, path, Newmark(), 10, backend=backend)
+        sim = Simulator(system, path, integrator=Newmark(), output_every=10, backend=backend)
         setup = time.perf_counter() - t0
         x = sim.initial_state()
         res = sim.run(2000.0, 0.1, initial=x)
@@ -97,7 +97,7 @@ def scaling(lines, quick):
         )
         system = build_system(sc)
         t0 = time.perf_counter()
-        sim = Simulator(system, build_tow_path(sc.tow), Newmark(), 10)
+        sim = Simulator(system, build_tow_path(sc.tow), integrator=Newmark(), output_every=10)
         x = sim.initial_state()
         setup = time.perf_counter() - t0
         steps = 200 if n >= 200 else 1000

@@ -236,7 +236,7 @@ def main():
             "depth_residual": fit.depth_residual.tolist(),
             "tension_residual": fit.tension_residual.tolist(),
             "iterations": fit.iterations,
-            "status": fit.status,
+            "status": fit.ipopt_status,
             "wall": wall,
         }
         print(convention, body, flush=True)
@@ -250,7 +250,7 @@ def main():
         corr = np.array2string(fit.correlation, precision=2)
         report += [
             "",
-            f"IPOPT: {fit.status}, {fit.iterations} iterations, {wall:.1f} s. "
+            f"IPOPT: {fit.ipopt_status}, {fit.iterations} iterations, {wall:.1f} s. "
             f"Parameter correlation:",
             "",
             "```",

@@ -165,7 +165,7 @@ def uturn_comparison(lines):
     sc = parse_scenario(peer_scenario_data(335.0, 9, 10.0, UTURN))
     system = build_system(sc)
     path = build_tow_path(sc.tow)
-    sim = Simulator(system, path, Newmark(), 10, backend="compiled")
+    sim = Simulator(system, path, integrator=Newmark(), output_every=10, backend="compiled")
     run = sim.run(1400.0, 0.1)
     out, _ = MoorDynRun(sc, 0.005).run(path, 1400.0, spinup=1200.0)
     t = out[:, 0]
@@ -207,7 +207,7 @@ def accuracy_and_speed(lines):
     # towopt, compiled backend
     to_rows, ref = [], None
     for dt in (0.025, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0):
-        sim = Simulator(system, path, Newmark(), max(1, int(round(10.0 / dt))), backend="compiled")
+        sim = Simulator(system, path, integrator=Newmark(), output_every=max(1, int(round(10.0 / dt))), backend="compiled")
         start = sim.initial_state()  # the steady tow: like MoorDyn's spin-up, not timed
         t0 = time.perf_counter()
         try:
