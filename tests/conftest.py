@@ -1,10 +1,39 @@
-"""Shared helpers: small scenarios built in code."""
+"""Shared helpers: small scenarios built in code, the command line run in process, and a
+compile cache of the test session's own (never the user's ~/.cache/towopt)."""
 
+import contextlib
 import copy
+import io
+import os
+import tempfile
+from dataclasses import dataclass
 
 import pytest
 
 from towopt import parse_scenario
+
+os.environ["TOWOPT_CACHE"] = tempfile.mkdtemp(prefix="towopt-test-cache-")
+
+
+@dataclass
+class Completed:
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def run_cli(*args: str) -> Completed:
+    """`towopt ARGS` in this process (through `towopt.cli.main`), its output captured."""
+    from towopt.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main(list(args))
+        except SystemExit as exc:  # argparse's own errors
+            code = exc.code if isinstance(exc.code, int) else 1
+    return Completed(code, out.getvalue(), err.getvalue())
+
 
 BARE = {
     "name": "bare",

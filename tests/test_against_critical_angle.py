@@ -1,4 +1,4 @@
-"""A long cable with normal drag only lies at the critical angle far from its ends (MODEL.md 12):
+"""A long cable with normal drag only lies at the critical angle far from its ends (docs/model.md §12):
 w cos(phi_c) = R sin^2(phi_c), R = 1/2 rho D Cn U^2, phi_c measured from the flow."""
 
 import numpy as np

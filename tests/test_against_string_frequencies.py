@@ -1,4 +1,4 @@
-"""Small transverse vibration of a taut cable between fixed ends (MODEL.md 12).
+"""Small transverse vibration of a taut cable between fixed ends (docs/model.md §12).
 
 With tension T, element length h, N elements, structural mass mu and transverse added mass
 Cm rho A, the consistent-mass chain has the exact discrete frequencies
@@ -9,10 +9,7 @@ which tend to the string's n/(2L) sqrt(T/m) as the elements are refined.
 import numpy as np
 import pytest
 
-from towopt import build_system
-from towopt.integrators import Newmark
-from towopt.simulate import Simulator
-from towopt.towpath import build_tow_path
+from towopt import Newmark, Simulator, build_system, build_tow_path
 
 from .conftest import make
 
@@ -40,7 +37,9 @@ def taut(n):
 
 def measured_frequency(n, periods=4, steps_per_period=400):
     system = taut(n)
-    sim = Simulator(system, build_tow_path(system.scenario.tow), integrator=Newmark(), output_every=1)
+    sim = Simulator(
+        system, build_tow_path(system.scenario.tow), integrator=Newmark(), output_every=1
+    )
     q, v, _ = sim.initial_state()
     x = q.reshape(-1, 3)[:, 0]
     q = q.reshape(-1, 3).copy()

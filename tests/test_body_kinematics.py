@@ -1,4 +1,4 @@
-"""Body kinematics (MODEL.md 3): omega_dot = A h_ddot + B with B = d(A h_dot)/dh . h_dot.
+"""Body kinematics (docs/model.md §3): omega_dot = A h_ddot + B with B = d(A h_dot)/dh . h_dot.
 
 The paper's printed Eq. 27 misprints two terms; the symbolic B is checked against the time
 derivative of A(h(t)) h_dot(t) along a trajectory.

@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from towopt import KNOT, build_system, solve_steady
-from towopt.calibration import Observation, calibrate
+from towopt import KNOT, Observation, build_system, calibrate, solve_steady
 
 from .conftest import BARE, FAIRING, make
 

@@ -4,13 +4,9 @@ import json
 import subprocess
 import sys
 
+from .conftest import run_cli as _run
+
 SCENARIO = "scenarios/paper/cable460_straight.toml"
-
-
-def _run(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "towopt.cli", *args], capture_output=True, text=True
-    )
 
 
 def test_steady_json_has_the_documented_fields(tmp_path):
@@ -34,9 +30,11 @@ def test_steady_table_is_readable():
 
 
 def test_bad_scenario_exits_nonzero_with_one_line_and_no_traceback(tmp_path):
+    """A real process, for once: the exit status and stderr as a shell sees them."""
     bad = tmp_path / "bad.toml"
     bad.write_text(open(SCENARIO).read().replace("elements = 9", "elements = -9"))
-    out = _run("steady", str(bad))
+    cmd = [sys.executable, "-m", "towopt.cli", "steady", str(bad)]
+    out = subprocess.run(cmd, capture_output=True, text=True)
     assert out.returncode == 2
     assert "Traceback" not in out.stderr
     assert (

@@ -1,12 +1,10 @@
-"""Temporal convergence (MODEL.md 12): Newmark (average acceleration) and generalized-alpha
+"""Temporal convergence (docs/model.md §12): Newmark (average acceleration) and generalized-alpha
 are second order in dt; checked by the fitted slope of the error against a fine reference."""
 
 import numpy as np
 import pytest
 
-from towopt import build_system
-from towopt.integrators import GeneralizedAlpha, Newmark
-from towopt.simulate import simulate
+from towopt import GeneralizedAlpha, Newmark, build_system, simulate
 
 from .conftest import FAIRING, make
 

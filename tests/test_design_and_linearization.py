@@ -1,11 +1,9 @@
-"""Steady design and linearization (MODEL.md 10)."""
+"""Steady design and linearization (docs/model.md §10)."""
 
 import numpy as np
 import pytest
 
-from towopt import KNOT, build_system, load_scenario, solve_steady
-from towopt.design import DesignError, design
-from towopt.linearize import linearize
+from towopt import KNOT, DesignError, build_system, design, linearize, load_scenario, solve_steady
 
 from .test_against_string_frequencies import CM, EA, MU, RHO, STRAIN, D, L, taut
 

@@ -1,4 +1,4 @@
-"""The NPFEM element (MODEL.md 2.1, 12): rigid motions carry no strain and no force."""
+"""The NPFEM element (docs/model.md §2.1, §12): rigid motions carry no strain and no force."""
 
 import numpy as np
 from hypothesis import given, settings

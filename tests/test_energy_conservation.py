@@ -10,10 +10,7 @@ Newmark on a nonlinear system, but its error stays bounded and shrinks as dt^2.
 import casadi as ca
 import numpy as np
 
-from towopt import build_system
-from towopt.integrators import Newmark
-from towopt.simulate import Simulator
-from towopt.towpath import build_tow_path
+from towopt import Newmark, Simulator, build_system, build_tow_path
 
 from .conftest import make
 
@@ -41,7 +38,9 @@ def pendulum():
 
 def energy_history(dt, duration=20.0):
     system = pendulum()
-    sim = Simulator(system, build_tow_path(system.scenario.tow), integrator=Newmark(), output_every=10)
+    sim = Simulator(
+        system, build_tow_path(system.scenario.tow), integrator=Newmark(), output_every=10
+    )
     x = np.arange(1, N + 1) * LE * 1.005
     q0 = np.column_stack([x, np.zeros(N), np.zeros(N)]).ravel()
     res = sim.run(duration, dt, initial=(q0, np.zeros(3 * N)))

@@ -1,4 +1,4 @@
-"""Simulation through generated C (MODEL.md 11): the standalone program, the embedding API
+"""Simulation through generated C (docs/model.md §11): the standalone program, the embedding API
 and the Python backend give the same run."""
 
 import csv
@@ -8,8 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from towopt import build_system, load_scenario, simulate
-from towopt.codegen import build_program, generate_program
+from towopt import build_program, build_system, generate_program, load_scenario, simulate
 from towopt.compile import find_compiler
 
 UTURN = "scenarios/paper/cable460_uturn_15kn.toml"

@@ -1,4 +1,4 @@
-"""Exact Jacobians agree with finite differences (MODEL.md 12)."""
+"""Exact Jacobians agree with finite differences (docs/model.md §12)."""
 
 import casadi as ca
 import numpy as np

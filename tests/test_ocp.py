@@ -1,4 +1,4 @@
-"""Ship-manoeuvre optimal control (MODEL.md 10) on a small problem: consistency with the
+"""Ship-manoeuvre optimal control (docs/model.md §10) on a small problem: consistency with the
 simulator and sensible optima."""
 
 import math

@@ -11,8 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from towopt import build_system, load_result, load_scenario, simulate
-from towopt.codegen import generate_program
+from towopt import build_system, generate_program, load_result, load_scenario, simulate
+
+from .conftest import run_cli
 
 HARD = sorted(Path("scenarios/robustness").glob("*.toml"))
 
@@ -116,8 +117,8 @@ def test_bad_scenario_files_give_one_line_naming_file_and_field(tmp_path, label,
     path = tmp_path / "case.toml"
     path.write_text(text)
     for command in (["steady", str(path)], ["run", str(path), "-q", "-o", str(tmp_path / "x.nc")]):
-        proc = _cli(*command)
-        _, err = proc.communicate(timeout=60)
+        proc = run_cli(*command)
+        err = proc.stderr
         assert proc.returncode == 2, (label, err)
         assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
         assert str(path.parent) in err and message in err, err
@@ -127,9 +128,8 @@ def test_bad_scenario_files_give_one_line_naming_file_and_field(tmp_path, label,
 def test_non_utf8_file(tmp_path):
     path = tmp_path / "case.toml"
     path.write_bytes(BASE.encode("utf-16"))
-    proc = _cli("steady", str(path))
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 2 and "not UTF-8" in err and "Traceback" not in err
+    proc = run_cli("steady", str(path))
+    assert proc.returncode == 2 and "not UTF-8" in proc.stderr and "Traceback" not in proc.stderr
 
 
 HOSTILE = 'x"; system("touch /tmp/towopt_pwned"); /* $(rm -rf ~) ../../etc \n*/ `id`'

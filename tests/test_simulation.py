@@ -1,15 +1,21 @@
-"""Time-domain simulation (MODEL.md 7, 8): steady start, failures, outputs, backends."""
+"""Time-domain simulation (docs/model.md §7, §8): steady start, failures, outputs, backends."""
 
 import math
 
 import numpy as np
 import pytest
 
-from towopt import build_system, load_scenario
-from towopt.integrators import GeneralizedAlpha, Newmark
-from towopt.results import load_result
-from towopt.simulate import SimulationError, Simulator, simulate
-from towopt.towpath import build_tow_path
+from towopt import (
+    GeneralizedAlpha,
+    Newmark,
+    SimulationError,
+    Simulator,
+    build_system,
+    build_tow_path,
+    load_result,
+    load_scenario,
+    simulate,
+)
 
 from .conftest import make
 
@@ -107,7 +113,9 @@ def test_failed_steps_are_retried_with_halved_steps():
 
 def test_body_near_the_pitch_singularity_stops_cleanly():
     system = build_system(load_scenario(UTURN))
-    sim = Simulator(system, build_tow_path(system.scenario.tow), integrator=Newmark(), output_every=10)
+    sim = Simulator(
+        system, build_tow_path(system.scenario.tow), integrator=Newmark(), output_every=10
+    )
     q, v, _ = sim.initial_state()
     q, v = q.copy(), v.copy()
     q[-2], v[-2] = math.radians(84.0), 3.0  # pitching up at 3 rad/s

@@ -1,4 +1,4 @@
-"""Steady straight tow and static solves (MODEL.md 6)."""
+"""Steady straight tow and static solves (docs/model.md §6)."""
 
 import numpy as np
 import pytest

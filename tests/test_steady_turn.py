@@ -1,11 +1,18 @@
-"""Steady turn (MODEL.md 6): the equilibrium in the frame rotating with the ship equals the
+"""Steady turn (docs/model.md §6): the equilibrium in the frame rotating with the ship equals the
 state a long time-domain run on the same circle settles to."""
 
 import numpy as np
 import pytest
 
-from towopt import KNOT, build_system, load_scenario, simulate
-from towopt.steady import SteadySolver, solve_steady, solve_steady_turn
+from towopt import (
+    KNOT,
+    SteadySolver,
+    build_system,
+    load_scenario,
+    simulate,
+    solve_steady,
+    solve_steady_turn,
+)
 
 from .conftest import make
 
@@ -47,25 +54,11 @@ def test_port_turn_mirrors_starboard_and_straight_is_the_limit():
 
 def test_cli_reports_the_turn(tmp_path):
     import json
-    import subprocess
-    import sys
 
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "towopt.cli",
-            "steady",
-            "scenarios/paper/cable460_straight.toml",
-            "--turn-radius",
-            "1000",
-            "--turn",
-            "port",
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-    )
+    from .conftest import run_cli
+
+    scenario = "scenarios/paper/cable460_straight.toml"
+    out = run_cli("steady", scenario, "--turn-radius", "1000", "--turn", "port", "--json")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert data["turn_radius"] == pytest.approx(1000.0) and data["turn_rate"] < 0

@@ -7,9 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from towopt import ScenarioError
-from towopt.results import load_result
-from towopt.sweep import load_sweep, run_sweep
+from towopt import ScenarioError, load_result, load_sweep, run_sweep
 
 BASE = Path("scenarios/paper/cable125_straight.toml").resolve()
 

@@ -1,4 +1,4 @@
-"""Tow paths (MODEL.md 5): position, velocity and acceleration consistent and continuous."""
+"""Tow paths (docs/model.md §5): position, velocity and acceleration consistent and continuous."""
 
 import math
 

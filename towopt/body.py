@@ -1,4 +1,4 @@
-"""Towed bodies (MODEL.md 3): the 6-DOF rigid body and the 3-DOF point mass, symbolically.
+"""Towed bodies (docs/model.md §3): the 6-DOF rigid body and the 3-DOF point mass, symbolically.
 
 Rigid body generalized coordinates qb = [Xb (3, global CG position, m), h (3, Euler angles
 roll, pitch, yaw, rad)]. Its residual is written in these coordinates: the translation rows
@@ -7,11 +7,12 @@ J^T f of a force f applied at a body point gives the coupled equations exactly.
 """
 
 import math
+from collections.abc import Mapping
 
 import casadi as ca
 
 from .cable import ENVIRONMENT_PARAMETERS, FLOW_REGULARIZATION
-from .frames import euler_rate_matrix, global_to_body, smooth_norm
+from .frames import Symbolic, euler_rate_matrix, global_to_body, smooth_norm
 
 COEFFICIENTS = (
     *("CD0", "CDa2", "CDb2"),  # axial force CX = -(CD0 + CDa2 a^2 + CDb2 b^2)
@@ -33,17 +34,23 @@ PITCH_LIMIT = math.radians(85.0)
 bounds roll and pitch, before this."""
 
 
-def _split(p, names):
+def _split(p: Symbolic, names: tuple[str, ...]) -> dict[str, Symbolic]:
     return {n: p[i] for i, n in enumerate(names)}
 
 
-def angular_rate_derivative(h, h_dot):
+def angular_rate_derivative(h: Symbolic, h_dot: Symbolic) -> Symbolic:
     """B(h, h_dot) = d(A h_dot)/dh . h_dot, so that omega_dot = A h_ddot + B [rad/s^2]."""
     return ca.jtimes(euler_rate_matrix(h) @ h_dot, h, h_dot)
 
 
-def hydrodynamic_loads(rel_velocity_body, omega, q_dyn_area, k, length):
-    """Quasi-steady force [N] and moment about G [N m] in body axes (MODEL.md 3).
+def hydrodynamic_loads(
+    rel_velocity_body: Symbolic,
+    omega: Symbolic,
+    q_dyn_area: Symbolic,
+    k: Mapping[str, Symbolic],
+    length: Symbolic,
+) -> tuple[Symbolic, Symbolic]:
+    """Quasi-steady force [N] and moment about G [N m] in body axes (docs/model.md §3).
 
     rel_velocity_body: (u, v, w) [m/s], body velocity through the water; omega (p, q, r).
     k: dict of COEFFICIENTS. Rate terms are written as q S l C p l/(2V) = rho V S l^2 C p/4,

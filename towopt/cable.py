@@ -1,4 +1,4 @@
-"""NPFEM cable element (MODEL.md 2): the laws of one two-node element, symbolically.
+"""NPFEM cable element (docs/model.md §2): the laws of one two-node element, symbolically.
 
 The element state is the global position of its two nodes, X = [x1; x2] [m], with their
 velocities and accelerations. `element_function` returns a CasADi Function giving the
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .frames import smooth_norm
+from .frames import Symbolic, smooth_norm
 
 ELEMENT_PARAMETERS = (
     "length",  # unstretched element length L0 [m]
@@ -37,7 +37,7 @@ FLOW_REGULARIZATION = 1e-6
 
 @dataclass(frozen=True)
 class DragLaw:
-    """A drag coefficient law Cdn(alpha), Cdt(alpha) (MODEL.md 2.3).
+    """A drag coefficient law Cdn(alpha), Cdt(alpha) (docs/model.md §2.3).
 
     name: "bare" (Eq. 32), "fairing" (Eq. 33), "crossflow" (Cn sin^2, Ct cos^2) or "table".
     For "table", angle_deg [deg, 0..90], normal and tangential [-] are the tabulated values.
@@ -48,7 +48,14 @@ class DragLaw:
     normal: tuple[float, ...] = ()
     tangential: tuple[float, ...] = ()
 
-    def coefficients(self, alpha, sin_a, cos_a, scale_n, scale_t):
+    def coefficients(
+        self,
+        alpha: Symbolic,
+        sin_a: Symbolic,
+        cos_a: Symbolic,
+        scale_n: Symbolic,
+        scale_t: Symbolic,
+    ) -> tuple[Symbolic, Symbolic]:
         """(Cdn, Cdt) at angle of attack alpha [rad] between element axis and flow."""
         if self.name == "bare":
             cdt = -0.019 + 0.0239 * cos_a + 0.02 * sin_a + 0.001 * (cos_a**2 - sin_a**2)
@@ -69,7 +76,9 @@ class DragLaw:
         raise ValueError(f"unknown drag law {self.name!r}")
 
 
-def tension_law(strain, axial_stiffness, compression, blend):
+def tension_law(
+    strain: Symbolic, axial_stiffness: Symbolic, compression: str, blend: float
+) -> Symbolic:
     """Axial tension T(eps) [N].
 
     compression "bilateral": T = EA eps. "none" (tension-only): T = EA max(eps, 0), blended
@@ -83,7 +92,9 @@ def tension_law(strain, axial_stiffness, compression, blend):
     )
 
 
-def strain_energy_density(strain, axial_stiffness, compression, blend):
+def strain_energy_density(
+    strain: Symbolic, axial_stiffness: Symbolic, compression: str, blend: float
+) -> Symbolic:
     """Energy per unstretched length, the integral of T(eps) d eps [J/m]."""
     if compression == "bilateral":
         return 0.5 * axial_stiffness * strain**2
@@ -128,7 +139,7 @@ def element_function(
     area = np.pi * D**2 / 4
     m_struct, m_added = mu * L0 / 6, Cm * rho * area * L0 / 6
 
-    def mass_times(W):
+    def mass_times(W: ca.SX) -> ca.SX:
         """(M + Ma) W without forming the matrices: M = mu L0/6 [[2I, I], [I, 2I]],
         Ma the same with Cm rho A L0 and the normal projector P = I - t t^T."""
         w1, w2 = 2 * W[:3] + W[3:], W[:3] + 2 * W[3:]

@@ -11,7 +11,7 @@ codes in one table (`towopt.cli.EXIT_CODES`).
 from __future__ import annotations
 
 import enum
-from typing import ClassVar
+from typing import ClassVar, Self
 
 
 class Status(enum.Enum):
@@ -109,12 +109,12 @@ class Solved:
     def ok(self) -> bool:
         return self.status is Status.SUCCESS
 
-    def raise_if_failed(self):
+    def raise_if_failed(self) -> Self:
         """The result itself when it succeeded; else raise its SolveError (carrying it)."""
         if not self.ok:
             raise self.error(self.message or f"failed: {self.status.value}", self)
         return self
 
-    def returned(self, throw: bool):
+    def returned(self, throw: bool) -> Self:
         """What a solve hands back: the result, raised first if it failed and `throw`."""
         return self.raise_if_failed() if throw else self

@@ -1,17 +1,23 @@
-"""Frames, rotations and units (MODEL.md 1).
+"""Frames, rotations and units (docs/model.md §1).
 
 Global frame OXYZ: X forward, Y starboard, Z down (sea surface Z = 0). Body frame Gxyz:
 x forward, y starboard, z down. Euler angles h = (roll, pitch, yaw), sequence yaw-pitch-roll.
 All functions here accept CasADi symbols (SX or MX) or numbers.
 """
 
+from typing import Any, TypeAlias
+
 import casadi as ca
+
+Symbolic: TypeAlias = Any
+"""A CasADi expression (SX, MX or DM) or a number: CasADi's overloaded stubs cannot follow
+the SX / MX / number mixtures these laws are written for, so it is left open."""
 
 KNOT = 0.514444
 """One knot [m/s]."""
 
 
-def global_to_body(h):
+def global_to_body(h: Symbolic) -> Symbolic:
     """Rotation matrix T(h) taking a global vector to body axes: v_b = T v_g."""
     cx, sx = ca.cos(h[0]), ca.sin(h[0])
     cy, sy = ca.cos(h[1]), ca.sin(h[1])
@@ -23,7 +29,7 @@ def global_to_body(h):
     )
 
 
-def euler_rate_matrix(h):
+def euler_rate_matrix(h: Symbolic) -> Symbolic:
     """A(h) with body angular velocity omega = A(h) h_dot [rad/s, body axes] (Eq. 25)."""
     cx, sx = ca.cos(h[0]), ca.sin(h[0])
     cy, sy = ca.cos(h[1]), ca.sin(h[1])
@@ -34,6 +40,6 @@ def euler_rate_matrix(h):
     )
 
 
-def smooth_norm(v, delta):
+def smooth_norm(v: Symbolic, delta: float) -> Symbolic:
     """|v| regularized as sqrt(v.v + delta^2), smooth at v = 0 [units of v]."""
     return ca.sqrt(ca.dot(v, v) + delta**2)

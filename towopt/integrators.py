@@ -1,4 +1,4 @@
-"""Implicit time integrators on R(q, v, a, tow(t), p) = 0 (MODEL.md 7), as CasADi Functions.
+"""Implicit time integrators on R(q, v, a, tow(t), p) = 0 (docs/model.md §7), as CasADi Functions.
 
 Generalized-alpha (Chung & Hulbert 1993) in the form
   q1 = q0 + dt v0 + dt^2 ((1/2 - beta) a0 + beta a1),  v1 = v0 + dt ((1 - gamma) a0 + gamma a1),

@@ -1,32 +1,31 @@
 """Ship-manoeuvre optimal control on the full cable-body dynamics, solved with IPOPT.
 
-Transcription: Newmark-consistent (average acceleration, the integrator the simulator uses)
-on N intervals of length h = T/N, T free or fixed. Unknowns at every node k: the
-generalized coordinates q_k, rates v_k, accelerations a_k, the ship's position X_k, Y_k and
-heading psi_k, and the controls: ship speed U_k [m/s] and heading rate r_k [rad/s]. Equality
-constraints: the equations of motion R(q_k, v_k, a_k, tow_k) = 0 at every node, the Newmark
-relations between nodes, and the ship's kinematics (trapezoidal); the tow point moves at
-U (cos psi, sin psi, 0) and accelerates at U r (-sin psi, cos psi, 0) + dU/dt (cos psi,
-sin psi, 0), dU/dt by differences of U. Bounds on U and r, rate limits on both, and the
-problem's own constraints (body depth band, final heading, final depth). Exact derivatives
-and Hessian from CasADi; warm start from a simulation of a feasible manoeuvre.
+Declare, transcribe, solve (docs/model.md §10.3): a `DecisionVector` owns the NLP's unknowns
+(named blocks, their bounds and initial guess), `transcribe` writes the dynamics on the N+1
+nodes with the simulator's own Newmark update, the problem kind (a `Problem`: `UTurn`,
+`Corridor`, `DepthChange`, `Winch`, `Replay`; docs/model.md §10.4) adds its bounds,
+constraints and objective, and `optimize` hands the NLP to IPOPT (exact Hessian from CasADi,
+warm start from a simulation of the kind's feasible manoeuvre).
 """
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 import casadi as ca
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from .body import PITCH_LIMIT
+from .errors import OptimizationError, Solved, Status
 from .frames import KNOT
-from .integrators import Newmark
-from .simulate import PITCH_LIMIT, Simulator
-from .steady import solve_steady
+from .integrators import Newmark, newmark_update
+from .simulate import Simulator
+from .steady import SteadyResult, solve_steady
 from .system import System
-from .towpath import Leg, legs_path, sampled_path
+from .towpath import Leg, TowPath, legs_path, sampled_path, start_velocity, track_path
 
 
 @dataclass(frozen=True)
@@ -38,51 +37,281 @@ class ShipLimits:
     turn_acceleration_max: float = math.radians(0.05)  # |dr/dt| [rad/s^2]
 
 
-@dataclass
-class Problem:
-    """What to optimize. kind "uturn": the fastest heading change of `heading_change` [rad]
-    with the body depth within +- depth_band [m] of its initial value; kind "depth": the
-    fastest change of the body depth by `depth_change` [m] by speed alone (r = 0)."""
+class DecisionVector:
+    """The NLP's unknowns x: blocks in declaration order, each a CasADi MX of `rows` x
+    `nodes` (or a 1 x 1 scalar) stored column-major (node by node) in x, with its lower and
+    upper bounds (IPOPT's simple bounds lbx, ubx) and initial guess."""
 
-    kind: str = "uturn"
-    heading_change: float = math.pi
-    depth_band: float = 5.0
-    depth_change: float = 20.0
+    def __init__(self, nodes: int):
+        self.nodes = nodes
+        self.symbols: dict[str, ca.MX] = {}
+        self._lower: dict[str, np.ndarray] = {}  # [rows, columns] per block
+        self._upper: dict[str, np.ndarray] = {}
+        self._guess: dict[str, np.ndarray] = {}
+
+    def _declare(self, name: str, rows: int, columns: int, symbol: str | None) -> ca.MX:
+        sym = ca.MX.sym(symbol or name, rows, columns)
+        self.symbols[name] = sym
+        self._lower[name] = np.full((rows, columns), -np.inf)
+        self._upper[name] = np.full((rows, columns), np.inf)
+        self._guess[name] = np.zeros((rows, columns))
+        return sym
+
+    def scalar(self, name: str, lower=-np.inf, upper=np.inf, guess=0.0) -> ca.MX:
+        """A scalar unknown (e.g. the duration T)."""
+        sym = self._declare(name, 1, 1, None)
+        self.bound(name, lower, upper)
+        self._guess[name][:] = guess
+        return sym
+
+    def nodal(self, name: str, rows: int, symbol: str | None = None) -> ca.MX:
+        """`rows` unknowns at every node: a rows x nodes MX, unbounded, guess 0."""
+        return self._declare(name, rows, self.nodes, symbol)
+
+    def _at(self, name: str, row, node):
+        return (slice(None) if row is None else row, slice(None) if node is None else node)
+
+    def bound(self, name: str, lower=-np.inf, upper=np.inf, *, row=None, node=None):
+        """Bound a whole block, one row (at every node, or at `node`: an index or slice),
+        or one node's column; values broadcast (a column takes one value per row)."""
+        at = self._at(name, row, node)
+        self._lower[name][at] = lower
+        self._upper[name][at] = upper
+
+    def fix(self, name: str, value, *, row=None, node=None):
+        """lower = upper = value, on what `bound` would bound."""
+        self.bound(name, value, value, row=row, node=node)
+
+    def guess(self, name: str, values):
+        """The initial guess of a block, per node: [nodes, rows] (or a scalar)."""
+        self._guess[name][:] = np.asarray(values, float).T
+
+    def _stack(self, parts: dict[str, np.ndarray]) -> np.ndarray:
+        return np.concatenate([parts[name].ravel(order="F") for name in self.symbols])
+
+    @property
+    def x(self) -> ca.MX:
+        return ca.vertcat(*(ca.vec(s) for s in self.symbols.values()))
+
+    @property
+    def size(self) -> int:
+        return sum(s.numel() for s in self.symbols.values())
+
+    @property
+    def lbx(self) -> np.ndarray:
+        return self._stack(self._lower)
+
+    @property
+    def ubx(self) -> np.ndarray:
+        return self._stack(self._upper)
+
+    @property
+    def x0(self) -> np.ndarray:
+        return self._stack(self._guess)
+
+    def unpack(self, x) -> dict[str, np.ndarray | float]:
+        """A solution vector as named arrays: [nodes, rows] per nodal block, float scalars."""
+        x, out, start = np.asarray(x, float).ravel(), {}, 0
+        for name, sym in self.symbols.items():
+            rows, columns = sym.shape
+            part = x[start : start + rows * columns].reshape(columns, rows)
+            out[name] = float(part[0, 0]) if columns == 1 else part
+            start += rows * columns
+        return out
+
+
+@dataclass
+class Transcription:
+    """The NLP being written: the unknowns `x` and their symbols (`T` [s]; per node `q`,
+    `v`, `a`; `ship` X, Y [m], heading [rad]; `controls` U [m/s], r [rad/s];
+    `tow_acceleration` horizontal [m/s^2]; `winch` top-section length [m], payout rate
+    [m/s]), the constraints g so far, and the start: the steady tow at speed `U0` [m/s],
+    body depth `z0` [m], top-section length `length0` [m]."""
+
+    x: DecisionVector
+    intervals: int
+    U0: float
+    z0: float
+    length0: float
+    depth_index: int  # body depth (Z) row of q; X is two rows up
+    g: list = field(default_factory=list)
+    lbg: list = field(default_factory=list)
+    ubg: list = field(default_factory=list)
+
+    def __getattr__(self, name):  # the blocks by name: nlp.q, nlp.controls, ...
+        symbols = self.__dict__.get("x").symbols if "x" in self.__dict__ else {}
+        if name in symbols:
+            return symbols[name]
+        raise AttributeError(name)
+
+    @property
+    def h(self) -> ca.MX:
+        return self.T / self.intervals  # [s]
+
+    @property
+    def depth(self) -> ca.MX:
+        return self.q[self.depth_index, :]  # body depth [m], + down
+
+    @property
+    def body_x(self) -> ca.MX:
+        return self.q[self.depth_index - 2, :]  # body (CG or end node) global X [m]
+
+    def subject_to(self, expr, lower=0.0, upper=0.0):
+        """lower <= expr <= upper, elementwise (bounds broadcast over the elements)."""
+        expr = ca.vec(expr)
+        self.g.append(expr)
+        self.lbg += np.broadcast_to(lower, expr.numel()).tolist()
+        self.ubg += np.broadcast_to(upper, expr.numel()).tolist()
+
+
+@dataclass(kw_only=True)
+class Problem:
+    """What to optimize (docs/model.md §10.4): a kind's settings, its warm-start manoeuvre,
+    bounds, constraints and objective (default: the fastest, min T). `intervals` N."""
+
+    kind: ClassVar[str]
     intervals: int = 100
     limits: ShipLimits = field(default_factory=ShipLimits)
-    # kind "replay": no freedom; the controls (speed, turn rate at the N+1 nodes) and the
-    # duration are given: the transcription must then reproduce a simulation
-    controls: np.ndarray | None = None  # [N+1, 2]
-    duration: float | None = None  # [s] (replay, winch)
-    # kind "winch": the top section's length is a state, its payout rate the control; follow
-    # the seabed at `altitude` [m] above it, never closer than `clearance` [m], for
-    # `duration` s at fixed speed (or with the speed free too, `optimize_speed`)
-    seabed_depth: float = 350.0  # [m] far from the hills
-    hills: tuple[tuple[float, float, float], ...] = ((1500.0, 80.0, 300.0),)  # x [m], height, width
-    altitude: float = 30.0  # [m]
-    clearance: float = 15.0  # [m]
-    payout_max: float = 1.0  # [m/s]
-    length_bounds: tuple[float, float] = (50.0, 1000.0)  # [m], top section
-    optimize_speed: bool = False
-    # kind "corridor": the fastest U-turn whose body track stays inside a corridor: the body
-    # may not pass beyond X = corridor_x [m] (the end of the survey area; the ship starts at
-    # X = 0 heading +X), and keeps the depth band
+
+    def warm_start(self, U0: float) -> tuple[float, TowPath]:
+        """A feasible manoeuvre from the straight tow at U0 [m/s]: (duration [s], path)."""
+        raise NotImplementedError
+
+    def bound(self, nlp: Transcription):
+        """Bounds beyond the ship limits (node 0 is fixed to the start afterwards)."""
+
+    def constrain(self, nlp: Transcription):
+        """The kind's own constraints, by nlp.subject_to."""
+
+    def objective(self, nlp: Transcription) -> ca.MX:
+        return nlp.T
+
+
+@dataclass(kw_only=True)
+class UTurn(Problem):
+    """The fastest heading change of `heading_change` [rad] with the body depth within
+    +- `depth_band` [m] of its start."""
+
+    kind: ClassVar[str] = "uturn"
+    heading_change: float = math.pi
+    depth_band: float = 5.0
+
+    def warm_start(self, U0):  # 30 s straight, then a turn at half the maximum rate
+        rate = 0.5 * self.limits.turn_rate_max
+        radius = U0 / rate
+        legs = [Leg(U0 * 30.0), Leg(radius * self.heading_change, radius, 1)]
+        return self.heading_change / rate + 60.0, legs_path(legs, U0, 0.0, 30.0)
+
+    def constrain(self, nlp):
+        nlp.subject_to(nlp.depth - nlp.z0, -self.depth_band, self.depth_band)
+        nlp.subject_to(nlp.ship[2, -1] - self.heading_change)
+
+
+@dataclass(kw_only=True)
+class Corridor(UTurn):
+    """A `UTurn` whose body stays at global X <= `corridor_x` [m] (the ship starts at X = 0
+    heading +X)."""
+
+    kind: ClassVar[str] = "corridor"
     corridor_x: float = 1000.0
 
+    def constrain(self, nlp):
+        super().constrain(nlp)
+        nlp.subject_to(nlp.body_x, -np.inf, self.corridor_x)
+
+
+@dataclass(kw_only=True)
+class DepthChange(Problem):
+    """The fastest change of the body depth by `depth_change` [m] (+ deeper) by speed alone."""
+
+    kind: ClassVar[str] = "depth"
+    depth_change: float = 20.0
+
+    def warm_start(self, U0):  # a ramp to the slowest (deeper) or fastest speed
+        lim = self.limits
+        target = lim.speed_min if self.depth_change > 0 else lim.speed_max
+        ramp = abs(target - U0) / (0.5 * lim.acceleration_max)
+        return ramp + 120.0, legs_path([Leg(1e6)], U0, 0.0, ramp, speed_changes=((0.0, target),))
+
+    def bound(self, nlp):
+        nlp.x.fix("controls", 0.0, row=1)  # r = 0
+
+    def constrain(self, nlp):
+        nlp.subject_to(nlp.depth[-1] - nlp.z0 - self.depth_change)
+
+
+@dataclass(kw_only=True)
+class Winch(Problem):
+    """Follow the seabed at `altitude` [m] above it, never closer than `clearance` [m], for
+    `duration` [s] straight on at the start speed (or a free speed, `optimize_speed`), by
+    paying out the top section (length within `length_bounds` [m], |rate| <= `payout_max`
+    [m/s]). The seabed: `seabed_depth` [m] minus Gaussian `hills` (x [m], height [m], width
+    [m]) along global X."""
+
+    kind: ClassVar[str] = "winch"
+    duration: float = 600.0
+    seabed_depth: float = 350.0
+    hills: tuple[tuple[float, float, float], ...] = ((1500.0, 80.0, 300.0),)
+    altitude: float = 30.0
+    clearance: float = 15.0
+    payout_max: float = 1.0
+    length_bounds: tuple[float, float] = (50.0, 1000.0)
+    optimize_speed: bool = False
+
     def seabed(self, x):
-        """Seabed depth [m] under global X = x [m] (numbers or symbols)."""
+        """Seabed depth [m] under global X = x [m] (numbers or CasADi symbols)."""
+        exp = np.exp if isinstance(x, float | np.ndarray) else ca.exp
         z = self.seabed_depth
         for xc, height, width in self.hills:
-            z = (
-                z - height * np.exp(-(((x - xc) / width) ** 2))
-                if isinstance(x, float)
-                else (z - height * ca.exp(-(((x - xc) / width) ** 2)))
-            )
+            z = z - height * exp(-(((x - xc) / width) ** 2))
         return z
+
+    def warm_start(self, U0):  # straight on at constant length
+        return self.duration, legs_path([Leg(1e6)], U0, 0.0, 30.0)
+
+    def bound(self, nlp):
+        x = nlp.x
+        x.fix("T", self.duration)
+        x.fix("controls", 0.0, row=1)
+        if not self.optimize_speed:
+            x.fix("controls", nlp.U0, row=0)
+        x.bound("winch", *self.length_bounds, row=0)
+        x.bound("winch", -self.payout_max, self.payout_max, row=1)
+
+    def constrain(self, nlp):
+        nlp.subject_to(self.seabed(nlp.body_x) - nlp.depth, self.clearance, np.inf)
+
+    def objective(self, nlp):
+        miss = nlp.depth - (self.seabed(nlp.body_x) - self.altitude)
+        return nlp.h * ca.sumsqr(miss) + 10.0 * nlp.h * ca.sumsqr(nlp.winch[1, :])
+
+
+@dataclass(kw_only=True)
+class Replay(Problem):
+    """No freedom: `controls` (U [m/s], r [rad/s] at the N+1 nodes; row 0 must be the start,
+    U0 and 0) for `duration` [s]; the transcription must then reproduce a simulation."""
+
+    kind: ClassVar[str] = "replay"
+    controls: np.ndarray
+    duration: float
+
+    def warm_start(self, U0):
+        return self.duration, _controls_path(self.controls, self.duration)
+
+    def bound(self, nlp):
+        nlp.x.fix("T", self.duration)
+        nlp.x.fix("controls", np.asarray(self.controls, float).T)
+
+
+KINDS: dict[str, type[Problem]] = {k.kind: k for k in (UTurn, Corridor, DepthChange, Winch)}
 
 
 @dataclass
-class OCPResult:
+class OCPResult(Solved):
+    """An optimal control solution (or IPOPT's last iterate: see `status`, `message`) at the
+    N+1 nodes; positions global [m], the ship starting at the origin heading +X."""
+
+    error: ClassVar[type[OptimizationError]] = OptimizationError
     time: np.ndarray  # [N+1] s
     q: np.ndarray  # [N+1, nq]
     v: np.ndarray
@@ -94,13 +323,15 @@ class OCPResult:
     cable_length: np.ndarray  # [N+1] m, the top section (constant unless winch)
     payout_rate: np.ndarray  # [N+1] m/s
     body_depth: np.ndarray  # [N+1] m
-    final_time: float
-    status: str
+    final_time: float  # [s]
+    objective: float  # the kind's objective at the solution (T [s] for the fastest kinds)
+    status: Status  # SUCCESS when IPOPT reports success, else NOT_SOLVED
+    message: str  # e.g. "IPOPT: Maximum_Iterations_Exceeded after 300 iterations"
+    ipopt_status: str  # IPOPT's own return status
     iterations: int
-    wall_time: float
+    wall_time: float  # [s], IPOPT alone
     n_variables: int
     n_constraints: int
-    success: bool
 
 
 class ProblemFile(BaseModel):
@@ -132,181 +363,123 @@ class ProblemFile(BaseModel):
 
 
 def load_problem(path) -> tuple[ProblemFile, Problem]:
-    """Read a problem file; ScenarioError names the field on bad input."""
+    """Read a problem file: (the file, its kind's Problem, taking the settings it has);
+    ScenarioError names the field on bad input."""
     from .scenario import read_toml, validated
 
     spec = validated(ProblemFile, read_toml(path, "scenario and kind"), str(path))
-    limits = ShipLimits(
-        spec.speed_min_knots * KNOT,
-        spec.speed_max_knots * KNOT,
-        math.radians(spec.turn_rate_max_deg_s),
-        spec.acceleration_max,
-        math.radians(spec.turn_acceleration_max_deg_s2),
-    )
-    problem = Problem(
-        spec.kind,
-        math.radians(spec.heading_change_deg),
-        spec.depth_band,
-        spec.depth_change,
-        spec.intervals,
-        limits,
-        duration=spec.duration,
-        seabed_depth=spec.seabed_depth,
-        hills=tuple(tuple(h) for h in spec.hills),
-        altitude=spec.altitude,
-        clearance=spec.clearance,
-        payout_max=spec.payout_max,
-        length_bounds=(spec.length_min, spec.length_max),
-        optimize_speed=spec.optimize_speed,
-        corridor_x=spec.corridor_x,
-    )
-    return spec, problem
+    settings = {
+        "intervals": spec.intervals,
+        "limits": ShipLimits(
+            spec.speed_min_knots * KNOT,
+            spec.speed_max_knots * KNOT,
+            math.radians(spec.turn_rate_max_deg_s),
+            spec.acceleration_max,
+            math.radians(spec.turn_acceleration_max_deg_s2),
+        ),
+        "heading_change": math.radians(spec.heading_change_deg),
+        "hills": tuple(tuple(h) for h in spec.hills),
+        "length_bounds": (spec.length_min, spec.length_max),
+    }
+    settings |= spec.model_dump(exclude=set(settings) | {"scenario", "kind"})
+    kind = KINDS[spec.kind]
+    names = {f.name for f in dataclasses.fields(kind)}
+    return spec, kind(**{k: v for k, v in settings.items() if k in names})
 
 
-def _body_depth_index(system: System) -> int:
-    lay = system.layout
-    return lay.body_slice.start + 2 if lay.is_rigid else 3 * lay.n_free_nodes - 1
+def _trapezoid(y, rate, h):
+    """y_{k+1} - y_k - h/2 (rate_k + rate_{k+1}) along the nodes (columns)."""
+    return y[:, 1:] - y[:, :-1] - h / 2 * (rate[:, :-1] + rate[:, 1:])
+
+
+def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription:
+    """The NLP of `problem` from the steady straight tow at the scenario's start speed
+    (docs/model.md §10.3): unknowns, Newmark dynamics, ship kinematics, limits, the kind's
+    own bounds, constraints and objective (stored as nlp.f), node 0 fixed to the start."""
+    N, n, lim = problem.intervals, system.nq, problem.limits
+    U0 = float(np.linalg.norm(start_velocity(system.scenario)))
+    steady = solve_steady(system, [U0, 0.0, 0.0], p=p)
+    i_len = system.parameter_index("cable.sections.0.length")
+    iz = system.layout.body_depth_index
+
+    x = DecisionVector(N + 1)  # the order of x: T, q, v, a, ship, controls, W, winch
+    duration, guess = _warm_start(system, problem, steady, U0, p)
+    x.scalar("T", 10.0, 20000.0, guess=duration)
+    for name in "qva":
+        x.nodal(name, n, name.upper())
+    x.nodal("ship", 3)
+    x.nodal("controls", 2)
+    x.nodal("tow_acceleration", 2)
+    x.nodal("winch", 2)
+    for name, values in guess.items():
+        x.guess(name, values)
+    x.guess("winch", [p[i_len], 0.0])
+    nlp = Transcription(x, N, U0, steady.q[iz], p[i_len], iz)
+
+    # dynamics: R = 0 at nodes 1..N (node 0 is the steady state), Newmark between nodes
+    T, h, Q, V, A, S, C, W, L = (nlp.T, nlp.h, nlp.q, nlp.v, nlp.a, *x.symbols.values())[:2] + (
+        nlp.q,
+        nlp.v,
+        nlp.a,
+        nlp.ship,
+        nlp.controls,
+        nlp.tow_acceleration,
+        nlp.winch,
+    )
+    U, r, psi = C[0, :], C[1, :], S[2, :]
+    zero = ca.MX.zeros(1, N + 1)
+    vel = ca.vertcat(U * ca.cos(psi), U * ca.sin(psi))  # tow point, horizontal [m/s]
+    tow = ca.vertcat(S[:2, :], zero, vel, zero, W, zero)
+    P = ca.vertcat(
+        ca.repmat(ca.DM(p[:i_len]), 1, N + 1), L[0, :], ca.repmat(ca.DM(p[i_len + 1 :]), 1, N + 1)
+    )
+    nlp.subject_to(system.residual_sx.map(N + 1)(Q, V, A, tow, P)[:, 1:])
+    nm = Newmark()
+    q1, v1 = newmark_update(Q[:, :-1], V[:, :-1], A[:, :-1], A[:, 1:], h, nm.beta, nm.gamma)
+    nlp.subject_to(Q[:, 1:] - q1)
+    nlp.subject_to(V[:, 1:] - v1)
+    nlp.subject_to(_trapezoid(S, ca.vertcat(vel, r), h))  # ship X, Y, heading
+    for row in range(2):  # the tow point's velocity and acceleration: Newmark, like the cable
+        _, w1 = newmark_update(0.0, vel[row, :-1], W[row, :-1], W[row, 1:], h, nm.beta, nm.gamma)
+        nlp.subject_to(vel[row, 1:] - w1)
+    nlp.subject_to(_trapezoid(L[0, :], L[1, :], h))  # top-section length
+
+    # the ship's limits, then the kind's, then the start
+    nlp.subject_to((C[0, 1:] - C[0, :-1]) / h, -lim.acceleration_max, lim.acceleration_max)
+    nlp.subject_to((C[1, 1:] - C[1, :-1]) / h, -lim.turn_acceleration_max, lim.turn_acceleration_max)
+    x.bound("controls", lim.speed_min, lim.speed_max, row=0)
+    x.bound("controls", -lim.turn_rate_max, lim.turn_rate_max, row=1)
+    x.fix("winch", [p[i_len], 0.0])  # constant unless the kind frees it
+    for row in (system.layout.euler_indices or ())[:2]:  # roll, pitch: off the singularity
+        x.bound("q", -PITCH_LIMIT, PITCH_LIMIT, row=row)
+    problem.bound(nlp)
+    problem.constrain(nlp)
+    nlp.f = problem.objective(nlp)
+    x.fix("q", steady.q, node=0)
+    x.fix("v", system.translation_velocity([U0, 0.0, 0.0]), node=0)
+    x.fix("a", 0.0, node=0)
+    x.fix("ship", 0.0, node=0)
+    x.fix("controls", [U0, 0.0], node=0)
+    x.fix("tow_acceleration", 0.0, node=0)
+    x.fix("winch", [p[i_len], 0.0], node=0)
+    return nlp
 
 
 def optimize(
     system: System,
     problem: Problem,
+    *,
     p: np.ndarray | None = None,
     print_level: int = 0,
     max_iter: int = 300,
+    throw: bool = True,
 ) -> OCPResult:
-    """Solve the problem from the steady straight tow at the scenario's initial speed."""
+    """Solve `problem` with IPOPT (docs/model.md §10.3). A solve IPOPT does not report as
+    successful raises OptimizationError carrying the result, or with throw=False returns it
+    (status NOT_SOLVED). p: parameters (default the scenario's)."""
     p = system.parameters if p is None else np.asarray(p, float)
-    N, n, lim = problem.intervals, system.nq, problem.limits
-    U0 = float(np.linalg.norm(system.scenario.initial_tow_velocity))
-    steady = solve_steady(system, [U0, 0.0, 0.0], p=p, raise_on_failure=True)
-    iz = _body_depth_index(system)
-    z0 = steady.q[iz]
-
-    # --- warm start: simulate a feasible manoeuvre on the same grid ----------------------
-    guess_T, ship_guess, U_guess, r_guess, accel_guess, sim = _warm_start(
-        system, problem, steady, U0, p
-    )
-
-    # --- NLP ---------------------------------------------------------------------------
-    T = ca.MX.sym("T")
-    Q, V, A = (ca.MX.sym(s, n, N + 1) for s in "QVA")
-    S = ca.MX.sym("ship", 3, N + 1)  # X, Y, psi
-    C = ca.MX.sym("controls", 2, N + 1)  # U, r
-    W = ca.MX.sym("tow_acceleration", 2, N + 1)  # horizontal, Newmark-consistent
-    Lw = ca.MX.sym("winch", 2, N + 1)  # top-section length [m], payout rate [m/s]
-    h = T / N
-    U, r, psi = C[0, :], C[1, :], S[2, :]
-    c, s = ca.cos(psi), ca.sin(psi)
-    zero = ca.MX.zeros(1, N + 1)
-    tow = ca.vertcat(S[0, :], S[1, :], zero, U * c, U * s, zero, W[0, :], W[1, :], zero)
-    F = system.residual_sx.map(N + 1)
-    i_len = system.parameter_index("cable.sections.0.length")
-    P = ca.vertcat(
-        ca.repmat(ca.DM(p[:i_len]), 1, N + 1), Lw[0, :], ca.repmat(ca.DM(p[i_len + 1 :]), 1, N + 1)
-    )
-    R = F(Q, V, A, tow, P)
-    g = [ca.vec(R[:, 1:])]  # node 0 is the steady state, consistent by construction
-    g.append(ca.vec(Q[:, 1:] - Q[:, :-1] - h * V[:, :-1] - h**2 / 4 * (A[:, :-1] + A[:, 1:])))
-    g.append(ca.vec(V[:, 1:] - V[:, :-1] - h / 2 * (A[:, :-1] + A[:, 1:])))
-    g.append(ca.vec(S[0, 1:] - S[0, :-1] - h / 2 * (U[:-1] * c[:-1] + U[1:] * c[1:])))
-    g.append(ca.vec(S[1, 1:] - S[1, :-1] - h / 2 * (U[:-1] * s[:-1] + U[1:] * s[1:])))
-    g.append(ca.vec(S[2, 1:] - S[2, :-1] - h / 2 * (r[:-1] + r[1:])))
-    for vel, acc in ((U * c, W[0, :]), (U * s, W[1, :])):  # tow point: Newmark, like the cable
-        g.append(ca.vec(vel[1:] - vel[:-1] - h / 2 * (acc[:-1] + acc[1:])))
-    g.append(ca.vec(Lw[0, 1:] - Lw[0, :-1] - h / 2 * (Lw[1, :-1] + Lw[1, 1:])))
-    lbg = [0.0] * sum(e.numel() for e in g)
-    ubg = list(lbg)
-    rate = [ca.vec(C[0, 1:] - C[0, :-1]) / h, ca.vec(C[1, 1:] - C[1, :-1]) / h]
-    g += rate
-    lbg += [-lim.acceleration_max] * N + [-lim.turn_acceleration_max] * N
-    ubg += [lim.acceleration_max] * N + [lim.turn_acceleration_max] * N
-    depth = Q[iz, :]
-    objective = T
-    if problem.kind == "winch":
-        seabed = problem.seabed(Q[iz - 2, :])  # under the body
-        miss = depth - (seabed - problem.altitude)
-        objective = h * ca.sumsqr(miss) + 10.0 * h * ca.sumsqr(Lw[1, :])
-        g += [ca.vec(seabed - depth)]
-        lbg += [problem.clearance] * (N + 1)
-        ubg += [np.inf] * (N + 1)
-    elif problem.kind in ("uturn", "corridor"):
-        g += [ca.vec(depth - z0), S[2, -1] - problem.heading_change]
-        lbg += [-problem.depth_band] * (N + 1) + [0.0]
-        ubg += [problem.depth_band] * (N + 1) + [0.0]
-        if problem.kind == "corridor":
-            g += [ca.vec(Q[iz - 2, :])]  # body X
-            lbg += [-np.inf] * (N + 1)
-            ubg += [problem.corridor_x] * (N + 1)
-    elif problem.kind == "depth":
-        g += [depth[-1] - z0 - problem.depth_change]
-        lbg += [0.0]
-        ubg += [0.0]
-    elif problem.kind != "replay":
-        raise ValueError(
-            f"problem kind must be uturn, depth, winch or replay, not {problem.kind!r}"
-        )
-    x = ca.vertcat(T, ca.vec(Q), ca.vec(V), ca.vec(A), ca.vec(S), ca.vec(C), ca.vec(W), ca.vec(Lw))
-    nx = x.numel()
-    lbx, ubx = np.full(nx, -np.inf), np.full(nx, np.inf)
-
-    def fix(block_start, values):  # the first column (node 0) of a block
-        lbx[block_start : block_start + len(values)] = values
-        ubx[block_start : block_start + len(values)] = values
-
-    sizes = {"T": 1, "Q": n, "V": n, "A": n, "S": 3, "C": 2, "W": 2, "L": 2}  # rows per node
-    starts = np.cumsum([0] + [1] + [r * (N + 1) for r in list(sizes.values())[1:]])
-    offs = dict(zip(sizes, starts[:-1].tolist(), strict=True))  # where each block starts in x
-    lbx[0], ubx[0] = 10.0, 20000.0
-    fix(offs["Q"], steady.q)
-    if system.layout.is_rigid:  # keep the Euler-angle body away from its singularity
-        for row, limit in ((n - 3, PITCH_LIMIT), (n - 2, PITCH_LIMIT)):  # roll, pitch
-            idx = offs["Q"] + n * np.arange(1, N + 1) + row
-            lbx[idx], ubx[idx] = -limit, limit
-    fix(offs["V"], system.translation_velocity([U0, 0, 0]))
-    fix(offs["A"], np.zeros(n))
-    fix(offs["S"], [0.0, 0.0, 0.0])
-    fix(offs["W"], [0.0, 0.0])
-    c0 = offs["C"]
-    lbx[c0 : c0 + 2 * (N + 1) : 2] = lim.speed_min
-    ubx[c0 : c0 + 2 * (N + 1) : 2] = lim.speed_max
-    lbx[c0 + 1 : c0 + 2 * (N + 1) : 2] = -lim.turn_rate_max
-    ubx[c0 + 1 : c0 + 2 * (N + 1) : 2] = lim.turn_rate_max
-    lbx[c0], ubx[c0] = U0, U0  # the run starts at the steady tow
-    lbx[c0 + 1], ubx[c0 + 1] = 0.0, 0.0
-    if problem.kind == "depth":  # by speed alone
-        lbx[c0 + 1 : c0 + 2 * (N + 1) : 2] = 0.0
-        ubx[c0 + 1 : c0 + 2 * (N + 1) : 2] = 0.0
-    if problem.kind == "replay":
-        lbx[0] = ubx[0] = problem.duration
-        lbx[c0 : c0 + 2 * (N + 1)] = ubx[c0 : c0 + 2 * (N + 1)] = np.ravel(problem.controls)
-    w0, length0 = offs["L"], p[i_len]
-    if problem.kind == "winch":
-        lbx[0] = ubx[0] = problem.duration
-        lbx[c0 + 1 : c0 + 2 * (N + 1) : 2] = ubx[c0 + 1 : c0 + 2 * (N + 1) : 2] = 0.0
-        if not problem.optimize_speed:
-            lbx[c0 : c0 + 2 * (N + 1) : 2] = ubx[c0 : c0 + 2 * (N + 1) : 2] = U0
-        lbx[w0 : w0 + 2 * (N + 1) : 2], ubx[w0 : w0 + 2 * (N + 1) : 2] = problem.length_bounds
-        lbx[w0 + 1 : w0 + 2 * (N + 1) : 2] = -problem.payout_max
-        ubx[w0 + 1 : w0 + 2 * (N + 1) : 2] = problem.payout_max
-    else:
-        lbx[w0 : w0 + 2 * (N + 1) : 2] = ubx[w0 : w0 + 2 * (N + 1) : 2] = length0
-        lbx[w0 + 1 : w0 + 2 * (N + 1) : 2] = ubx[w0 + 1 : w0 + 2 * (N + 1) : 2] = 0.0
-    lbx[w0], ubx[w0] = length0, length0  # the run starts at the steady tow
-    lbx[w0 + 1], ubx[w0 + 1] = 0.0, 0.0
-    winch0 = np.column_stack([np.full(N + 1, length0), np.zeros(N + 1)]).ravel()
-    x0 = np.concatenate(
-        [
-            [guess_T],
-            sim.q.T.ravel(order="F"),
-            sim.v.T.ravel(order="F"),
-            sim.a.T.ravel(order="F"),
-            ship_guess.T.ravel(order="F"),
-            np.vstack([U_guess, r_guess]).ravel(order="F"),
-            accel_guess.T.ravel(order="F"),
-            winch0,
-        ]
-    )
+    nlp = transcribe(system, problem, p)
+    x = nlp.x
     options = {
         "ipopt.print_level": print_level,
         "print_time": False,
@@ -315,85 +488,63 @@ def optimize(
         "ipopt.max_iter": max_iter,
         "ipopt.tol": 1e-8,
     }
-    solver = ca.nlpsol("ship_ocp", "ipopt", {"x": x, "f": objective, "g": ca.vertcat(*g)}, options)
+    solver = ca.nlpsol("ship_ocp", "ipopt", {"x": x.x, "f": nlp.f, "g": ca.vertcat(*nlp.g)}, options)
     t0 = time.perf_counter()
-    sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=np.array(lbg), ubg=np.array(ubg))
+    sol = solver(x0=x.x0, lbx=x.lbx, ubx=x.ubx, lbg=np.array(nlp.lbg), ubg=np.array(nlp.ubg))
     wall = time.perf_counter() - t0
     stats = solver.stats()
-    xs = np.array(sol["x"]).ravel()
-
-    def block(name, rows):
-        start = offs[name]
-        return xs[start : start + rows * (N + 1)].reshape(N + 1, rows)
-
-    Tf = float(xs[0])
-    q = block("Q", n)
-    controls = block("C", 2)
+    ipopt_status, iterations = str(stats.get("return_status")), int(stats.get("iter_count", 0))
+    s = x.unpack(sol["x"])
     return OCPResult(
-        time=np.linspace(0.0, Tf, N + 1),
-        q=q,
-        v=block("V", n),
-        a=block("A", n),
-        ship=block("S", 3),
-        speed=controls[:, 0],
-        turn_rate=controls[:, 1],
-        tow_acceleration=block("W", 2),
-        cable_length=block("L", 2)[:, 0],
-        payout_rate=block("L", 2)[:, 1],
-        body_depth=q[:, iz],
-        final_time=Tf,
-        status=str(stats.get("return_status")),
-        iterations=int(stats.get("iter_count", 0)),
+        time=np.linspace(0.0, s["T"], problem.intervals + 1),
+        q=s["q"],
+        v=s["v"],
+        a=s["a"],
+        ship=s["ship"],
+        speed=s["controls"][:, 0],
+        turn_rate=s["controls"][:, 1],
+        tow_acceleration=s["tow_acceleration"],
+        cable_length=s["winch"][:, 0],
+        payout_rate=s["winch"][:, 1],
+        body_depth=s["q"][:, nlp.depth_index],
+        final_time=s["T"],
+        objective=float(sol["f"]),
+        status=Status.SUCCESS if stats.get("success") else Status.NOT_SOLVED,
+        message=f"IPOPT: {ipopt_status} after {iterations} iterations",
+        ipopt_status=ipopt_status,
+        iterations=iterations,
         wall_time=wall,
-        n_variables=nx,
-        n_constraints=len(lbg),
-        success=bool(stats.get("success")),
-    )
+        n_variables=x.size,
+        n_constraints=len(nlp.lbg),
+    ).returned(throw)
 
 
-def _warm_start(system, problem, steady, U0, p):
-    """A simulation of a feasible manoeuvre on the transcription's grid: a gentle turn at
-    the initial speed (uturn), or a speed change (depth)."""
-    N, lim = problem.intervals, problem.limits
-    if problem.kind == "replay":
-        T = problem.duration
-        path = _controls_path(problem.controls, T)
-    elif problem.kind == "winch":  # straight on at constant length
-        T = problem.duration
-        path = legs_path([Leg(1e6)], U0, 0.0, 30.0)
-    elif problem.kind in ("uturn", "corridor"):
-        rate = 0.5 * lim.turn_rate_max
-        T = problem.heading_change / rate + 60.0
-        radius = U0 / rate
-        path = legs_path(
-            [Leg(U0 * 30.0), Leg(radius * problem.heading_change, radius, 1)], U0, 0.0, 30.0
-        )
-    else:
-        target = lim.speed_min if problem.depth_change > 0 else lim.speed_max
-        T = abs(target - U0) / (0.5 * lim.acceleration_max) + 120.0
-        path = legs_path(
-            [Leg(1e6)],
-            U0,
-            0.0,
-            abs(target - U0) / (0.5 * lim.acceleration_max),
-            speed_changes=((0.0, target),),
-        )
-    sim = Simulator(system, path, Newmark(), 1, p=p)
+def _warm_start(system, problem, steady: SteadyResult, U0, p):
+    """(duration [s], guesses by block [N+1, rows]): the kind's feasible manoeuvre simulated
+    on the transcription's grid from the steady tow."""
+    T, path = problem.warm_start(U0)
+    N = problem.intervals
+    sim = Simulator(system, path, integrator=Newmark(), output_every=1, p=p)
     initial = (steady.q, system.translation_velocity([U0, 0, 0]), np.zeros(system.nq))
     run = sim.run(T, T / N, initial=initial)
     states = np.array([np.concatenate(path.state(t)) for t in run.time])
     heading = np.unwrap(np.arctan2(states[:, 4], states[:, 3]))
-    speed = np.linalg.norm(states[:, 3:5], axis=1)
-    turn = np.gradient(heading, run.time)
-    ship = np.column_stack([states[:, 0], states[:, 1], heading])
-    return T, ship, speed, turn, states[:, 6:8], run
+    controls = np.column_stack(
+        [np.linalg.norm(states[:, 3:5], axis=1), np.gradient(heading, run.time)]
+    )
+    return T, {
+        "q": run.q,
+        "v": run.v,
+        "a": run.a,
+        "ship": np.column_stack([states[:, 0], states[:, 1], heading]),
+        "controls": controls,
+        "tow_acceleration": states[:, 6:8],
+    }
 
 
 def _controls_path(controls, T):
     """The ship path of piecewise-linear speed and turn-rate controls on a uniform grid,
     integrated finely (for warm starts and replays)."""
-    from .towpath import track_path
-
     n = len(controls) - 1
     fine = np.linspace(0.0, T, 20 * n + 1)
     grid = np.linspace(0.0, T, n + 1)
@@ -410,7 +561,7 @@ def _controls_path(controls, T):
 
 
 def tow_states(result: OCPResult) -> np.ndarray:
-    """The optimizer's tow point state (x, v, a) [N+1, 9] at its nodes."""
+    """The optimizer's tow point state (x [m], v [m/s], a [m/s^2], global) [N+1, 9]."""
     U, psi = result.speed, result.ship[:, 2]
     zero = np.zeros_like(U)
     return np.column_stack(
@@ -427,12 +578,13 @@ def tow_states(result: OCPResult) -> np.ndarray:
     )
 
 
-def resimulate(system: System, result: OCPResult, p: np.ndarray | None = None):
-    """Run the time integrator with the optimized tow point (its nodal states, interpolated
-    linearly in between) from the same steady start, on the optimizer's grid; with the
-    Newmark-consistent transcription the two agree to the solvers' tolerances."""
+def resimulate(system: System, result: OCPResult, *, p: np.ndarray | None = None):
+    """The time integrator (Newmark, one step per interval) from the optimizer's node 0,
+    driven by its tow point states (interpolated linearly between nodes) and, for the
+    winch, its top-section length; agrees with the optimizer to the solvers' tolerances
+    (docs/model.md §10.6)."""
     path = sampled_path(result.time, tow_states(result))
-    sim = Simulator(system, path, Newmark(), 1, p=p)
+    sim = Simulator(system, path, integrator=Newmark(), output_every=1, p=p)
     initial = (result.q[0], result.v[0], result.a[0])
     schedule = None
     if np.ptp(result.cable_length) > 0:  # the winch: the top section's length in time

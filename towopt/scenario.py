@@ -105,7 +105,7 @@ class Cable(_Model):
 
 
 class Coefficients(_Model):
-    """Quasi-steady hydrodynamic coefficients of the rigid body (MODEL.md 3), per rad."""
+    """Quasi-steady hydrodynamic coefficients of the rigid body (docs/model.md §3), per rad."""
 
     CD0: NonNegative = 0.0
     CDa2: NonNegative = 0.0
@@ -124,9 +124,9 @@ class Coefficients(_Model):
 
 
 # The paper's body (Table 2: mass, inertia, offsets). The paper does not publish its body
-# coefficients, and its 6.25 m^3 cannot be the displaced volume (MODEL.md 3). The volume, the
+# coefficients, and its 6.25 m^3 cannot be the displaced volume (docs/model.md §3). The volume, the
 # drag CD0 (S = 1 m^2) and the normal-force offset CZ0 are calibrated by least squares to the
-# nine steady depths and body tensions of MODEL.md 9 (studies/paper/run_paper.py, IPOPT on
+# nine steady depths and body tensions of docs/model.md §9 (studies/paper/run_paper.py, IPOPT on
 # the steady equations, sigma 2 m / 200 N): "paper" with the component drag-speed
 # convention (which reproduces the paper's depths within +-16 m), "paper-total" with the
 # total-speed convention (whose cable is too draggy: CD0 falls to its 0.01 bound and the

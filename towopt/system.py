@@ -1,6 +1,6 @@
 """System assembly: cable elements, ends and tow point into named CasADi Functions.
 
-The one place where the laws of `cable.py` and `body.py` are assembled (MODEL.md 2.6, 4).
+The one place where the laws of `cable.py` and `body.py` are assembled (docs/model.md §2.6, §4).
 Generalized coordinates q = [free cable nodes (3 each, global, m); body coordinates], where
 node 0 is the ship's tow point (prescribed) and the lowest node is, by body type:
   rigid, pinned      the tow point on the body, x = Xb + T(h)^T r_T (not in q)

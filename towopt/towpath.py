@@ -1,4 +1,4 @@
-"""The ship's tow point as a prescribed moving boundary (MODEL.md 5).
+"""The ship's tow point as a prescribed moving boundary (docs/model.md §5).
 
 Every path is a CasADi Function t [s] -> (x [m], v [m/s], a [m/s^2]), global frame, built from
 closed-form expressions (so it can be differentiated, and exported as C). Analytic paths

@@ -13,11 +13,8 @@ from pathlib import Path
 from bench_steady import scaled
 from timing import machine, median_time
 
-from towopt import build_system, load_scenario
+from towopt import Newmark, Simulator, build_system, build_tow_path, load_scenario
 from towopt.compile import SX_CODEGEN_ELEMENTS
-from towopt.integrators import Newmark
-from towopt.simulate import Simulator
-from towopt.towpath import build_tow_path
 
 HERE = Path(__file__).parent
 UTURN = HERE.parents[1] / "scenarios/paper/cable460_uturn_15kn.toml"

@@ -11,10 +11,8 @@ import numpy as np
 from bench_steady import scaled
 from timing import machine, median_time
 
-from towopt import build_system, load_scenario
+from towopt import Simulator, build_system, build_tow_path, load_scenario
 from towopt.integrators import Newmark, newton_solver, step_residual
-from towopt.simulate import Simulator
-from towopt.towpath import build_tow_path
 
 HERE = Path(__file__).parent
 UTURN = HERE.parents[1] / "scenarios/paper/cable460_uturn_15kn.toml"

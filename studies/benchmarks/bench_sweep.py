@@ -11,8 +11,15 @@ from pathlib import Path
 
 from timing import machine, median_time
 
-from towopt import KNOT, SteadySolver, build_system, load_scenario, solve_steady
-from towopt.sweep import load_sweep, run_sweep
+from towopt import (
+    KNOT,
+    SteadySolver,
+    build_system,
+    load_scenario,
+    load_sweep,
+    run_sweep,
+    solve_steady,
+)
 
 HERE = Path(__file__).parent
 BASE = (HERE.parents[1] / "scenarios/paper/cable460_straight.toml").resolve()

@@ -15,8 +15,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from towopt import KNOT, build_system, load_scenario  # noqa: E402
-from towopt.linearize import linearize  # noqa: E402
+from towopt import (  # noqa: E402
+    KNOT,
+    build_system,
+    linearize,  # noqa: E402
+    load_scenario,
+)
 from towopt.ocp import Problem, optimize, resimulate, tow_states  # noqa: E402
 from towopt.results import observe_samples  # noqa: E402
 from towopt.towpath import sampled_path  # noqa: E402

@@ -10,8 +10,13 @@ from pathlib import Path
 
 import numpy as np
 
-from towopt import SimulationError, build_system, parse_scenario, simulate
-from towopt.steady import solve_steady, solve_steady_turn
+from towopt import (
+    build_system,
+    parse_scenario,
+    simulate,
+    solve_steady,
+    solve_steady_turn,
+)
 
 HERE = Path(__file__).parent
 
@@ -46,21 +51,21 @@ def run_case(length, elements, knots, current, radius, body, duration=20.0, dt=0
     'turn' and for 'run' ('completed' | 'stopped with message')."""
     out = {}
     system = build_system(scenario(length, elements, knots, current, radius, body))
-    res = solve_steady(system)
+    res = solve_steady(system, throw=False)
     out["steady"] = _steady(res)
-    if res.converged:
-        out["turn"] = _steady(solve_steady_turn(system, radius, straight=res))
-        try:
-            run = simulate(system, duration=duration, dt=dt, backend="vm")
+    if res.ok:
+        out["turn"] = _steady(solve_steady_turn(system, radius, straight=res, throw=False))
+        run = simulate(system, duration=duration, dt=dt, backend="vm", throw=False)
+        if run.ok:
             ok = np.all(np.isfinite(run.nodes)) and np.all(run.tension >= 0)
             out["run"] = "completed" if ok else "DEFECT: NaN or negative tension"
-        except SimulationError as exc:
-            out["run"] = "stopped with message" if str(exc) else "DEFECT: silent stop"
+        else:
+            out["run"] = "stopped with message" if run.message else "DEFECT: silent stop"
     return out
 
 
 def _steady(res):
-    if res.converged:
+    if res.ok:
         ok = np.all(np.isfinite(res.nodes)) and np.all(res.tension >= 0)
         return "converged" if ok else "DEFECT: non-finite converged state"
     return "failed with message" if res.message else "DEFECT: failed silently"

@@ -23,9 +23,14 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, str(Path(__file__).parent))
 from translate import moordyn_input, peer_scenario_data  # noqa: E402
 
-from towopt import KNOT, build_system, parse_scenario, solve_steady  # noqa: E402
-from towopt.integrators import Newmark  # noqa: E402
-from towopt.simulate import Simulator  # noqa: E402
+from towopt import (  # noqa: E402
+    KNOT,
+    Newmark,  # noqa: E402
+    Simulator,  # noqa: E402
+    build_system,
+    parse_scenario,
+    solve_steady,
+)
 from towopt.system import section_element, section_parameters  # noqa: E402
 from towopt.towpath import Leg, build_tow_path, legs_path  # noqa: E402
 
@@ -207,7 +212,13 @@ def accuracy_and_speed(lines):
     # towopt, compiled backend
     to_rows, ref = [], None
     for dt in (0.025, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0):
-        sim = Simulator(system, path, integrator=Newmark(), output_every=max(1, int(round(10.0 / dt))), backend="compiled")
+        sim = Simulator(
+            system,
+            path,
+            integrator=Newmark(),
+            output_every=max(1, int(round(10.0 / dt))),
+            backend="compiled",
+        )
         start = sim.initial_state()  # the steady tow: like MoorDyn's spin-up, not timed
         t0 = time.perf_counter()
         try:
