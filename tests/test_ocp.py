@@ -6,8 +6,21 @@ import math
 import numpy as np
 import pytest
 
-from towopt import build_system, load_scenario
-from towopt.ocp import Problem, ShipLimits, optimize, resimulate
+from towopt import KNOT, build_system, load_scenario
+from towopt.errors import OptimizationError, Status
+from towopt.ocp import (
+    Corridor,
+    DecisionVector,
+    DepthChange,
+    Replay,
+    ShipLimits,
+    UTurn,
+    Winch,
+    load_problem,
+    optimize,
+    resimulate,
+)
+from towopt.towpath import start_velocity
 
 SHORT = "scenarios/paper/cable125_straight.toml"
 
@@ -19,11 +32,11 @@ def system():
 
 def _replay(system, n, T=120.0):
     t = np.linspace(0.0, T, n + 1)
-    U0 = float(np.linalg.norm(system.scenario.initial_tow_velocity))
+    U0 = float(np.linalg.norm(start_velocity(system.scenario)))
     r = np.radians(0.5) * np.clip(t / 30.0, 0.0, 1.0)
     controls = np.column_stack([np.full(n + 1, U0), r])
-    res = optimize(system, Problem(kind="replay", intervals=n, controls=controls, duration=T))
-    assert res.success, res.status
+    res = optimize(system, Replay(intervals=n, controls=controls, duration=T))
+    assert res.ok, res.message
     return res, resimulate(system, res)
 
 
@@ -42,8 +55,8 @@ def test_fastest_uturn_converges_and_gets_faster_when_the_turn_rate_bound_is_rel
     times = []
     for rate in (0.8, 1.2):
         limits = ShipLimits(turn_rate_max=math.radians(rate))
-        res = optimize(system, Problem(kind="uturn", intervals=24, depth_band=2.0, limits=limits))
-        assert res.success, res.status
+        res = optimize(system, UTurn(intervals=24, depth_band=2.0, limits=limits))
+        assert res.ok, res.message
         assert res.ship[-1, 2] == pytest.approx(math.pi, abs=1e-6)
         assert np.all(np.abs(res.body_depth - res.body_depth[0]) <= 2.0 + 1e-6)
         assert np.abs(res.turn_rate).max() <= math.radians(rate) + 1e-8
@@ -54,15 +67,14 @@ def test_fastest_uturn_converges_and_gets_faster_when_the_turn_rate_bound_is_rel
 
 
 def test_fastest_depth_change_by_speed_alone(system):
-    res = optimize(system, Problem(kind="depth", depth_change=8.0, intervals=24))
-    assert res.success, res.status
+    res = optimize(system, DepthChange(depth_change=8.0, intervals=24))
+    assert res.ok, res.message
     assert res.body_depth[-1] - res.body_depth[0] == pytest.approx(8.0, abs=1e-6)
     assert np.all(res.turn_rate == 0) and res.speed[-1] < res.speed[0]  # slow down to sink
 
 
 def test_winch_follows_the_seabed_within_its_limits_and_replays_exactly(system):
-    problem = Problem(
-        kind="winch",
+    problem = Winch(
         intervals=60,
         duration=240.0,
         seabed_depth=200.0,
@@ -73,8 +85,9 @@ def test_winch_follows_the_seabed_within_its_limits_and_replays_exactly(system):
         length_bounds=(30.0, 400.0),
     )
     res = optimize(system, problem)
-    assert res.success, res.status
-    seabed = np.array([problem.seabed(float(x)) for x in res.q[:, -4]])  # under the body
+    assert res.ok, res.message
+    ix = system.layout.body_position_index  # body X (CG)
+    seabed = np.array([problem.seabed(float(x)) for x in res.q[:, ix]])  # under the body
     assert np.all(seabed - res.body_depth >= 25.0 - 1e-6)  # clearance kept
     assert np.abs(res.payout_rate).max() <= 0.8 + 1e-8 and res.cable_length.min() >= 30.0 - 1e-8
     assert np.ptp(res.cable_length) > 5.0  # the winch works: hauls in over the hill
@@ -84,14 +97,51 @@ def test_winch_follows_the_seabed_within_its_limits_and_replays_exactly(system):
 
 
 def test_turn_within_a_corridor_slows_the_ship_to_keep_the_body_inside(system):
-    free = optimize(system, Problem(kind="uturn", intervals=24, depth_band=40.0))
-    limit = free.q[:, -6].max() - 80.0  # the body overshot to here turning freely
-    inside = optimize(
-        system, Problem(kind="corridor", intervals=24, depth_band=40.0, corridor_x=limit)
-    )
-    assert inside.success, inside.status
-    assert inside.q[:, -6].max() <= limit + 1e-6  # body X (CG) within the corridor
+    ix = system.layout.body_position_index  # body X (CG)
+    free = optimize(system, UTurn(intervals=24, depth_band=40.0))
+    limit = free.q[:, ix].max() - 80.0  # the body overshot to here turning freely
+    inside = optimize(system, Corridor(intervals=24, depth_band=40.0, corridor_x=limit))
+    assert inside.ok, inside.message
+    assert inside.q[:, ix].max() <= limit + 1e-6  # body X (CG) within the corridor
     assert inside.speed.min() < free.speed.min() - 0.5  # by slowing down: a tighter turn
     assert inside.final_time == pytest.approx(
         free.final_time, rel=1e-3
     )  # the turn rate still limits
+
+
+def test_a_solve_ipopt_does_not_finish_raises_or_returns_its_result(system):
+    problem = UTurn(intervals=24, depth_band=2.0)
+    with pytest.raises(OptimizationError, match="Maximum_Iterations_Exceeded") as caught:
+        optimize(system, problem, max_iter=2)
+    res = caught.value.result
+    assert res.status is Status.NOT_SOLVED and not res.ok and res.iterations == 2
+    assert res.ipopt_status == "Maximum_Iterations_Exceeded"
+    assert optimize(system, problem, max_iter=2, throw=False).message == res.message
+
+
+def test_decision_vector_keeps_blocks_in_order_node_by_node():
+    x = DecisionVector(3)
+    x.scalar("T", 10.0, 20.0, guess=15.0)
+    x.nodal("u", 2)
+    x.bound("u", -1.0, 1.0, row=1)
+    x.fix("u", [5.0, 6.0], node=0)
+    x.guess("u", [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
+    assert x.size == 7 and x.x.numel() == 7
+    np.testing.assert_array_equal(x.lbx, [10, 5, 6, -np.inf, -1, -np.inf, -1])
+    np.testing.assert_array_equal(x.ubx, [20, 5, 6, np.inf, 1, np.inf, 1])
+    np.testing.assert_array_equal(x.x0, [15, 1, 2, 3, 4, 5, 6])
+    parts = x.unpack(x.x0)
+    assert parts["T"] == 15.0
+    np.testing.assert_array_equal(parts["u"], [[1, 2], [3, 4], [5, 6]])
+
+
+def test_problem_files_load_as_their_kinds():
+    kinds = {"corridor_turn": Corridor, "fastest_dive": DepthChange}
+    kinds |= {"fastest_uturn": UTurn, "terrain_following": Winch}
+    for stem, kind in kinds.items():
+        spec, problem = load_problem(f"scenarios/optimization/{stem}.toml")
+        assert type(problem) is kind and problem.kind == spec.kind
+    _, winch = load_problem("scenarios/optimization/terrain_following.toml")
+    assert winch.length_bounds == (100.0, 800.0) and winch.hills == ((1800.0, 80.0, 400.0),)
+    _, turn = load_problem("scenarios/optimization/fastest_uturn.toml")
+    assert turn.heading_change == pytest.approx(math.pi) and turn.limits.speed_min == 4.0 * KNOT

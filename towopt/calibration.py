@@ -104,15 +104,15 @@ def calibrate(
         "ipopt.tol": 1e-9,
         "ipopt.max_iter": 300,
     }
-    solver = ca.nlpsol("calibration", "ipopt", nlp, options)
+    nlp_solver = ca.nlpsol("calibration", "ipopt", nlp, options)
     lower = np.concatenate(
         [[parameters[n][1] for n in names]] + [np.full(v.size, -np.inf) for v in x0_parts]
     )
     upper = np.concatenate(
         [[parameters[n][2] for n in names]] + [np.full(v.size, np.inf) for v in x0_parts]
     )
-    sol = solver(x0=np.concatenate([theta0, *x0_parts]), lbx=lower, ubx=upper, lbg=0, ubg=0)
-    stats = solver.stats()
+    sol = nlp_solver(x0=np.concatenate([theta0, *x0_parts]), lbx=lower, ubx=upper, lbg=0, ubg=0)
+    stats = nlp_solver.stats()
     xs = np.array(sol["x"]).ravel()
     fitted = xs[: len(names)]
     y = np.array(ca.Function("y", [x], [ca.vertcat(*outputs)])(xs)).reshape(-1, 2)

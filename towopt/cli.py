@@ -231,6 +231,7 @@ def _cmd_design(args) -> int:
         max_tension=args.max_tension,
     )
     res = result.steady
+    assert res is not None  # a successful design has its steady state
     if args.json:
         data = res.to_dict()
         data[result.variable] = result.value

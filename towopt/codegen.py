@@ -12,13 +12,12 @@ import subprocess
 from pathlib import Path
 
 import casadi as ca
-import numpy as np
 
 from .body import PITCH_LIMIT
 from .compile import expand_for, find_compiler
 from .errors import CompilerError
-from .integrators import ACCEPT, STEP_TOLERANCE, integrator_from, step_function
-from .steady import solve_steady
+from .integrators import STEP_TOLERANCE, integrator_from, step_function
+from .simulate import steady_start
 from .system import System
 from .towpath import build_tow_path
 
@@ -49,13 +48,16 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
     tow_path = tow_path or build_tow_path(sc.tow, Path(sc.source or "."))
     integrator = integrator or integrator_from(sc.simulation)
     tolerance = STEP_TOLERANCE * system.force_scale()
-    x0, v0, _ = tow_path.state(0.0)
-    steady = solve_steady(system, v0, tow_point=x0)
-    q0, v_init = steady.q, system.translation_velocity(v0)
+    q0, v_init, a_init = steady_start(system, tow_path)
 
-    kw = {"tolerance": tolerance, "method": "fast_newton", "sx": expand_for(system)}
-    step = step_function(system, tow_path.function, integrator, name="towopt_model_step", **kw)
-    step_tow = step_function(system, None, integrator, name="towopt_model_step_tow", **kw)
+    sx = expand_for(system)
+    step, step_tow = (
+        step_function(system, path, integrator, tolerance, method="fast_newton", sx=sx, name=name)
+        for path, name in (
+            (tow_path.function, "towopt_model_step"),
+            (None, "towopt_model_step_tow"),
+        )
+    )
     q, v, a = (ca.MX.sym(s, system.nq) for s in "qva")
     tow, p = ca.MX.sym("tow", 9), ca.MX.sym("p", system.parameters.size)
     _, _, tension, _, position, euler = system.observe(q, v, a, tow, p)
@@ -84,14 +86,14 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
         f"#define TOWOPT_DT {settings.dt!r}\n#define TOWOPT_DURATION {settings.duration!r}\n",
         f"#define TOWOPT_OUTPUT_EVERY {settings.output_every}\n",
         f"#define TOWOPT_MAX_HALVINGS {settings.max_halvings}\n",
-        f"#define TOWOPT_ACCEPT_RESIDUAL {ACCEPT * tolerance!r} /* [N] */\n",
+        f"#define TOWOPT_ACCEPT_RESIDUAL {settings.accept_factor * tolerance!r} /* [N] */\n",
         f"#define TOWOPT_PITCH_INDEX {pitch_index}\n",
         f"#define TOWOPT_PITCH_LIMIT_RAD {PITCH_LIMIT!r}\n",
         f"#define TOWOPT_ALPHA_F {integrator.coefficients[1]!r}\n",
         f"#define TOWOPT_TOW_IW {tow_iw}\n#define TOWOPT_TOW_W {tow_w}\n",
         _array("TOWOPT_Q0", q0),
         _array("TOWOPT_V0", v_init),
-        _array("TOWOPT_A0", np.zeros(lay.nq)),
+        _array("TOWOPT_A0", a_init),
         _array("TOWOPT_P", system.parameters),
         "#endif\n",
     ]
@@ -103,11 +105,12 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
 
 def build_program(out_dir: str | Path, flags: str = "-O1") -> Path:
     """Run make in a generated folder; returns the path of the towopt_sim program."""
-    if find_compiler() is None:
+    cc = find_compiler()
+    if cc is None:
         raise CompilerError("no C compiler found (set CC, or install gcc)")
     if shutil.which("make") is None:
         raise CompilerError("make not found: build the generated files by hand (see Makefile)")
-    env = {**os.environ, "CC": find_compiler(), "CFLAGS": flags}
+    env = {**os.environ, "CC": cc, "CFLAGS": flags}
     run = subprocess.run(["make", "-C", str(out_dir)], capture_output=True, text=True, env=env)
     if run.returncode != 0:
         raise CompilerError(f"building {out_dir} failed:\n{run.stdout[-2000:]}{run.stderr[-2000:]}")

@@ -61,7 +61,8 @@ def compiled(functions: list[ca.Function], module: str = "towopt_model") -> dict
             "compiled backend; use backend='vm' instead"
         )
     source = generate_source(functions, module)
-    key = hashlib.sha256("\0".join([source, *FLAGS, ca.__version__]).encode()).hexdigest()[:20]
+    version = ca.__version__  # type: ignore[attr-defined]  # set at import; casadi.pyi omits it
+    key = hashlib.sha256("\0".join([source, *FLAGS, version]).encode()).hexdigest()[:20]
     folder = cache_dir() / key
     library = folder / f"{module}.so"
     if not library.exists():
@@ -77,5 +78,3 @@ def compiled(functions: list[ca.Function], module: str = "towopt_model") -> dict
                 raise CompilerError(f"compiling {module} failed: {run.stderr[-2000:]}")
             os.replace(out, library)  # atomic: concurrent compiles of one model are safe
     return {f.name(): ca.external(f.name(), str(library)) for f in functions}
-
-

@@ -8,16 +8,22 @@ by differentiation). Newmark is the case am = af = 0.
 """
 
 from dataclasses import dataclass
+from typing import TypeAlias
 
 import casadi as ca
 
+from .frames import Symbolic
+from .scenario import Simulation
 from .system import System
 
 STEP_TOLERANCE = 1e-9
 """A step's Newton converges when |R|_inf <= STEP_TOLERANCE x the system's force scale
 (`System.force_scale`: its wet weight plus 1e-6 EA per section) [N]."""
 ACCEPT = 100.0
-"""A step is accepted when its residual is within ACCEPT x the Newton tolerance."""
+"""Default acceptance: a step is accepted when its residual is within ACCEPT x the Newton
+tolerance ([simulation] accept_factor). Newton also stops on a step below 1e-14 (round-off),
+where double precision can leave the residual a little above the tolerance; every step
+accepted above the tolerance is counted in the result (docs/model.md §7.3)."""
 
 
 @dataclass(frozen=True)
@@ -48,14 +54,25 @@ class GeneralizedAlpha:
         return am, af, 0.25 * (1 - am + af) ** 2, 0.5 - am + af
 
 
-def integrator_from(settings) -> Newmark | GeneralizedAlpha:
+Integrator: TypeAlias = Newmark | GeneralizedAlpha
+
+
+def integrator_from(settings: Simulation) -> Integrator:
     """The integrator a scenario's [simulation] table asks for."""
     if settings.integrator == "generalized-alpha":
         return GeneralizedAlpha(settings.rho_inf)
     return Newmark(settings.beta, settings.gamma)
 
 
-def newmark_update(q0, v0, a0, a1, dt, beta, gamma):
+def newmark_update(
+    q0: Symbolic,
+    v0: Symbolic,
+    a0: Symbolic,
+    a1: Symbolic,
+    dt: Symbolic,
+    beta: float,
+    gamma: float,
+) -> tuple[Symbolic, Symbolic]:
     """(q1, v1) from the Newmark relations, for symbols or numbers."""
     q1 = q0 + dt * v0 + dt**2 * ((0.5 - beta) * a0 + beta * a1)
     v1 = v0 + dt * ((1 - gamma) * a0 + gamma * a1)
@@ -63,7 +80,7 @@ def newmark_update(q0, v0, a0, a1, dt, beta, gamma):
 
 
 def step_residual(
-    system: System, tow_path: ca.Function | None, integrator, sx: bool = True
+    system: System, tow_path: ca.Function | None, integrator: Integrator, sx: bool = True
 ) -> ca.Function:
     """The equation one step solves: g(a1, params) = R at the step's collocation point, a
     function of the unknown end acceleration a1 (SX). params = [q0; v0; a0; t0; dt; p] with
@@ -85,11 +102,17 @@ def step_residual(
     return ca.Function("step_residual", [a1, ca.vertcat(q0, v0, a0, when, dt, p)], [R])
 
 
-def newton_solver(g: ca.Function, tolerance: float, method: str = "newton", max_iter: int = 25):
+def newton_solver(
+    g: ca.Function, tolerance: float, method: str = "newton", max_iter: int = 25
+) -> ca.Function:
     """Rootfinder on g (a1, params). method "newton": CasADi's Newton with a sparse LU
     (csparse) in CasADi's virtual machine; "fast_newton": the same exact-Jacobian iteration
     with CasADi's sparse QR, exportable as C (it reports nothing on failure)."""
-    options = {"abstol": tolerance, "abstolStep": 1e-14, "max_iter": max_iter}
+    options: dict[str, float | str | bool] = {
+        "abstol": tolerance,
+        "abstolStep": 1e-14,
+        "max_iter": max_iter,
+    }
     if method == "newton":
         options |= {"linear_solver": "csparse", "error_on_fail": False, "show_eval_warnings": False}
     return ca.rootfinder("newton_step", method, g, options)
@@ -98,7 +121,7 @@ def newton_solver(g: ca.Function, tolerance: float, method: str = "newton", max_
 def step_function(
     system: System,
     tow_path: ca.Function | None,
-    integrator,
+    integrator: Integrator,
     tolerance: float,
     max_iter: int = 25,
     method: str = "newton",
@@ -117,7 +140,7 @@ def step_function(
     DT, P = ca.MX.sym("dt"), ca.MX.sym("p", n_p)
     params = ca.vertcat(*M, when, DT, P)
     A1 = newton(M[2], params)
-    Q1, V1 = newmark_update(*M, A1, DT, beta, gamma)
+    Q1, V1 = newmark_update(M[0], M[1], M[2], A1, DT, beta, gamma)
     res = ca.norm_inf(g(A1, params))
     return ca.Function(
         name,
@@ -136,7 +159,7 @@ def chunk_function(step: ca.Function, steps: int, pitch_index: int | None) -> ca
     q, v, a = (ca.MX.sym(s, n) for s in "qva")
     t0, dt, p = ca.MX.sym("t0"), ca.MX.sym("dt"), ca.MX.sym("p", step.size1_in(5))
     residuals, pitch = [], []
-    x = (q, v, a)
+    x = [q, v, a]
     for i in range(steps):
         *x, r = step(*x, t0 + i * dt, dt, p)
         residuals.append(r)

@@ -49,8 +49,8 @@ class DecisionVector:
         self._upper: dict[str, np.ndarray] = {}
         self._guess: dict[str, np.ndarray] = {}
 
-    def _declare(self, name: str, rows: int, columns: int, symbol: str | None) -> ca.MX:
-        sym = ca.MX.sym(symbol or name, rows, columns)
+    def _declare(self, name: str, rows: int, columns: int) -> ca.MX:
+        sym = ca.MX.sym(name, rows, columns)
         self.symbols[name] = sym
         self._lower[name] = np.full((rows, columns), -np.inf)
         self._upper[name] = np.full((rows, columns), np.inf)
@@ -59,32 +59,30 @@ class DecisionVector:
 
     def scalar(self, name: str, lower=-np.inf, upper=np.inf, guess=0.0) -> ca.MX:
         """A scalar unknown (e.g. the duration T)."""
-        sym = self._declare(name, 1, 1, None)
+        sym = self._declare(name, 1, 1)
         self.bound(name, lower, upper)
         self._guess[name][:] = guess
         return sym
 
-    def nodal(self, name: str, rows: int, symbol: str | None = None) -> ca.MX:
+    def nodal(self, name: str, rows: int) -> ca.MX:
         """`rows` unknowns at every node: a rows x nodes MX, unbounded, guess 0."""
-        return self._declare(name, rows, self.nodes, symbol)
-
-    def _at(self, name: str, row, node):
-        return (slice(None) if row is None else row, slice(None) if node is None else node)
+        return self._declare(name, rows, self.nodes)
 
     def bound(self, name: str, lower=-np.inf, upper=np.inf, *, row=None, node=None):
         """Bound a whole block, one row (at every node, or at `node`: an index or slice),
-        or one node's column; values broadcast (a column takes one value per row)."""
-        at = self._at(name, row, node)
-        self._lower[name][at] = lower
-        self._upper[name][at] = upper
+        or one node's column. Values broadcast node-major, as `unpack` returns the block:
+        one per row, or [nodes, rows]."""
+        at = (slice(None) if node is None else node, slice(None) if row is None else row)
+        self._lower[name].T[at] = lower
+        self._upper[name].T[at] = upper
 
     def fix(self, name: str, value, *, row=None, node=None):
         """lower = upper = value, on what `bound` would bound."""
         self.bound(name, value, value, row=row, node=node)
 
     def guess(self, name: str, values):
-        """The initial guess of a block, per node: [nodes, rows] (or a scalar)."""
-        self._guess[name][:] = np.asarray(values, float).T
+        """The initial guess of a block, node-major: one per row, or [nodes, rows]."""
+        self._guess[name].T[:] = values
 
     def _stack(self, parts: dict[str, np.ndarray]) -> np.ndarray:
         return np.concatenate([parts[name].ravel(order="F") for name in self.symbols])
@@ -122,31 +120,33 @@ class DecisionVector:
 
 @dataclass
 class Transcription:
-    """The NLP being written: the unknowns `x` and their symbols (`T` [s]; per node `q`,
-    `v`, `a`; `ship` X, Y [m], heading [rad]; `controls` U [m/s], r [rad/s];
-    `tow_acceleration` horizontal [m/s^2]; `winch` top-section length [m], payout rate
-    [m/s]), the constraints g so far, and the start: the steady tow at speed `U0` [m/s],
-    body depth `z0` [m], top-section length `length0` [m]."""
+    """The NLP being written (docs/model.md §10.3): the unknowns `x` and their blocks (`T`
+    [s]; per node `q`, `v`, `a`; `ship` X, Y [m], heading [rad]; `controls` U [m/s],
+    r [rad/s]; `tow_acceleration` horizontal [m/s^2]; `winch` top-section length [m], payout
+    rate [m/s]), the constraints g so far, the objective f, and the start: the steady tow at
+    speed `U0` [m/s], body depth `z0` [m], top-section length `length0` [m]."""
 
     x: DecisionVector
-    intervals: int
+    T: ca.MX
+    q: ca.MX
+    v: ca.MX
+    a: ca.MX
+    ship: ca.MX
+    controls: ca.MX
+    tow_acceleration: ca.MX
+    winch: ca.MX
     U0: float
     z0: float
     length0: float
-    depth_index: int  # body depth (Z) row of q; X is two rows up
+    depth_index: int  # the body depth (Z) row of q; its X is two rows up
     g: list = field(default_factory=list)
     lbg: list = field(default_factory=list)
     ubg: list = field(default_factory=list)
-
-    def __getattr__(self, name):  # the blocks by name: nlp.q, nlp.controls, ...
-        symbols = self.__dict__.get("x").symbols if "x" in self.__dict__ else {}
-        if name in symbols:
-            return symbols[name]
-        raise AttributeError(name)
+    f: ca.MX | None = None
 
     @property
     def h(self) -> ca.MX:
-        return self.T / self.intervals  # [s]
+        return self.T / (self.x.nodes - 1)  # [s]
 
     @property
     def depth(self) -> ca.MX:
@@ -300,7 +300,7 @@ class Replay(Problem):
 
     def bound(self, nlp):
         nlp.x.fix("T", self.duration)
-        nlp.x.fix("controls", np.asarray(self.controls, float).T)
+        nlp.x.fix("controls", self.controls)
 
 
 KINDS: dict[str, type[Problem]] = {k.kind: k for k in (UTurn, Corridor, DepthChange, Winch)}
@@ -388,8 +388,8 @@ def load_problem(path) -> tuple[ProblemFile, Problem]:
 
 
 def _trapezoid(y, rate, h):
-    """y_{k+1} - y_k - h/2 (rate_k + rate_{k+1}) along the nodes (columns)."""
-    return y[:, 1:] - y[:, :-1] - h / 2 * (rate[:, :-1] + rate[:, 1:])
+    """y_{k+1} - y_k - h/2 (rate_k + rate_{k+1}) along a row of nodes."""
+    return y[1:] - y[:-1] - h / 2 * (rate[:-1] + rate[1:])
 
 
 def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription:
@@ -404,49 +404,39 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
 
     x = DecisionVector(N + 1)  # the order of x: T, q, v, a, ship, controls, W, winch
     duration, guess = _warm_start(system, problem, steady, U0, p)
-    x.scalar("T", 10.0, 20000.0, guess=duration)
-    for name in "qva":
-        x.nodal(name, n, name.upper())
-    x.nodal("ship", 3)
-    x.nodal("controls", 2)
-    x.nodal("tow_acceleration", 2)
-    x.nodal("winch", 2)
+    T = x.scalar("T", 10.0, 20000.0, guess=duration)
+    Q, V, A = (x.nodal(name, n) for name in "qva")
+    S = x.nodal("ship", 3)
+    C, W, L = (x.nodal(name, 2) for name in ("controls", "tow_acceleration", "winch"))
     for name, values in guess.items():
         x.guess(name, values)
     x.guess("winch", [p[i_len], 0.0])
-    nlp = Transcription(x, N, U0, steady.q[iz], p[i_len], iz)
+    nlp = Transcription(x, T, Q, V, A, S, C, W, L, U0, steady.q[iz], p[i_len], iz)
 
     # dynamics: R = 0 at nodes 1..N (node 0 is the steady state), Newmark between nodes
-    T, h, Q, V, A, S, C, W, L = (nlp.T, nlp.h, nlp.q, nlp.v, nlp.a, *x.symbols.values())[:2] + (
-        nlp.q,
-        nlp.v,
-        nlp.a,
-        nlp.ship,
-        nlp.controls,
-        nlp.tow_acceleration,
-        nlp.winch,
-    )
-    U, r, psi = C[0, :], C[1, :], S[2, :]
+    h, U, r, psi = nlp.h, C[0, :], C[1, :], S[2, :]
     zero = ca.MX.zeros(1, N + 1)
-    vel = ca.vertcat(U * ca.cos(psi), U * ca.sin(psi))  # tow point, horizontal [m/s]
-    tow = ca.vertcat(S[:2, :], zero, vel, zero, W, zero)
+    vel = [U * ca.cos(psi), U * ca.sin(psi)]  # the tow point's, horizontal [m/s]
+    tow = ca.vertcat(S[0, :], S[1, :], zero, *vel, zero, W[0, :], W[1, :], zero)
     P = ca.vertcat(
         ca.repmat(ca.DM(p[:i_len]), 1, N + 1), L[0, :], ca.repmat(ca.DM(p[i_len + 1 :]), 1, N + 1)
     )
     nlp.subject_to(system.residual_sx.map(N + 1)(Q, V, A, tow, P)[:, 1:])
-    nm = Newmark()
-    q1, v1 = newmark_update(Q[:, :-1], V[:, :-1], A[:, :-1], A[:, 1:], h, nm.beta, nm.gamma)
+    beta, gamma = Newmark().beta, Newmark().gamma  # the simulator's average acceleration
+    q1, v1 = newmark_update(Q[:, :-1], V[:, :-1], A[:, :-1], A[:, 1:], h, beta, gamma)
     nlp.subject_to(Q[:, 1:] - q1)
     nlp.subject_to(V[:, 1:] - v1)
-    nlp.subject_to(_trapezoid(S, ca.vertcat(vel, r), h))  # ship X, Y, heading
-    for row in range(2):  # the tow point's velocity and acceleration: Newmark, like the cable
-        _, w1 = newmark_update(0.0, vel[row, :-1], W[row, :-1], W[row, 1:], h, nm.beta, nm.gamma)
-        nlp.subject_to(vel[row, 1:] - w1)
+    for row, rate in enumerate((*vel, r)):  # ship X, Y, heading
+        nlp.subject_to(_trapezoid(S[row, :], rate, h))
+    for u, w in zip(vel, (W[0, :], W[1, :]), strict=True):  # tow point: Newmark, as the cable
+        nlp.subject_to(u[1:] - newmark_update(0.0, u[:-1], w[:-1], w[1:], h, beta, gamma)[1])
     nlp.subject_to(_trapezoid(L[0, :], L[1, :], h))  # top-section length
 
     # the ship's limits, then the kind's, then the start
     nlp.subject_to((C[0, 1:] - C[0, :-1]) / h, -lim.acceleration_max, lim.acceleration_max)
-    nlp.subject_to((C[1, 1:] - C[1, :-1]) / h, -lim.turn_acceleration_max, lim.turn_acceleration_max)
+    nlp.subject_to(
+        (C[1, 1:] - C[1, :-1]) / h, -lim.turn_acceleration_max, lim.turn_acceleration_max
+    )
     x.bound("controls", lim.speed_min, lim.speed_max, row=0)
     x.bound("controls", -lim.turn_rate_max, lim.turn_rate_max, row=1)
     x.fix("winch", [p[i_len], 0.0])  # constant unless the kind frees it
@@ -488,7 +478,9 @@ def optimize(
         "ipopt.max_iter": max_iter,
         "ipopt.tol": 1e-8,
     }
-    solver = ca.nlpsol("ship_ocp", "ipopt", {"x": x.x, "f": nlp.f, "g": ca.vertcat(*nlp.g)}, options)
+    solver = ca.nlpsol(
+        "ship_ocp", "ipopt", {"x": x.x, "f": nlp.f, "g": ca.vertcat(*nlp.g)}, options
+    )
     t0 = time.perf_counter()
     sol = solver(x0=x.x0, lbx=x.lbx, ubx=x.ubx, lbg=np.array(nlp.lbg), ubg=np.array(nlp.ubg))
     wall = time.perf_counter() - t0

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, Strict, ValidationError, model_validator
+from pydantic_core import ErrorDetails
 
 from .errors import ScenarioError
 
@@ -300,6 +301,8 @@ class Simulation(_Model):
     gamma: Annotated[float, Strict(), Field(ge=0.5, le=1)] = 0.5  # Newmark gamma
     rho_inf: Annotated[float, Strict(), Field(ge=0, le=1)] = 0.8  # generalized-alpha
     max_halvings: Annotated[int, Field(ge=0, le=10)] = 4  # step retries on failure
+    # a step is accepted when |residual| <= accept_factor x the Newton tolerance (docs §7.3)
+    accept_factor: Annotated[float, Field(ge=1, le=1e6, allow_inf_nan=False)] = 100.0
 
 
 class Scenario(_Model):
@@ -313,7 +316,7 @@ class Scenario(_Model):
     source: str = Field(default="", exclude=True)  # directory of the file it came from
 
 
-def _describe(err: dict) -> str:
+def _describe(err: ErrorDetails) -> str:
     where = ".".join(str(p) for p in err["loc"] if not str(p).startswith("function-"))
     msg = err["msg"]
     if err["type"] == "missing":

@@ -55,6 +55,13 @@ class _Stats:
     steps: int = 0
     replayed_chunks: int = 0
     halvings: int = 0
+    above_tolerance: int = 0  # steps accepted with tolerance < |residual| <= accept x tolerance
+    max_residual: float = 0.0  # [N], over accepted steps
+
+    def accepted(self, residuals, tolerance):
+        residuals = np.asarray(residuals, float)
+        self.above_tolerance += int(np.sum(residuals > tolerance))
+        self.max_residual = max(self.max_residual, float(np.max(residuals, initial=0.0)))
 
 
 class Simulator:
@@ -74,6 +81,7 @@ class Simulator:
         output_every: int = 10,
         p: np.ndarray | None = None,
         backend: str = "vm",
+        accept_factor: float = ACCEPT,
     ):
         if backend not in ("vm", "compiled"):
             raise InputError(f"backend must be 'vm' or 'compiled', not {backend!r}")
@@ -82,6 +90,8 @@ class Simulator:
         self._steady: SteadySolver | None = None
         self.p = system.parameters if p is None else np.asarray(p, float)
         self.tolerance = STEP_TOLERANCE * system.force_scale(self.p)
+        self.accept_factor = accept_factor
+        self.accept = accept_factor * self.tolerance  # [N], see integrators.ACCEPT
         self.output_every = output_every
         self.step = step_function(system, tow_path.function, integrator, self.tolerance)
         self.pitch_index = system.layout.pitch_index
@@ -100,32 +110,20 @@ class Simulator:
             self.chunk = chunk_function(self.step, output_every, self.pitch_index)
 
     def initial_state(self, steady_solver: SteadySolver | None = None):
-        """(q, v, a) of the steady straight tow at the path's t = 0 state."""
-        x0, v0, a0 = self.tow_path.state(0.0)
+        """(q, v, a) of the steady straight tow at the path's t = 0 state (`steady_start`)."""
         if steady_solver is None:  # built once per simulator, on first use
             self._steady = self._steady or SteadySolver(self.system)
             steady_solver = self._steady
-        res = solve_steady(
-            self.system, v0, p=self.p, solver=steady_solver, tow_point=x0, throw=False
-        )
-        if not res.ok:
-            raise SimulationError(f"initial steady state: {res.message}", res)
-        v = self.system.translation_velocity(v0)
-        return res.q, v, np.zeros(self.system.nq)
+        return steady_start(self.system, self.tow_path, p=self.p, solver=steady_solver)
 
     def consistent_acceleration(self, q, v, t: float = 0.0) -> np.ndarray:
-        """The acceleration a with R(q, v, a, tow(t)) = 0 (R is linear in a: one solve)."""
-        tow = np.concatenate(self.tow_path.state(t))
-        n = self.system.nq
-        a = ca.MX.sym("a", n)
-        R = self.system.residual(q, v, a, tow, self.p)
-        f = ca.Function("accel", [a], [-ca.solve(ca.jacobian(R, a), R, "csparse")])
-        return np.array(f(np.zeros(n))).ravel()
+        """The acceleration a with R(q, v, a, tow(t)) = 0."""
+        return consistent_acceleration(self.system, self.tow_path, q, v, t, self.p)
 
     def _ok(self, residuals, pitch, q):
         return (
             np.all(np.isfinite(residuals))
-            and np.all(residuals <= ACCEPT * self.tolerance)
+            and np.all(residuals <= self.accept)
             and np.all(np.isfinite(q))
             and np.all(np.abs(pitch) < PITCH_LIMIT)
         )
@@ -145,8 +143,9 @@ class Simulator:
     def _robust_step(self, x, t, dt, halvings, stats, schedule=None):
         p = self.p if schedule is None else schedule(t + dt)
         q1, v1, a1, r = _evaluate(self.step, *x, t, dt, p)
-        if np.all(np.isfinite(q1)) and np.isfinite(r[0]) and r[0] <= ACCEPT * self.tolerance:
+        if np.all(np.isfinite(q1)) and np.isfinite(r[0]) and r[0] <= self.accept:
             self._check_pitch(t + dt, q1)
+            stats.accepted(r[:1], self.tolerance)
             return q1, v1, a1
         if halvings <= 0:
             reason = (
@@ -202,7 +201,9 @@ class Simulator:
                 m = min(k, n_steps - step_i)
                 if m == k and schedule is None:
                     q1, v1, a1, res, pitch = _evaluate(self.chunk, *x, t, dt, self.p)
-                    if not self._ok(res, pitch, q1):
+                    if self._ok(res, pitch, q1):
+                        stats.accepted(res, self.tolerance)
+                    else:
                         stats.replayed_chunks += 1
                         q1, v1, a1 = self._replay(x, t, dt, m, max_halvings, stats)
                 else:
@@ -255,6 +256,9 @@ class Simulator:
             "steps": stats.steps,
             "replayed_chunks": stats.replayed_chunks,
             "halvings": stats.halvings,
+            "accept_factor": self.accept_factor,
+            "steps_above_tolerance": stats.above_tolerance,
+            "max_step_residual": stats.max_residual,
             "wall_time": wall,
             "tow_path": self.tow_path.description,
             "newton_tolerance": self.tolerance,
@@ -311,6 +315,30 @@ def resume(
     return merged.returned(throw)
 
 
+def steady_start(system: System, tow_path: TowPath, *, p=None, solver=None):
+    """(q, v, a) a run starts from: the steady straight tow at the path's t = 0 position and
+    velocity; when the path accelerates at t = 0 (a turn or a speed step right away), a is
+    the consistent acceleration, not zero (docs/model.md §7.3)."""
+    x0, v0, a0 = tow_path.state(0.0)
+    res = solve_steady(system, v0, p=p, solver=solver, tow_point=x0, throw=False)
+    if not res.ok:
+        raise SimulationError(f"initial steady state: {res.message}", res)
+    v = system.translation_velocity(v0)
+    if np.any(a0 != 0):
+        return res.q, v, consistent_acceleration(system, tow_path, res.q, v, 0.0, p)
+    return res.q, v, np.zeros(system.nq)
+
+
+def consistent_acceleration(system: System, tow_path: TowPath, q, v, t=0.0, p=None) -> np.ndarray:
+    """The acceleration a with R(q, v, a, tow(t), p) = 0 (R is linear in a: one solve)."""
+    tow = np.concatenate(tow_path.state(t))
+    n = system.nq
+    a = ca.MX.sym("a", n)
+    R = system.residual(q, v, a, tow, system.parameters if p is None else p)
+    f = ca.Function("accel", [a], [-ca.solve(ca.jacobian(R, a), R, "csparse")])
+    return np.array(f(np.zeros(n))).ravel()
+
+
 class _Interrupt:
     """Ctrl-C (SIGINT) noted between chunks, so that the run stops cleanly at a sample
     (CasADi would otherwise swallow the signal inside its own calls)."""
@@ -358,6 +386,7 @@ def simulate(
     p: np.ndarray | None = None,
     initial=None,
     max_halvings: int | None = None,
+    accept_factor: float | None = None,
     progress: bool = False,
     output: str | Path | None = None,
     t0: float = 0.0,
@@ -365,7 +394,8 @@ def simulate(
     throw: bool = True,
 ) -> SimulationResult:
     """Simulate a built system; every setting left None comes from its scenario's
-    [simulation] table (duration, dt [s], integrator, output_every [steps], max_halvings).
+    [simulation] table (duration, dt [s], integrator, output_every [steps], max_halvings,
+    accept_factor).
 
     tow_path: the ship's tow point (default: the scenario's [tow]); integrator:
     Newmark(beta, gamma) or GeneralizedAlpha(rho_inf); backend "vm", "compiled" (alias "c")
@@ -388,6 +418,7 @@ def simulate(
         output_every=output_every or settings.output_every,
         p=p,
         backend=backend,
+        accept_factor=settings.accept_factor if accept_factor is None else accept_factor,
     )
     attrs = {"scenario": sc.model_dump(mode="json"), "scenario_name": sc.name}
     halvings = settings.max_halvings if max_halvings is None else max_halvings

@@ -42,6 +42,8 @@ class SteadyResult(Solved):
     turn_rate: float = 0.0  # [rad/s], + to starboard; 0: straight tow
     body_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [m/s] global
     current: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [m/s] global
+    tolerance: float = 0.0  # [N], the |residual|_inf Newton aimed at
+    warnings: list[str] = field(default_factory=list)  # valid, but worth a look
 
     @property
     def converged(self) -> bool:
@@ -122,6 +124,8 @@ class SteadyResult(Solved):
             "nodes": self.nodes.tolist(),
             "iterations": self.iterations,
             "residual": self.residual,
+            "tolerance": self.tolerance,
+            "warnings": list(self.warnings),
         }
 
 
@@ -195,8 +199,9 @@ def hanging_guess(system: System, tow_point, heading: float = 0.0, stretch: floa
     fixed anchor), slightly stretched, the body level under it with the given yaw [rad]."""
     P = system.view(p)
     n_sec = system.layout.section_elements
-    L0 = np.concatenate([[0.0]] + [np.full(n, P[f"cable.sections.{s}.length"] / n)
-                                   for s, n in enumerate(n_sec)])
+    L0 = np.concatenate(
+        [[0.0]] + [np.full(n, P[f"cable.sections.{s}.length"] / n) for s, n in enumerate(n_sec)]
+    )
     x0 = np.asarray(tow_point, float)
     anchor = system.anchor(p)
     if anchor is not None:
@@ -238,9 +243,9 @@ def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
                 t = mid / np.linalg.norm(mid) if np.linalg.norm(mid) > 0 else -ez
             spans.append(L0 * (1 + np.linalg.norm(mid) / EA) * t)
             F = F - G
-    spans = np.array(spans[::-1])  # element vectors from the top, pointing up the cable
-    nodes = np.asarray(tow_point, float) + np.vstack([np.zeros(3), -np.cumsum(spans, axis=0)])
-    return system.place(nodes, spans[-1] / np.linalg.norm(spans[-1]), heading, p)
+    top_down = np.array(spans[::-1])  # element vectors from the top, pointing up the cable
+    nodes = np.asarray(tow_point, float) + np.vstack([np.zeros(3), -np.cumsum(top_down, axis=0)])
+    return system.place(nodes, top_down[-1] / np.linalg.norm(top_down[-1]), heading, p)
 
 
 def _evaluate(solver, q, args):
@@ -329,10 +334,16 @@ def solve_steady(
         return _newton(solver, q, args, tol, solver.max_step)
 
     def result(q, status, iterations, residual, why=""):
-        message = "" if not why else (
-            f"steady solve failed at speed {np.linalg.norm(U):.3f} m/s: {why}; "
-            f"|residual| = {residual:.3e} N after {iterations} Newton iterations")
+        message = (
+            ""
+            if not why
+            else (
+                f"steady solve failed at speed {np.linalg.norm(U):.3f} m/s: {why}; "
+                f"|residual| = {residual:.3e} N after {iterations} Newton iterations"
+            )
+        )
         out = _result(solver, q, U, p, x0, status, iterations, residual, message, turn_rate)
+        out.tolerance = tol
         return out.returned(throw)
 
     total_it, lam_ok = 0, None
@@ -365,6 +376,12 @@ def solve_steady(
                     why = f"continuation stalled at {lam_ok:.3f} of the flow"
                     return result(q, Status.CONTINUATION_STALLED, total_it, res, why)
     out = _result(solver, q, U, p, x0, Status.SUCCESS, total_it, res, "", turn_rate)
+    out.tolerance = tol
+    if res > tol:  # Newton stopped on a negligible step: the residual floor of double precision
+        out.warnings.append(
+            f"converged by a round-off Newton step with |residual| = {res:.3e} N above the "
+            f"tolerance {tol:.3e} N"
+        )
     if sc.cable.compression == "bilateral" and out.tension.min() < 0:
         out.status = Status.SPURIOUS_ROOT
         out.message = (
@@ -424,8 +441,16 @@ def solve_steady_turn(
     done, step, res, iterations = 0.0, 1.0, straight, straight.iterations
     while done < 1.0:
         frac = min(1.0, done + step)
-        trial = solve_steady(system, U, p=p, solver=solver, guess=res.q, throw=False,
-                             tow_point=straight.tow_point, turn_rate=frac * target)
+        trial = solve_steady(
+            system,
+            U,
+            p=p,
+            solver=solver,
+            guess=res.q,
+            throw=False,
+            tow_point=straight.tow_point,
+            turn_rate=float(frac * target),
+        )
         iterations += trial.iterations
         if trial.ok:
             res, done, step = trial, frac, step * 2

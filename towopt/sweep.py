@@ -248,7 +248,7 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
         if not res.ok:
             return {}, res.message or "steady solve failed"
         if compute != "simulation":
-            out = {
+            out: dict[str, float | None] = {
                 "body_depth": res.depth,
                 "layback": res.layback,
                 "tension_tow_point": res.tension_tow_point,
@@ -261,10 +261,10 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
             if compute == "steady-turn":
                 out["body_turning_radius"] = res.body_turning_radius
             return out, ""
-        settings = (
-            sc.simulation
-        )  # the case's own, not those of the scenario the model was built for
-        initial = (res.q, system.translation_velocity(res.velocity), np.zeros(system.nq))
+        # the case's own settings, not those of the scenario the cached model was built for;
+        # (q, v) of the steady tow: the run solves for the consistent acceleration
+        settings = sc.simulation
+        initial = (res.q, system.translation_velocity(res.velocity))
         run = simulate(
             system,
             build_tow_path(sc.tow, Path(base_dir)),
@@ -273,6 +273,7 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
             integrator=integrator_from(settings),
             output_every=settings.output_every,
             max_halvings=settings.max_halvings,
+            accept_factor=settings.accept_factor,
             p=p,
             initial=initial,
             throw=False,

@@ -18,16 +18,17 @@ import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any
+from typing import Any, TypeAlias
 
 import casadi as ca
 import numpy as np
+import numpy.typing as npt
 
 from .body import POINT_PARAMETERS, RIGID_PARAMETERS, point_body_function, rigid_body_function
 from .cable import ELEMENT_PARAMETERS, DragLaw, element_function
 from .errors import InputError
-from .frames import euler_rate_matrix, global_to_body
-from .scenario import Scenario
+from .frames import Symbolic, euler_rate_matrix, global_to_body
+from .scenario import Drag, Scenario
 
 SECTION_FIELDS = ELEMENT_PARAMETERS[1:7]  # per-section values; element length = length / n
 RIGID_LINK_STIFFNESS = 10.0
@@ -36,6 +37,9 @@ bar stretches by microns, soft enough that its force stays resolvable in double 
 SX_SOLVER_ELEMENTS = 400
 """Solvers expand models with at most this many elements to SX: a compact symbolic Jacobian,
 fast to evaluate, but its construction grows with the model (~0.5 s at 200 elements)."""
+SymbolClass: TypeAlias = Any
+"""The class ca.SX or ca.MX, whose `sym` builds a model's symbols. Any: code written once for
+either mixes its symbols with numbers, which CasADi's overloaded stubs cannot follow."""
 
 
 @dataclass(frozen=True)
@@ -77,7 +81,8 @@ class Layout:
         """Index in q of the body's X (CG of a rigid body, else the end node); None when
         anchored (the anchor is not in q). Y and Z follow it."""
         if self.is_rigid:
-            return self.body_slice.start
+            start: int = self.body_slice.start
+            return start
         return None if self.is_anchored else 3 * self.n_free_nodes - 3
 
     @property
@@ -99,7 +104,7 @@ class Layout:
         return self.nq - 1 if self.is_rigid else None
 
     @property
-    def position_mask(self) -> np.ndarray:
+    def position_mask(self) -> npt.NDArray[np.float64]:
         """1 for the coordinates of q that are global positions [m], 0 for angles [rad]."""
         mask = np.ones(self.nq)
         if self.is_rigid:
@@ -146,7 +151,7 @@ class System:
         """Whether solvers should work on `residual_sx` (small and medium models)."""
         return self.layout.n_elements <= SX_SOLVER_ELEMENTS
 
-    def symbolic_residual(self, sx: bool | None = None):
+    def symbolic_residual(self, sx: bool | None = None) -> tuple[ca.Function, SymbolClass]:
         """(residual Function, symbol class) for building derived Functions: SX when `sx`
         (default `prefers_sx`), else the MX graph with the mapped element Function. Time
         steppers always take SX: its Jacobian is several times cheaper per step."""
@@ -181,7 +186,7 @@ class System:
         return np.asarray(p, float)[self.parameter_slice("environment.current")].copy()
 
     def with_parameters(
-        self, values: Mapping[str, Any] | None = None, /, *, p=None, **named: Any
+        self, values: Mapping[str, Any] | None = None, /, *, p: Symbolic | None = None, **named: Any
     ) -> Any:
         """A copy of p (default the scenario's) with named entries replaced: `values` by
         their dotted names ({'cable.sections.0.length': 300.0}), or as keywords with '.'
@@ -206,41 +211,53 @@ class System:
         rho, g = P["environment.water_density"], P["environment.gravity"]
         scale = 1.0
         for s in range(len(self.layout.section_elements)):
-            get = lambda f, s=s: P[f"cable.sections.{s}.{f}"]  # noqa: E731
+
+            def get(f: str, s: int = s) -> float:
+                return P[f"cable.sections.{s}.{f}"]
+
             wet = abs(get("mass_per_length") - rho * np.pi * get("diameter") ** 2 / 4) * g
             scale += wet * get("length") + 1e-6 * get("axial_stiffness")
         return float(scale + P.get("body.mass", 0.0) * g)
 
-    def rigid_motion(self, q, tow_point, velocity, turn_rate):
+    def rigid_motion(
+        self, q: Symbolic, tow_point: Symbolic, velocity: Symbolic, turn_rate: Symbolic
+    ) -> tuple[Symbolic, Symbolic]:
         """Generalized (v, a) of the whole system moving rigidly with the tow point: translating
         at `velocity` [m/s] and turning at `turn_rate` [rad/s, + to starboard] about the vertical
         through the turning centre. Every point then moves at v = U + W x (x - x0) and
         accelerates at W x v, W = (0, 0, turn_rate); the body's Euler rates are (0, 0,
         turn_rate). Symbolic or numeric; turn_rate = 0 is the straight tow."""
         lay = self.layout
-        points = ca.reshape(q[: 3 * lay.n_free_nodes], 3, lay.n_free_nodes)
+        points: Symbolic = ca.reshape(q[: 3 * lay.n_free_nodes], 3, lay.n_free_nodes)
         if lay.is_rigid:
             points = ca.horzcat(points, q[lay.body_slice][:3])
         ez = ca.DM([0, 0, 1])
 
-        def turn(w):
+        def turn(w: Symbolic) -> Symbolic:
             return turn_rate * ca.vertcat(-w[1, :], w[0, :], ca.DM.zeros(1, w.shape[1]))
 
         U = ca.repmat(ca.vertcat(*[velocity[i] for i in range(3)]), 1, points.shape[1])
         vel = U + turn(points - ca.repmat(tow_point, 1, points.shape[1]))
         acc = turn(vel)
-        v, a = ca.vec(vel), ca.vec(acc)
+        v: Symbolic = ca.vec(vel)
+        a: Symbolic = ca.vec(acc)
         if lay.is_rigid:  # after the CG velocity: Euler rates (0, 0, turn rate), constant
             v = ca.vertcat(v, turn_rate * ez)
             a = ca.vertcat(a, 0 * ez)
         return v, a
 
-    def translation_velocity(self, velocity) -> np.ndarray:
+    def translation_velocity(self, velocity: npt.ArrayLike) -> np.ndarray:
         """Generalized velocity v of the whole system translating at `velocity` [m/s]."""
         lay = self.layout  # every position row moves with it, the Euler angles do not
-        return lay.position_mask * np.tile(np.asarray(velocity, float), lay.nq // 3)
+        return lay.position_mask * np.tile(np.asarray(velocity, np.float64), lay.nq // 3)
 
-    def place(self, nodes, up, heading: float, p: np.ndarray | None = None) -> np.ndarray:
+    def place(
+        self,
+        nodes: npt.ArrayLike,
+        up: npt.ArrayLike,
+        heading: float,
+        p: np.ndarray | None = None,
+    ) -> np.ndarray:
         """q from cable node positions [N+1, 3, m, global]; a rigid body is placed level at
         `heading` [rad] under the cable end (pinned: its tow point on the end node; rigid
         link: its CG one link length from the end node against the unit vector `up`,
@@ -267,7 +284,7 @@ class System:
             self.parameter_slice("body.position")
         ]
 
-    def body_end_load(self, flow, p: np.ndarray | None = None) -> np.ndarray:
+    def body_end_load(self, flow: npt.ArrayLike, p: np.ndarray | None = None) -> np.ndarray:
         """The load [N, global] the body's wet weight and its drag at zero incidence put on
         the cable end in a flow of `flow` [m/s, body velocity through the water]: what the
         steady initial guess marches up from (rigid body: CD0 S; point body: Cd A)."""
@@ -281,9 +298,10 @@ class System:
             area = P["body.drag_area"]
         flow = np.asarray(flow, float)
         weight = (P["body.mass"] - rho * P["body.volume"]) * g
-        return -(
+        load: np.ndarray = -(
             weight * np.array([0.0, 0.0, 1.0]) - 0.5 * rho * area * np.linalg.norm(flow) * flow
         )
+        return load
 
 
 def _parameter_entries(sc: Scenario) -> list[tuple[str, str | None, float]]:
@@ -300,9 +318,9 @@ def _parameter_entries(sc: Scenario) -> list[tuple[str, str | None, float]]:
         here = f"cable.sections.{s}"
         (cn, n_path), (ct, t_path) = _drag_scales(sec.drag)
         out.append((f"{here}.length", f"{here}.length", sec.length))
-        values = (sec.axial_stiffness, sec.mass_per_length, sec.diameter)
+        values: tuple[float, ...] = (sec.axial_stiffness, sec.mass_per_length, sec.diameter)
         values += (sec.added_mass_coefficient, cn, ct)
-        paths = [f"{here}.{f}" for f in SECTION_FIELDS[:4]]
+        paths: list[str | None] = [f"{here}.{f}" for f in SECTION_FIELDS[:4]]
         paths += [n_path and f"{here}.{n_path}", t_path and f"{here}.{t_path}"]
         out += [
             (f"{here}.{f}", q, v) for f, q, v in zip(SECTION_FIELDS, paths, values, strict=True)
@@ -359,7 +377,7 @@ def structure_key(sc: Scenario) -> str:
     return json.dumps(data, sort_keys=True)
 
 
-def _drag_scales(drag) -> tuple[tuple[float, str | None], tuple[float, str | None]]:
+def _drag_scales(drag: Drag) -> tuple[tuple[float, str | None], tuple[float, str | None]]:
     """(normal, tangential) multipliers of a drag law, D0, (Cn, Ct) or 1 for tables, each
     with the field of the law it comes from (relative to the section)."""
     if drag.law == "crossflow":
@@ -369,7 +387,7 @@ def _drag_scales(drag) -> tuple[tuple[float, str | None], tuple[float, str | Non
     return (drag.scale, "drag.scale"), (drag.scale, "drag.scale")
 
 
-def _drag_law(drag) -> DragLaw:
+def _drag_law(drag: Drag) -> DragLaw:
     if drag.law == "table":
         return DragLaw("table", tuple(drag.angle_deg), tuple(drag.normal), tuple(drag.tangential))
     return DragLaw(drag.law)
@@ -382,7 +400,7 @@ def section_element(scenario: Scenario, s: int) -> ca.Function:
     return element_function(law, cab.drag_speed, cab.compression, cab.slack_blend, cab.quadrature)
 
 
-def section_parameters(P, s: int, n: int):
+def section_parameters(P: Mapping[str, Symbolic], s: int, n: int) -> Symbolic:
     """Element parameter column (ELEMENT_PARAMETERS) of section s with n elements, from a
     mapping of parameter names to values (numbers or symbols)."""
     return ca.vertcat(
@@ -393,7 +411,9 @@ def section_parameters(P, s: int, n: int):
     )
 
 
-def _rigid_link(x_end, qb, pb, stiffness):
+def _rigid_link(
+    x_end: Symbolic, qb: Symbolic, pb: Symbolic, stiffness: Symbolic
+) -> tuple[Symbolic, Symbolic]:
     """Residual terms of the paper's rigid link (Eq. 30-31) joining x_end to G."""
     rt = ca.vertcat(*(pb[RIGID_PARAMETERS.index(f"tow_point_{c}")] for c in "xyz"))
     rest = ca.norm_2(rt)
