@@ -21,8 +21,8 @@ LAYERS = (
     ("system", "towpath"),  # assembly; the tow point's path
     ("integrators", "steady", "compile"),  # solvers on the assembled model; the C cache
     ("results",),
-    ("simulate",),
-    ("codegen", "design", "linearize", "calibration", "ocp", "sweep"),  # drivers
+    ("simulation",),
+    ("codegen", "sizing", "linear", "calibration", "ocp", "sweep"),  # drivers
     ("plotting",),
     ("cli", "__init__"),
 )
@@ -77,3 +77,10 @@ def test_the_public_api_is_sorted_and_every_name_resolves():
     assert towopt.__all__ == sorted(towopt.__all__)
     for name in towopt.__all__:
         assert getattr(towopt, name) is not None
+
+
+def test_no_public_name_is_also_a_module_name():
+    """Importing a submodule binds its name on the package: a public function of the same
+    name (towopt.simulate, towopt.design, ...) would then silently become the module."""
+    modules = {p.stem for p in PACKAGE.glob("*.py")}
+    assert not set(towopt.__all__) & modules

@@ -20,19 +20,19 @@ _HOMES = {
     "solve_steady_turn": "steady",
     "SteadySolver": "steady",
     "SteadyResult": "steady",
-    "simulate": "simulate",
-    "resume": "simulate",
-    "Simulator": "simulate",
+    "simulate": "simulation",
+    "resume": "simulation",
+    "Simulator": "simulation",
     "SimulationResult": "results",
     "load_result": "results",
     "Newmark": "integrators",
     "GeneralizedAlpha": "integrators",
     "TowPath": "towpath",
     "build_tow_path": "towpath",
-    "design": "design",
-    "DesignResult": "design",
-    "linearize": "linearize",
-    "LinearModel": "linearize",
+    "design": "sizing",
+    "DesignResult": "sizing",
+    "linearize": "linear",
+    "LinearModel": "linear",
     "calibrate": "calibration",
     "Observation": "calibration",
     "CalibrationResult": "calibration",
@@ -78,7 +78,6 @@ def __dir__() -> list[str]:
 if TYPE_CHECKING:  # the same names, for type checkers and editors
     from .calibration import CalibrationResult, Observation, calibrate
     from .codegen import build_program, generate_program
-    from .design import DesignResult, design
     from .errors import (
         CalibrationError,
         CompilerError,
@@ -94,11 +93,12 @@ if TYPE_CHECKING:  # the same names, for type checkers and editors
     )
     from .frames import KNOT
     from .integrators import GeneralizedAlpha, Newmark
-    from .linearize import LinearModel, linearize
+    from .linear import LinearModel, linearize
     from .ocp import OCPResult, ShipLimits, load_problem, optimize, resimulate
     from .results import SimulationResult, load_result
     from .scenario import Scenario, load_scenario, parse_scenario
-    from .simulate import Simulator, resume, simulate
+    from .simulation import Simulator, resume, simulate
+    from .sizing import DesignResult, design
     from .steady import SteadyResult, SteadySolver, solve_steady, solve_steady_turn
     from .sweep import load_sweep, run_sweep
     from .system import Layout, System, build_system, structure_key

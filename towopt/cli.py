@@ -15,12 +15,14 @@ from .errors import (
     OptimizationError,
     SimulationError,
     SolveError,
+    StrictError,
     TowoptError,
 )
 from .frames import KNOT
 
 EXIT_CODES: tuple[tuple[type[TowoptError], int], ...] = (
     (InputError, 2),  # bad input: a file, a field, an argument
+    (StrictError, 4),  # a result with warnings, under --strict
     (CompilerError, 2),  # no C compiler, or a failed build
     (SimulationError, 3),  # a run that stopped early (its partial result is written)
     (OptimizationError, 2),  # IPOPT did not solve
@@ -86,10 +88,14 @@ def _cmd_steady(args) -> int:
     else:
         res = solve_steady(system, velocity, throw=False)
     if args.json:
-        print(json.dumps(res.to_dict(), allow_nan=False))
+        from .simulation import model_settings
+
+        data = res.to_dict() | {"model_settings": model_settings(scenario)}
+        print(json.dumps(data, allow_nan=False))
     elif res.ok:
         print(_steady_table(res, scenario))
     res.raise_if_failed()
+    _warn(res.warnings, args.strict)
     if args.plot:
         from .plotting import plot_profiles
 
@@ -97,6 +103,14 @@ def _cmd_steady(args) -> int:
         if not args.json:
             print(f"\n  profile plot: {path}")
     return 0
+
+
+def _warn(warnings, strict: bool) -> None:
+    """Warnings on stderr, one line each; with --strict they fail the command (exit 4)."""
+    for line in warnings:
+        print(f"towopt: warning: {line}", file=sys.stderr)
+    if warnings and strict:
+        raise StrictError(f"{len(warnings)} warning(s) with --strict")
 
 
 def _positive(name):
@@ -124,7 +138,7 @@ def _built(path):
 def _cmd_run(args) -> int:
     from pathlib import Path
 
-    from .simulate import resume, simulate
+    from .simulation import resume, simulate
 
     scenario, system = _built(args.scenario)
     output = args.output or Path(args.scenario).with_suffix(".nc").name
@@ -166,7 +180,10 @@ def _cmd_run(args) -> int:
 
         for path in plot_run(result, args.plot):
             print(f"  figure: {path}")
-    return 0 if result.ok else exit_code(result.error(result.message, result))
+    if not result.ok:
+        return exit_code(result.error(result.message, result))
+    _warn(result.attrs.get("warnings", []), args.strict)
+    return 0
 
 
 def _cmd_plot(args) -> int:
@@ -218,7 +235,7 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_design(args) -> int:
-    from .design import design
+    from .sizing import design
 
     scenario, system = _built(args.scenario)
     speed = None if args.speed_knots is None else args.speed_knots * KNOT
@@ -245,6 +262,7 @@ def _cmd_design(args) -> int:
             f"({result.evaluations} steady solves)"
         )
         print(_steady_table(res, scenario))
+    _warn(res.warnings, args.strict)
     return 0
 
 
@@ -301,6 +319,9 @@ def _cmd_codegen(args) -> int:
     return 0
 
 
+STRICT_HELP = "fail (exit status 4) when the result carries warnings"
+
+
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="towopt", description=__doc__)
     sub = ap.add_subparsers(dest="command", required=True)
@@ -321,6 +342,7 @@ def parser() -> argparse.ArgumentParser:
         default="starboard",
         help="turn direction (with --turn-radius)",
     )
+    st.add_argument("--strict", action="store_true", help=STRICT_HELP)
     st.set_defaults(run=_cmd_steady)
     rn = sub.add_parser("run", help="time-domain simulation of the scenario's manoeuvre")
     rn.add_argument("scenario", help="scenario TOML file")
@@ -338,6 +360,7 @@ def parser() -> argparse.ArgumentParser:
     rn.add_argument(
         "--resume", action="store_true", help="continue the interrupted run saved in the -o file"
     )
+    rn.add_argument("--strict", action="store_true", help=STRICT_HELP)
     rn.set_defaults(run=_cmd_run)
     de = sub.add_parser("design", help="cable length or speed for a target body depth")
     de.add_argument("scenario", help="scenario TOML file")
@@ -351,6 +374,7 @@ def parser() -> argparse.ArgumentParser:
     de.add_argument("--speed-knots", type=_positive("--speed-knots"), help="tow speed [kn]")
     de.add_argument("--max-tension", type=_positive("--max-tension"), help="at the tow point [N]")
     de.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    de.add_argument("--strict", action="store_true", help=STRICT_HELP)
     de.set_defaults(run=_cmd_design)
     op = sub.add_parser("optimize", help="ship-manoeuvre optimal control (IPOPT)")
     op.add_argument("problem", help="problem TOML file")

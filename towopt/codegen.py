@@ -17,7 +17,7 @@ from .body import PITCH_LIMIT
 from .compile import expand_for, find_compiler
 from .errors import CompilerError
 from .integrators import STEP_TOLERANCE, integrator_from, step_function
-from .simulate import steady_start
+from .simulation import steady_start
 from .system import System
 from .towpath import build_tow_path
 

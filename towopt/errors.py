@@ -65,6 +65,10 @@ class CompilerError(TowoptError):
     """No C compiler, or a compile that failed."""
 
 
+class StrictError(TowoptError):
+    """A result that carries warnings, under `--strict` (or `strict=True`)."""
+
+
 class SolveError(TowoptError):
     """A solve that failed; `result` holds what it reached (its `status` says how it
     ended), or None when nothing was computed."""

@@ -19,6 +19,10 @@ from .system import System
 STEP_TOLERANCE = 1e-9
 """A step's Newton converges when |R|_inf <= STEP_TOLERANCE x the system's force scale
 (`System.force_scale`: its wet weight plus 1e-6 EA per section) [N]."""
+NEGLIGIBLE_STEP = 1e-14
+"""A step's Newton also stops when its update is below this (|da|_inf, m/s^2): round-off."""
+NEWTON_ITERATIONS = 25
+"""At most this many Newton iterations per step before the step counts as failed."""
 ACCEPT = 100.0
 """Default acceptance: a step is accepted when its residual is within ACCEPT x the Newton
 tolerance ([simulation] accept_factor). Newton also stops on a step below 1e-14 (round-off),
@@ -103,14 +107,14 @@ def step_residual(
 
 
 def newton_solver(
-    g: ca.Function, tolerance: float, method: str = "newton", max_iter: int = 25
+    g: ca.Function, tolerance: float, method: str = "newton", max_iter: int = NEWTON_ITERATIONS
 ) -> ca.Function:
     """Rootfinder on g (a1, params). method "newton": CasADi's Newton with a sparse LU
     (csparse) in CasADi's virtual machine; "fast_newton": the same exact-Jacobian iteration
     with CasADi's sparse QR, exportable as C (it reports nothing on failure)."""
     options: dict[str, float | str | bool] = {
         "abstol": tolerance,
-        "abstolStep": 1e-14,
+        "abstolStep": NEGLIGIBLE_STEP,
         "max_iter": max_iter,
     }
     if method == "newton":
@@ -123,7 +127,7 @@ def step_function(
     tow_path: ca.Function | None,
     integrator: Integrator,
     tolerance: float,
-    max_iter: int = 25,
+    max_iter: int = NEWTON_ITERATIONS,
     method: str = "newton",
     name: str = "step",
     sx: bool = True,

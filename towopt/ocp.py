@@ -12,17 +12,19 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Annotated, ClassVar, Literal
+from functools import reduce
+from operator import mul
+from typing import Annotated, Any, ClassVar, Literal
 
 import casadi as ca
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from .body import PITCH_LIMIT
-from .errors import OptimizationError, Solved, Status
+from .errors import InputError, OptimizationError, Solved, Status
 from .frames import KNOT
 from .integrators import Newmark, newmark_update
-from .simulate import Simulator
+from .simulation import Simulator
 from .steady import SteadyResult, solve_steady
 from .system import System
 from .towpath import Leg, TowPath, legs_path, sampled_path, start_velocity, track_path
@@ -48,6 +50,7 @@ class DecisionVector:
         self._lower: dict[str, np.ndarray] = {}  # [rows, columns] per block
         self._upper: dict[str, np.ndarray] = {}
         self._guess: dict[str, np.ndarray] = {}
+        self._scalars: set[str] = set()
 
     def _declare(self, name: str, rows: int, columns: int) -> ca.MX:
         sym = ca.MX.sym(name, rows, columns)
@@ -60,6 +63,7 @@ class DecisionVector:
     def scalar(self, name: str, lower=-np.inf, upper=np.inf, guess=0.0) -> ca.MX:
         """A scalar unknown (e.g. the duration T)."""
         sym = self._declare(name, 1, 1)
+        self._scalars.add(name)
         self.bound(name, lower, upper)
         self._guess[name][:] = guess
         return sym
@@ -107,13 +111,13 @@ class DecisionVector:
     def x0(self) -> np.ndarray:
         return self._stack(self._guess)
 
-    def unpack(self, x) -> dict[str, np.ndarray | float]:
+    def unpack(self, x) -> dict[str, Any]:
         """A solution vector as named arrays: [nodes, rows] per nodal block, float scalars."""
         x, out, start = np.asarray(x, float).ravel(), {}, 0
         for name, sym in self.symbols.items():
             rows, columns = sym.shape
             part = x[start : start + rows * columns].reshape(columns, rows)
-            out[name] = float(part[0, 0]) if columns == 1 else part
+            out[name] = float(part[0, 0]) if name in self._scalars else part
             start += rows * columns
         return out
 
@@ -138,7 +142,8 @@ class Transcription:
     U0: float
     z0: float
     length0: float
-    depth_index: int  # the body depth (Z) row of q; its X is two rows up
+    x_index: int  # the rows of q of the body's (CG or end node) global X [m]
+    depth_index: int  # and depth Z [m], + down
     g: list = field(default_factory=list)
     lbg: list = field(default_factory=list)
     ubg: list = field(default_factory=list)
@@ -154,7 +159,7 @@ class Transcription:
 
     @property
     def body_x(self) -> ca.MX:
-        return self.q[self.depth_index - 2, :]  # body (CG or end node) global X [m]
+        return self.q[self.x_index, :]  # body (CG or end node) global X [m]
 
     def subject_to(self, expr, lower=0.0, upper=0.0):
         """lower <= expr <= upper, elementwise (bounds broadcast over the elements)."""
@@ -387,9 +392,14 @@ def load_problem(path) -> tuple[ProblemFile, Problem]:
     return spec, kind(**{k: v for k, v in settings.items() if k in names})
 
 
-def _trapezoid(y, rate, h):
-    """y_{k+1} - y_k - h/2 (rate_k + rate_{k+1}) along a row of nodes."""
-    return y[1:] - y[:-1] - h / 2 * (rate[:-1] + rate[1:])
+def _trapezoid(y, h, *rate):
+    """y_{k+1} - y_k - h/2 (rate_k + rate_{k+1}) along a row of nodes, the rate the product
+    of the `rate` rows."""
+    return (
+        y[1:]
+        - y[:-1]
+        - h / 2 * (reduce(mul, (f[:-1] for f in rate)) + reduce(mul, (f[1:] for f in rate)))
+    )
 
 
 def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription:
@@ -397,10 +407,13 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     (docs/model.md §10.3): unknowns, Newmark dynamics, ship kinematics, limits, the kind's
     own bounds, constraints and objective (stored as nlp.f), node 0 fixed to the start."""
     N, n, lim = problem.intervals, system.nq, problem.limits
+    ix, iz = system.layout.body_position_index, system.layout.body_depth_index
+    if ix is None or iz is None:
+        raise InputError("an anchored cable tows nothing: no ship manoeuvre to optimize")
     U0 = float(np.linalg.norm(start_velocity(system.scenario)))
     steady = solve_steady(system, [U0, 0.0, 0.0], p=p)
     i_len = system.parameter_index("cable.sections.0.length")
-    iz = system.layout.body_depth_index
+    z0, length0 = float(steady.q[iz]), float(p[i_len])
 
     x = DecisionVector(N + 1)  # the order of x: T, q, v, a, ship, controls, W, winch
     duration, guess = _warm_start(system, problem, steady, U0, p)
@@ -410,27 +423,28 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     C, W, L = (x.nodal(name, 2) for name in ("controls", "tow_acceleration", "winch"))
     for name, values in guess.items():
         x.guess(name, values)
-    x.guess("winch", [p[i_len], 0.0])
-    nlp = Transcription(x, T, Q, V, A, S, C, W, L, U0, steady.q[iz], p[i_len], iz)
+    x.guess("winch", [length0, 0.0])
+    nlp = Transcription(x, T, Q, V, A, S, C, W, L, U0, z0, length0, ix, iz)
 
     # dynamics: R = 0 at nodes 1..N (node 0 is the steady state), Newmark between nodes
     h, U, r, psi = nlp.h, C[0, :], C[1, :], S[2, :]
+    c, s = ca.cos(psi), ca.sin(psi)
     zero = ca.MX.zeros(1, N + 1)
-    vel = [U * ca.cos(psi), U * ca.sin(psi)]  # the tow point's, horizontal [m/s]
-    tow = ca.vertcat(S[0, :], S[1, :], zero, *vel, zero, W[0, :], W[1, :], zero)
+    tow = ca.vertcat(S[0, :], S[1, :], zero, U * c, U * s, zero, W[0, :], W[1, :], zero)
     P = ca.vertcat(
         ca.repmat(ca.DM(p[:i_len]), 1, N + 1), L[0, :], ca.repmat(ca.DM(p[i_len + 1 :]), 1, N + 1)
     )
     nlp.subject_to(system.residual_sx.map(N + 1)(Q, V, A, tow, P)[:, 1:])
-    beta, gamma = Newmark().beta, Newmark().gamma  # the simulator's average acceleration
-    q1, v1 = newmark_update(Q[:, :-1], V[:, :-1], A[:, :-1], A[:, 1:], h, beta, gamma)
+    nm = Newmark()  # the simulator's average acceleration
+    q1, v1 = newmark_update(Q[:, :-1], V[:, :-1], A[:, :-1], A[:, 1:], h, nm.beta, nm.gamma)
     nlp.subject_to(Q[:, 1:] - q1)
     nlp.subject_to(V[:, 1:] - v1)
-    for row, rate in enumerate((*vel, r)):  # ship X, Y, heading
-        nlp.subject_to(_trapezoid(S[row, :], rate, h))
-    for u, w in zip(vel, (W[0, :], W[1, :]), strict=True):  # tow point: Newmark, as the cable
-        nlp.subject_to(u[1:] - newmark_update(0.0, u[:-1], w[:-1], w[1:], h, beta, gamma)[1])
-    nlp.subject_to(_trapezoid(L[0, :], L[1, :], h))  # top-section length
+    for row, rate in enumerate(((U, c), (U, s), (r,))):  # ship X, Y, heading
+        nlp.subject_to(_trapezoid(S[row, :], h, *rate))
+    for u, w in ((U * c, W[0, :]), (U * s, W[1, :])):  # tow point: Newmark, as the cable
+        _, u1 = newmark_update(0.0, u[:-1], w[:-1], w[1:], h, nm.beta, nm.gamma)
+        nlp.subject_to(u[1:] - u1)
+    nlp.subject_to(_trapezoid(L[0, :], h, L[1, :]))  # top-section length
 
     # the ship's limits, then the kind's, then the start
     nlp.subject_to((C[0, 1:] - C[0, :-1]) / h, -lim.acceleration_max, lim.acceleration_max)
@@ -439,7 +453,7 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     )
     x.bound("controls", lim.speed_min, lim.speed_max, row=0)
     x.bound("controls", -lim.turn_rate_max, lim.turn_rate_max, row=1)
-    x.fix("winch", [p[i_len], 0.0])  # constant unless the kind frees it
+    x.fix("winch", [length0, 0.0])  # constant unless the kind frees it
     for row in (system.layout.euler_indices or ())[:2]:  # roll, pitch: off the singularity
         x.bound("q", -PITCH_LIMIT, PITCH_LIMIT, row=row)
     problem.bound(nlp)
@@ -478,9 +492,8 @@ def optimize(
         "ipopt.max_iter": max_iter,
         "ipopt.tol": 1e-8,
     }
-    solver = ca.nlpsol(
-        "ship_ocp", "ipopt", {"x": x.x, "f": nlp.f, "g": ca.vertcat(*nlp.g)}, options
-    )
+    nlp_functions: dict = {"x": x.x, "f": nlp.f, "g": ca.vertcat(*nlp.g)}
+    solver = ca.nlpsol("ship_ocp", "ipopt", nlp_functions, options)
     t0 = time.perf_counter()
     sol = solver(x0=x.x0, lbx=x.lbx, ubx=x.ubx, lbg=np.array(nlp.lbg), ubg=np.array(nlp.ubg))
     wall = time.perf_counter() - t0

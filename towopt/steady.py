@@ -20,6 +20,11 @@ from .towpath import start_position, start_velocity
 
 TOLERANCE = 1e-9
 """Convergence: |residual|_inf <= TOLERANCE * force scale (the system's weight plus EA 1e-6)."""
+YAW_ANCHOR = 1.0
+"""[N m/rad] Stiffness of the spring that holds the body's yaw when no water flows past it
+(yaw is then undetermined); zero whenever there is flow (docs/model.md §6.5)."""
+MAX_ITERATIONS = 40
+"""Newton iterations per continuation stage."""
 
 
 @dataclass
@@ -258,7 +263,7 @@ def _evaluate(solver, q, args):
     return np.asarray(R).ravel(), np.asarray(dq).ravel()
 
 
-def _newton(solver, q, args, tol, max_step, max_iter=40):
+def _newton(solver, q, args, tol, max_step, max_iter=MAX_ITERATIONS):
     """Newton with a step cap (max_step per coordinate, m or rad) and backtracking on |R|,
     or on the natural level function |next Newton step| (affine invariant: residual norms mix
     N and N m and stall the line search on finely divided cables; not for the rigid link,
@@ -330,7 +335,7 @@ def solve_steady(
         pl = p.copy()
         pl[i_current] = lam * current
         still = lam * np.linalg.norm(flow) < 1e-9
-        args = (x0, lam * U, pl, [1.0 if still else 0.0, heading], lam * turn_rate)
+        args = (x0, lam * U, pl, [YAW_ANCHOR if still else 0.0, heading], lam * turn_rate)
         return _newton(solver, q, args, tol, solver.max_step)
 
     def result(q, status, iterations, residual, why=""):

@@ -24,7 +24,8 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .errors import ScenarioError, TowoptError
 from .results import write_dataset
-from .scenario import load_scenario, parse_scenario, read_toml, validated
+from .scenario import Scenario, load_scenario, parse_scenario, read_toml, validated
+from .simulation import model_settings
 
 STEADY_OUTPUTS = (
     "body_depth",
@@ -122,8 +123,9 @@ def _is_float(text):
 class Sweep:
     """A validated sweep: the base scenario data and the grid of cases."""
 
-    def __init__(self, spec: SweepFile, base: dict, source: str, base_dir: Path):
-        self.spec, self.base, self.source, self.base_dir = spec, base, source, base_dir
+    def __init__(self, spec: SweepFile, scenario: Scenario, source: str, base_dir: Path):
+        self.spec, self.scenario, self.source, self.base_dir = spec, scenario, source, base_dir
+        self.base = scenario.model_dump(mode="json")
         self.paths = list(spec.parameters)
         self.axes = [
             v.values() if isinstance(v, Range) else list(v) for v in spec.parameters.values()
@@ -165,8 +167,7 @@ def load_sweep(path: str | Path) -> Sweep:
     spec = validated(SweepFile, read_toml(path, "scenario and [parameters]"), str(path))
     base_path = path.parent / spec.scenario
     base_scenario = load_scenario(base_path)  # validates, clear errors
-    base = base_scenario.model_dump(mode="json")
-    return Sweep(spec, base, str(path), base_path.parent)
+    return Sweep(spec, base_scenario, str(path), base_path.parent)
 
 
 def scenario_data(base: dict, path: str, value, source: str = "<sweep>") -> dict:
@@ -218,7 +219,7 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
     output interval, retries; the automatic backend choice)."""
     changes = dict(changes)
     from .integrators import integrator_from
-    from .simulate import simulate
+    from .simulation import simulate
     from .steady import solve_steady, solve_steady_turn
     from .towpath import build_tow_path, start_position, start_velocity
 
@@ -425,6 +426,7 @@ def _write(sweep, output, status, values, errors, case_times):
             "compute": sweep.spec.compute,
             "sweep": json.dumps(sweep.spec.model_dump(mode="json")),
             "base_scenario": json.dumps(sweep.base),
+            "model_settings": json.dumps(model_settings(sweep.scenario)),
             "cases": int(status.size),
             "ok": int(np.sum(status == "ok")),
             "failed": int(np.sum(status == "failed")),

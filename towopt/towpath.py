@@ -34,11 +34,14 @@ class Leg:
 
 
 class TowPath:
-    """A tow path: `function(t) -> (x, v, a)`, plus its numeric evaluation `state(t)`."""
+    """A tow path: `function(t) -> (x, v, a)`, plus its numeric evaluation `state(t)`.
+    `end_time` [s]: where a recorded path ends (runs may not go beyond it; the path's
+    function would extrapolate); None for analytic paths, defined for all t >= 0."""
 
-    def __init__(self, function: ca.Function, description: str):
+    def __init__(self, function: ca.Function, description: str, end_time: float | None = None):
         self.function = function
         self.description = description
+        self.end_time = end_time
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position [m], velocity [m/s], acceleration [m/s^2]) at time t [s]."""
@@ -208,7 +211,8 @@ def _is_number(text: str) -> bool:
 
 def track_path(data: np.ndarray) -> TowPath:
     """Smooth interpolation of a recorded track (time, x, y, z) by quintic B-splines; the
-    path starts at t = 0 at the first point. Outside the record it extrapolates the spline."""
+    path starts at t = 0 at the first point and ends at the last (`end_time`): runs past it
+    are refused, never extrapolated."""
     t = ca.SX.sym("t")
     times = data[:, 0] - data[0, 0]
     splines = [
@@ -218,7 +222,9 @@ def track_path(data: np.ndarray) -> TowPath:
         for i, c in enumerate("xyz")
     ]
     x = ca.vertcat(*(s(t) for s in splines))
-    return _from_position(x, t, "tow_path", f"recorded track of {len(data)} points")
+    path = _from_position(x, t, "tow_path", f"recorded track of {len(data)} points")
+    path.end_time = float(times[-1])
+    return path
 
 
 def sampled_path(times, states) -> TowPath:
@@ -233,7 +239,7 @@ def sampled_path(times, states) -> TowPath:
     ]
     x, v, a = ca.vertcat(*parts[:3]), ca.vertcat(*parts[3:6]), ca.vertcat(*parts[6:])
     f = ca.Function("tow_path", [t], [x, v, a], ["t"], ["x", "v", "a"])
-    return TowPath(f, f"sampled tow point, {len(times)} samples")
+    return TowPath(f, f"sampled tow point, {len(times)} samples", float(np.max(times)))
 
 
 def build_tow_path(tow, base_dir: Path | None = None) -> TowPath:

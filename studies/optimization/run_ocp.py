@@ -1,6 +1,7 @@
-"""Optimal control studies: (a) the fastest U-turn keeping the body depth within +-dz, and
-(c) the fastest depth change by speed alone, on the 460 m paper cable (12 elements + body),
-each re-simulated with the time integrator. Also the linearized modes and a design chart.
+"""Optimal control studies (docs/model.md §10.3-10.6): (a) the fastest U-turn keeping the body
+depth within +-dz, (b) the same inside a corridor, (c) the fastest depth change by speed alone,
+and the winch following the seabed, on the 460 m paper cable (12 elements + body), each
+re-simulated with the time integrator. Also the linearized modes.
 
 Run: python studies/optimization/run_ocp.py [--intervals N]
 Writes studies/optimization/REPORT.md and figures/.
@@ -21,7 +22,15 @@ from towopt import (  # noqa: E402
     linearize,  # noqa: E402
     load_scenario,
 )
-from towopt.ocp import Problem, optimize, resimulate, tow_states  # noqa: E402
+from towopt.ocp import (  # noqa: E402
+    Corridor,
+    DepthChange,
+    UTurn,
+    Winch,
+    optimize,
+    resimulate,
+    tow_states,
+)
 from towopt.results import observe_samples  # noqa: E402
 from towopt.towpath import sampled_path  # noqa: E402
 
@@ -41,19 +50,18 @@ def main():
         "integrator driven by the optimized tow point states, on the optimizer's grid.",
         "",
         "| problem | intervals | variables | constraints | IPOPT iterations | wall [s] | status |"
-        " optimum | re-simulation: max depth diff [m] | max body tension diff [N] |",
-        "|---|---:|---:|---:|---:|---:|---|---|---:|---:|",
+        " optimum | objective | re-simulation: max depth diff [m] | max body tension diff [N] |",
+        "|---|---:|---:|---:|---:|---:|---|---|---:|---:|---:|",
     ]
     problems = {
-        "(a) fastest U-turn, depth within +-2 m": Problem("uturn", depth_band=2.0, intervals=n),
-        "(b) fastest U-turn with the body inside X <= 300 m, depth within +-40 m": Problem(
-            "corridor", depth_band=40.0, corridor_x=300.0, intervals=n
+        "(a) fastest U-turn, depth within +-2 m": UTurn(depth_band=2.0, intervals=n),
+        "(b) fastest U-turn with the body inside X <= 300 m, depth within +-40 m": Corridor(
+            depth_band=40.0, corridor_x=300.0, intervals=n
         ),
-        "(c) fastest 20 m depth increase by speed alone": Problem(
-            "depth", depth_change=20.0, intervals=n
+        "(c) fastest 20 m depth increase by speed alone": DepthChange(
+            depth_change=20.0, intervals=n
         ),
-        "winch: follow the seabed at 40 m altitude (clearance 20 m), 10 kn": Problem(
-            "winch",
+        "winch: follow the seabed at 40 m altitude (clearance 20 m), 10 kn": Winch(
             intervals=120,
             duration=600.0,
             seabed_depth=330.0,
@@ -64,7 +72,7 @@ def main():
         ),
     }
     for label, problem in problems.items():
-        res = optimize(system, problem, print_level=0)
+        res = optimize(system, problem)
         sim = resimulate(system, res)
         dz = np.abs(sim.body_depth - res.body_depth).max()
         # body tension along the optimizer's trajectory, from the same observation function
@@ -72,8 +80,9 @@ def main():
         obs = observe_samples(system, res.time, res.q, res.v, res.a, path, system.parameters)
         dT = np.abs(sim.tension_body - obs["tension"][:, -1]).max()
         lines.append(
-            f"| {label} | {problem.intervals} | {res.n_variables} | {res.n_constraints} | {res.iterations} |"
-            f" {res.wall_time:.1f} | {res.status} | T = {res.final_time:.1f} s | {dz:.2e} | {dT:.1f} |"
+            f"| {label} | {problem.intervals} | {res.n_variables} | {res.n_constraints} |"
+            f" {res.iterations} | {res.wall_time:.1f} | {res.ipopt_status} |"
+            f" T = {res.final_time:.1f} s | {res.objective:.6g} | {dz:.2e} | {dT:.1f} |"
         )
         print(lines[-1], flush=True)
         fig, axes = plt.subplots(2, 2, figsize=(11, 7))
@@ -83,7 +92,7 @@ def main():
         axes[0, 1].set_ylabel("heading rate [deg/s]")
         axes[1, 0].plot(res.time, res.body_depth, label="optimizer")
         axes[1, 0].plot(sim.time, sim.body_depth, "--", label="re-simulation")
-        if problem.kind in ("uturn", "corridor"):
+        if isinstance(problem, UTurn):  # and Corridor
             for s in (-1, 1):
                 axes[1, 0].axhline(res.body_depth[0] + s * problem.depth_band, color="r", lw=0.8)
         axes[1, 0].set_ylabel("body depth [m]")

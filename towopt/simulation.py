@@ -21,10 +21,13 @@ import casadi as ca
 import numpy as np
 
 from .body import PITCH_LIMIT
-from .compile import compiled, expand_for, find_compiler
+from .cable import FLOW_REGULARIZATION
+from .compile import SX_CODEGEN_ELEMENTS, compiled, expand_for, find_compiler
 from .errors import InputError, SimulationError, Status
 from .integrators import (
     ACCEPT,
+    NEGLIGIBLE_STEP,
+    NEWTON_ITERATIONS,
     STEP_TOLERANCE,
     GeneralizedAlpha,
     Newmark,
@@ -33,15 +36,18 @@ from .integrators import (
     step_function,
 )
 from .results import SimulationResult, observe_samples
-from .steady import SteadySolver, solve_steady
-from .system import System
+from .scenario import Scenario
+from .steady import MAX_ITERATIONS as STEADY_MAX_ITERATIONS
+from .steady import TOLERANCE as STEADY_TOLERANCE
+from .steady import YAW_ANCHOR, SteadySolver, solve_steady
+from .system import RIGID_LINK_STIFFNESS, SX_SOLVER_ELEMENTS, System
 from .towpath import TowPath, build_tow_path
 
 AUTO_COMPILE_STEPS = 5000
 AUTO_COMPILE_ELEMENTS = 2000
 """backend="auto" compiles runs of at least this many steps of models up to this size:
 compiling costs 4-10 s (cached), each step then costs ~7x less up to 60 elements (SX
-expansion) and ~2.5x less at 1000 elements (MX map graph, see compile.SX_CODEGEN_ELEMENTS)."""
+expansion) and ~2.5x less at 1000 elements (MX map graph, see SX_CODEGEN_ELEMENTS)."""
 
 
 class _StepFailure(Exception):
@@ -179,6 +185,13 @@ class Simulator:
         schedule: t -> p, parameters varying in time (a winch's cable length), each step
         taking them at its end time; steps then run one by one.
         """
+        end = self.tow_path.end_time
+        if end is not None and t0 + duration > end * (1 + 1e-12) + 1e-9:
+            raise InputError(
+                f"the tow path ({self.tow_path.description}) ends at t = {end:g} s: a run to "
+                f"t = {t0 + duration:g} s would extrapolate it; shorten the duration or extend "
+                "the track"
+            )
         k = self.output_every
         if initial is None:
             x = self.initial_state()
@@ -247,7 +260,15 @@ class Simulator:
     def _result(self, times, states, status, message, dt, wall, stats, attrs):
         q, v, a = (np.array([s[i] for s in states]) for i in range(3))
         derived = observe_samples(self.system, times, q, v, a, self.tow_path, self.p)
+        warnings = []
+        if stats.above_tolerance:
+            warnings.append(
+                f"{stats.above_tolerance} of {stats.steps} steps accepted with |residual| above "
+                f"the tolerance {self.tolerance:.2e} N (at most {stats.max_residual:.2e} N, "
+                f"the limit is accept_factor = {self.accept_factor:g} x the tolerance)"
+            )
         info = {
+            "warnings": warnings,
             "integrator": type(self.integrator).__name__,
             "backend": self.backend,
             "integrator_coefficients": list(self.integrator.coefficients),
@@ -313,6 +334,34 @@ def resume(
     merged = saved.followed_by(later)
     merged.write(path if output is None else output)
     return merged.returned(throw)
+
+
+def model_settings(scenario: Scenario) -> dict:
+    """Every default and numerical setting that affects a number (docs/model.md §14), with
+    the values a scenario's model and its solvers use: recorded in every result file."""
+    cab = scenario.cable
+    return {
+        "drag_speed": cab.drag_speed,
+        "compression": cab.compression,
+        "slack_blend": cab.slack_blend,
+        "quadrature": cab.quadrature,
+        "damping_mass": cab.damping.mass,
+        "damping_stiffness": cab.damping.stiffness,
+        "flow_regularization": FLOW_REGULARIZATION,
+        "rigid_link_stiffness_multiple": RIGID_LINK_STIFFNESS,
+        "steady_tolerance": STEADY_TOLERANCE,
+        "steady_max_iterations": STEADY_MAX_ITERATIONS,
+        "yaw_anchor_stiffness": YAW_ANCHOR,
+        "step_tolerance": STEP_TOLERANCE,
+        "step_negligible": NEGLIGIBLE_STEP,
+        "step_newton_iterations": NEWTON_ITERATIONS,
+        "accept_factor": scenario.simulation.accept_factor,
+        "pitch_limit_deg": math.degrees(PITCH_LIMIT),
+        "sx_solver_elements": SX_SOLVER_ELEMENTS,
+        "sx_codegen_elements": SX_CODEGEN_ELEMENTS,
+        "auto_compile_steps": AUTO_COMPILE_STEPS,
+        "auto_compile_elements": AUTO_COMPILE_ELEMENTS,
+    }
 
 
 def steady_start(system: System, tow_path: TowPath, *, p=None, solver=None):
@@ -420,7 +469,11 @@ def simulate(
         backend=backend,
         accept_factor=settings.accept_factor if accept_factor is None else accept_factor,
     )
-    attrs = {"scenario": sc.model_dump(mode="json"), "scenario_name": sc.name}
+    attrs = {
+        "scenario": sc.model_dump(mode="json"),
+        "scenario_name": sc.name,
+        "model_settings": model_settings(sc),
+    }
     halvings = settings.max_halvings if max_halvings is None else max_halvings
     return sim.run(
         duration,
