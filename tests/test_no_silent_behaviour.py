@@ -143,3 +143,36 @@ def test_every_numerical_default_is_recorded_in_the_result_and_documented(tmp_pa
     assert set(recorded) == documented
     steady = json.loads(run_cli("steady", str(UTURN), "--json").stdout)
     assert steady["model_settings"] == recorded
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"duration": 0.0}, "duration = 0.0: must be a number > 0"),
+        ({"duration": -5.0}, "duration = -5.0: must be a number > 0"),
+        ({"dt": 0.0}, "dt = 0.0: must be a number > 0"),
+        ({"duration": 0.5, "dt": 0.2}, "not a whole number of steps"),
+        ({"output_every": 0}, "output_every = 0"),
+    ],
+)
+def test_run_settings_are_never_replaced_or_rounded_silently(kwargs, message):
+    """0 is not 'missing' (it used to become the scenario's 600 s / 0.1 s), and a duration
+    that is not a whole number of steps used to be rounded without notice."""
+    system = build_system(make())
+    with pytest.raises(InputError, match=re.escape(message)):
+        simulate(system, **({"duration": 1.0, "dt": 0.5} | kwargs), backend="vm")
+
+
+def test_inputs_that_would_be_ignored_are_refused(tmp_path):
+    from towopt import ScenarioError, design
+
+    sweep = tmp_path / "preset.toml"
+    scenario = Path("scenarios/paper/cable460_straight.toml").resolve()
+    sweep.write_text(
+        f'scenario = "{scenario}"\n[parameters]\n"body.preset" = ["paper", "paper-total"]\n'
+    )
+    with pytest.raises(ScenarioError, match="preset cannot be swept"):
+        load_sweep(sweep)  # it only filled in fields: both cases would have run the same body
+    system = build_system(load_scenario(scenario))
+    with pytest.raises(InputError, match="solving for the speed"):
+        design(system, 250.0, solve_for="speed", speed=4.0)  # the speed was silently unused

@@ -78,9 +78,15 @@ def _cmd_steady(args) -> int:
     if args.speed_knots is not None:
         if not math.isfinite(args.speed_knots) or args.speed_knots < 0:
             raise InputError(f"--speed-knots = {args.speed_knots}: must be a number >= 0")
-        heading = math.radians(getattr(scenario.tow, "heading_deg", 0.0))
-        u = args.speed_knots * KNOT
-        velocity = (u * math.cos(heading), u * math.sin(heading), 0.0)
+        from .towpath import start_velocity
+
+        start = start_velocity(scenario)  # along the scenario's own start direction
+        norm = math.hypot(*start)
+        direction = start / norm if norm > 0 else (1.0, 0.0, 0.0)
+        if norm == 0 and scenario.tow.type == "straight":
+            heading = math.radians(scenario.tow.heading_deg)
+            direction = (math.cos(heading), math.sin(heading), 0.0)
+        velocity = tuple(args.speed_knots * KNOT * c for c in direction)
     if args.turn_radius is not None:
         if not math.isfinite(args.turn_radius) or args.turn_radius <= 0:
             raise InputError(f"--turn-radius = {args.turn_radius}: must be a number > 0 [m]")
@@ -149,6 +155,7 @@ def _cmd_run(args) -> int:
             system,
             output,
             duration=args.duration,
+            dt=args.dt,
             backend=args.backend,
             progress=not args.quiet,
             throw=False,

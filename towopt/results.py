@@ -109,7 +109,7 @@ class SimulationResult(Solved):
                 "complete": int(self.complete),
                 "status": self.status.value,
                 "message": self.message,
-                "frame": "global: X forward, Y starboard, Z down; tow point at t = 0 at origin",
+                "frame": "global: X forward, Y starboard, Z down; start: tow_point_position[0]",
                 **{
                     k: v if isinstance(v, (str, int, float)) else json.dumps(v)
                     for k, v in self.attrs.items()

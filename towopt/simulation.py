@@ -89,6 +89,8 @@ class Simulator:
         backend: str = "vm",
         accept_factor: float = ACCEPT,
     ):
+        if not (isinstance(output_every, int) and output_every >= 1):
+            raise InputError(f"output_every = {output_every!r}: must be a whole number >= 1")
         if backend not in ("vm", "compiled"):
             raise InputError(f"backend must be 'vm' or 'compiled', not {backend!r}")
         self.system, self.tow_path, self.integrator = system, tow_path, integrator
@@ -185,6 +187,15 @@ class Simulator:
         schedule: t -> p, parameters varying in time (a winch's cable length), each step
         taking them at its end time; steps then run one by one.
         """
+        for name, value in (("duration", duration), ("dt", dt)):
+            if not (math.isfinite(value) and value > 0):
+                raise InputError(f"{name} = {value!r}: must be a number > 0 [s]")
+        n_steps = int(round(duration / dt))
+        if abs(n_steps * dt - duration) > 1e-9 * max(duration, 1.0):
+            raise InputError(
+                f"duration = {duration:g} s is not a whole number of steps dt = {dt:g} s "
+                f"({duration / dt:.4g}): choose a duration of n x dt"
+            )
         end = self.tow_path.end_time
         if end is not None and t0 + duration > end * (1 + 1e-12) + 1e-9:
             raise InputError(
@@ -199,7 +210,6 @@ class Simulator:
             x = tuple(np.asarray(w, float) for w in initial)
             if len(x) == 2:
                 x = (*x, self.consistent_acceleration(*x, t0))
-        n_steps = int(round(duration / dt))
         times, states = [t0], [x]
         stats, message, status = _Stats(), "", Status.SUCCESS
         start = wallclock.perf_counter()
@@ -295,6 +305,7 @@ def resume(
     path: str | Path,
     *,
     duration: float | None = None,
+    dt: float | None = None,
     output: str | Path | None = None,
     backend: str = "auto",
     progress: bool = False,
@@ -315,6 +326,10 @@ def resume(
     if json.loads(ds.attrs.get("scenario", "null")) != sc.model_dump(mode="json"):
         raise InputError(f"{path}: was run from a different scenario than {sc.name!r}")
     duration = duration or sc.simulation.duration
+    if dt is not None and dt != float(saved.attrs["dt"]):
+        raise InputError(
+            f"{path}: was run with dt = {saved.attrs['dt']} s; it resumes with that step"
+        )
     dt = float(saved.attrs["dt"])
     t_last = float(saved.time[-1])
     remaining = round((duration - t_last) / dt) * dt
@@ -454,7 +469,8 @@ def simulate(
     """
     sc = system.scenario
     settings = sc.simulation
-    duration, dt = duration or settings.duration, dt or settings.dt
+    duration = settings.duration if duration is None else duration
+    dt = settings.dt if dt is None else dt
     backend = "compiled" if backend == "c" else backend
     if backend == "auto":
         long_run = duration / dt >= AUTO_COMPILE_STEPS
@@ -464,7 +480,7 @@ def simulate(
         system,
         tow_path or build_tow_path(sc.tow, Path(sc.source or ".")),
         integrator=integrator or integrator_from(settings),
-        output_every=output_every or settings.output_every,
+        output_every=settings.output_every if output_every is None else output_every,
         p=p,
         backend=backend,
         accept_factor=settings.accept_factor if accept_factor is None else accept_factor,

@@ -63,6 +63,8 @@ def design(
         raise InputError(f"target must be 'depth' or 'layback', not {target!r}")
     if solve_for not in ("length", "speed"):
         raise InputError(f"solve_for must be 'length' or 'speed', not {solve_for!r}")
+    if solve_for == "speed" and speed is not None:
+        raise InputError("a tow speed was given while solving for the speed: give one or the other")
     if not math.isfinite(target_value) or target_value <= 0:
         raise InputError(f"target {target} = {target_value}: must be a number > 0 [m]")
     sc = system.scenario

@@ -163,15 +163,20 @@ class SteadySolver:
         )
         self.residual = ca.Function("steady_residual", args, [Rn], names, ["R"])
         self.jacobian = ca.Function("steady_jacobian", args, [Jn], names, ["J"])
-        L0s = [s.length / s.elements for s in system.scenario.cable.sections]
-        # [m]: the larger of two shortest elements and a twelfth of the cable: the cap guards
-        # against wild first steps without crippling Newton on finely divided cables
-        cap = max(2.0 * min(L0s), system.scenario.cable.length / 12)
-        step = np.full(lay.nq, cap)
+        n_sections = len(lay.section_elements)
+        self.elements = [section_element(system.scenario, i) for i in range(n_sections)]
+
+    def max_step(self, p: np.ndarray) -> np.ndarray:
+        """Newton's step cap per coordinate [m, rad] for parameters p: the larger of two
+        shortest elements and a twelfth of the cable; it guards against wild first steps
+        without crippling Newton on finely divided cables."""
+        P, lay = self.system.view(p), self.system.layout
+        lengths = [P[f"cable.sections.{s}.length"] for s in range(len(lay.section_elements))]
+        L0s = [L / n for L, n in zip(lengths, lay.section_elements, strict=True)]
+        step = np.full(lay.nq, max(2.0 * min(L0s), sum(lengths) / 12))
         if lay.is_rigid:
             step[-3:] = 1.0  # [rad]
-        self.max_step = step
-        self.elements = [section_element(system.scenario, i) for i in range(len(L0s))]
+        return step
 
 
 def _sagging_nodes(x0, x1, lengths, stretch):
@@ -322,8 +327,9 @@ def solve_steady(
     sc = system.scenario
     p = system.parameters if p is None else np.asarray(p, float)
     U = np.asarray(start_velocity(sc) if velocity is None else velocity, float)
-    x0 = np.asarray(start_position(sc.tow) if tow_point is None else tow_point, float)
+    x0 = np.asarray(start_position(sc) if tow_point is None else tow_point, float)
     tol = TOLERANCE * system.force_scale(p)
+    max_step = solver.max_step(p)
     current = system.current(p)
     i_current = system.parameter_slice("environment.current")
     flow = U - current
@@ -336,7 +342,7 @@ def solve_steady(
         pl[i_current] = lam * current
         still = lam * np.linalg.norm(flow) < 1e-9
         args = (x0, lam * U, pl, [YAW_ANCHOR if still else 0.0, heading], lam * turn_rate)
-        return _newton(solver, q, args, tol, solver.max_step)
+        return _newton(solver, q, args, tol, max_step)
 
     def result(q, status, iterations, residual, why=""):
         message = (

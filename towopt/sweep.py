@@ -22,7 +22,7 @@ import numpy as np
 import xarray as xr
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from .errors import ScenarioError, TowoptError
+from .errors import InputError, ScenarioError, TowoptError
 from .results import write_dataset
 from .scenario import Scenario, load_scenario, parse_scenario, read_toml, validated
 from .simulation import model_settings
@@ -134,6 +134,18 @@ class Sweep:
         if math.prod(self.shape) > 1_000_000:
             raise ScenarioError(f"{source}: {math.prod(self.shape)} cases; at most 1,000,000")
         for path, axis in zip(self.paths, self.axes, strict=True):  # every value must validate
+            if path == "body.preset":
+                raise ScenarioError(
+                    f"{source}: parameters.body.preset: a preset cannot be "
+                    "swept (it only fills in fields); sweep those fields"
+                )
+            if path in ("simulation.dt", "simulation.duration") and (
+                getattr(spec.simulation, path.split(".")[1]) is not None
+            ):
+                raise ScenarioError(
+                    f"{source}: parameters.{path} is swept and also set in the "
+                    "sweep's [simulation]: set it in one place"
+                )
             if path == "turn.radius":
                 if spec.compute != "steady-turn" or not all(
                     isinstance(v, float) and v > 0 for v in axis
@@ -233,7 +245,7 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
             start_velocity(sc),
             p=p,
             solver=solver,
-            tow_point=start_position(sc.tow),
+            tow_point=start_position(sc),
             throw=False,
         )
         if res.ok and compute == "steady-turn":
@@ -295,7 +307,12 @@ def _summary(run, spec):
         return float(np.min(series))
     if parts[0] == "final":
         return float(series[-1])
-    return float(np.interp(float(parts[1]), run.time, series))
+    at = float(parts[1])
+    if not run.time[0] <= at <= run.time[-1]:
+        raise InputError(
+            f"output {spec}: t = {at:g} s is outside the run (0 to {run.time[-1]:g} s)"
+        )
+    return float(np.interp(at, run.time, series))
 
 
 def _task(args):
@@ -397,6 +414,8 @@ def _start(sweep, output, resume):
         ds = load_result(output)
         if ds.attrs.get("sweep") != json.dumps(sweep.spec.model_dump(mode="json")):
             raise ScenarioError(f"{output}: was made by a different sweep; cannot resume")
+        if ds.attrs.get("base_scenario") != json.dumps(sweep.base):
+            raise ScenarioError(f"{output}: its base scenario has changed since; cannot resume")
         status[:] = ds["status"].values.ravel()
         errors[:] = ds["error"].values.ravel()
         for k in values:

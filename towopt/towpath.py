@@ -274,9 +274,15 @@ def build_tow_path(tow, base_dir: Path | None = None) -> TowPath:
     return legs_path(legs, speed, heading, 60.0)
 
 
-def start_position(tow) -> np.ndarray:
-    """The tow point at t = 0 [m, global] of a scenario's [tow] (the origin unless fixed)."""
-    return np.asarray(tow.position if tow.type == "fixed" else (0.0, 0.0, 0.0), float)
+def start_position(scenario) -> np.ndarray:
+    """The tow point at t = 0 [m, global] of a scenario's tow: the origin for analytic
+    paths, the anchor position of a fixed one, a recorded track's first point."""
+    tow = scenario.tow
+    if tow.type == "fixed":
+        return np.asarray(tow.position, float)
+    if tow.type == "track":
+        return build_tow_path(tow, Path(scenario.source or ".")).state(0.0)[0]
+    return np.zeros(3)
 
 
 def start_velocity(scenario) -> np.ndarray:
