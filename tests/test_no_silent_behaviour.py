@@ -166,13 +166,14 @@ def test_run_settings_are_never_replaced_or_rounded_silently(kwargs, message):
 def test_inputs_that_would_be_ignored_are_refused(tmp_path):
     from towopt import ScenarioError, design
 
-    sweep = tmp_path / "preset.toml"
+    sweep = tmp_path / "dt.toml"
     scenario = Path("scenarios/paper/cable460_straight.toml").resolve()
     sweep.write_text(
-        f'scenario = "{scenario}"\n[parameters]\n"body.preset" = ["paper", "paper-total"]\n'
+        f'scenario = "{scenario}"\ncompute = "simulation"\n[parameters]\n'
+        '"simulation.dt" = [0.1, 0.2]\n[simulation]\ndt = 0.5\n'
     )
-    with pytest.raises(ScenarioError, match="preset cannot be swept"):
-        load_sweep(sweep)  # it only filled in fields: both cases would have run the same body
+    with pytest.raises(ScenarioError, match="also set in the sweep's"):
+        load_sweep(sweep)  # the swept dt used to be overridden by the sweep's own
     system = build_system(load_scenario(scenario))
     with pytest.raises(InputError, match="solving for the speed"):
         design(system, 250.0, solve_for="speed", speed=4.0)  # the speed was silently unused
