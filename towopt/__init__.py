@@ -41,6 +41,12 @@ _HOMES = {
     "load_problem": "ocp",
     "ShipLimits": "ocp",
     "OCPResult": "ocp",
+    "Problem": "ocp",
+    "UTurn": "ocp",
+    "Corridor": "ocp",
+    "DepthChange": "ocp",
+    "Winch": "ocp",
+    "Replay": "ocp",
     "load_sweep": "sweep",
     "run_sweep": "sweep",
     "generate_program": "codegen",
@@ -53,6 +59,7 @@ _HOMES = {
     "CompilerError": "errors",
     "SolveError": "errors",
     "SteadyError": "errors",
+    "StrictError": "errors",
     "SimulationError": "errors",
     "DesignError": "errors",
     "OptimizationError": "errors",
@@ -89,12 +96,25 @@ if TYPE_CHECKING:  # the same names, for type checkers and editors
         SolveError,
         Status,
         SteadyError,
+        StrictError,
         TowoptError,
     )
     from .frames import KNOT
     from .integrators import GeneralizedAlpha, Newmark
     from .linear import LinearModel, linearize
-    from .ocp import OCPResult, ShipLimits, load_problem, optimize, resimulate
+    from .ocp import (
+        Corridor,
+        DepthChange,
+        OCPResult,
+        Problem,
+        Replay,
+        ShipLimits,
+        UTurn,
+        Winch,
+        load_problem,
+        optimize,
+        resimulate,
+    )
     from .results import SimulationResult, load_result
     from .scenario import Scenario, load_scenario, parse_scenario
     from .simulation import Simulator, resume, simulate
