@@ -123,6 +123,8 @@ class SimulationResult(Solved):
         """The result a saved file holds (see `to_dataset`)."""
         meta = ("complete", "status", "message", "frame")
         attrs = {k: v for k, v in ds.attrs.items() if k not in meta}
+        if isinstance(attrs.get("warnings"), str):  # written as JSON
+            attrs["warnings"] = json.loads(attrs["warnings"])
         complete = bool(ds.attrs.get("complete", 1))
         status = Status(ds.attrs.get("status", "success" if complete else "interrupted"))
         return cls(
@@ -160,6 +162,13 @@ class SimulationResult(Solved):
         ):
             join[name] = np.concatenate([getattr(self, name), getattr(later, name)[1:]])
         attrs = {**self.attrs, **later.attrs, "resumed_at": float(self.time[-1])}
+        for key in ("steps", "halvings", "replayed_chunks", "steps_above_tolerance", "wall_time"):
+            if key in self.attrs and key in later.attrs:  # counts of the whole run
+                attrs[key] = self.attrs[key] + later.attrs[key]
+        if "max_step_residual" in self.attrs and "max_step_residual" in later.attrs:
+            attrs["max_step_residual"] = max(
+                self.attrs["max_step_residual"], later.attrs["max_step_residual"]
+            )
         return SimulationResult(**join, status=later.status, message=later.message, attrs=attrs)
 
     def write(self, path: str | Path) -> Path:

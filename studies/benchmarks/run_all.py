@@ -1,6 +1,6 @@
 """The benchmark suite, one command: python studies/benchmarks/run_all.py [--quick]
 
-Runs the steady, simulation (Python VM and compiled backends, scaling 12 -> 1000 elements),
+Runs the start-up (import, CLI), steady, simulation (Python VM and compiled backends, scaling 12 -> 1000 elements),
 sweep and optimal-control benchmarks and, when MoorDyn is installed (`pip install -e
 ".[peers]"`), the equal-accuracy comparison with it, all in this one run on this machine,
 and writes studies/benchmarks/RESULTS.md from their tables.
@@ -33,6 +33,9 @@ def main():
         "`python studies/benchmarks/run_all.py`; every timing a median over repeats unless"
         " stated, comparisons measured in this same run.\n"
     ]
+    sys.argv = [sys.argv[0]]
+    _load(HERE / "bench_import.py").main()
+    parts.append((HERE / "import.md").read_text())
     _load(HERE / "bench_steady.py").main()
     parts.append((HERE / "steady.md").read_text())
     sys.argv = [sys.argv[0]] + (["--quick"] if quick else [])
