@@ -76,6 +76,12 @@ def test_program_help_and_bad_arguments(program):
     assert help_.returncode == 0 and "CSV" in help_.stdout and "tension" in help_.stdout
     bad = subprocess.run([str(program), "--dt", "-1"], capture_output=True, text=True)
     assert bad.returncode == 2 and "bad argument" in bad.stderr
+    # neither rounded silently (0.3 used to become 0 rows apart: a division by zero)
+    every = subprocess.run([str(program), "--every", "0.3"], capture_output=True, text=True)
+    assert every.returncode == 2 and "whole number" in every.stderr
+    args = [str(program), "--duration", "0.5", "--dt", "0.2"]
+    steps = subprocess.run(args, capture_output=True, text=True)
+    assert steps.returncode == 2 and "whole number of steps" in steps.stderr
 
 
 def test_host_driven_run_through_the_embedding_api_matches_the_built_in_path(program, tmp_path):

@@ -111,7 +111,7 @@ class SimulationResult(Solved):
                 "message": self.message,
                 "frame": "global: X forward, Y starboard, Z down; start: tow_point_position[0]",
                 **{
-                    k: v if isinstance(v, (str, int, float)) else json.dumps(v)
+                    k: v if isinstance(v, (str, int, float, np.generic)) else json.dumps(v)
                     for k, v in self.attrs.items()
                 },
             }

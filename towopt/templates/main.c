@@ -60,6 +60,15 @@ int main(int argc, char **argv) {
       return 2;
     }
   }
+  if (every != floor(every)) {
+    fprintf(stderr, "towopt_sim: --every %g: must be a whole number of steps >= 1\n", every);
+    return 2;
+  }
+  if (fabs((double)lround(duration / dt) * dt - duration) > 1e-9 * (duration > 1 ? duration : 1)) {
+    fprintf(stderr, "towopt_sim: --duration %g is not a whole number of steps --dt %g\n",
+            duration, dt);
+    return 2;
+  }
   if (output && !(f = fopen(output, "w"))) {
     fprintf(stderr, "towopt_sim: cannot write %s\n", output);
     return 2;
