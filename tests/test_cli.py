@@ -45,3 +45,11 @@ def test_bad_scenario_exits_nonzero_with_one_line_and_no_traceback(tmp_path):
 def test_negative_speed_override_is_rejected():
     out = _run("steady", SCENARIO, "--speed-knots", "-3")
     assert out.returncode == 2 and "--speed-knots" in out.stderr
+
+
+def test_output_into_a_closed_pipe_ends_quietly(tmp_path):
+    """`towopt steady ... | head -1`: the plot delays the last line until head has exited."""
+    plot = tmp_path / "p.png"
+    cmd = f"{sys.executable} -m towopt.cli steady {SCENARIO} --plot {plot} | head -1"
+    out = subprocess.run(cmd, shell=True, capture_output=True, text=True)
+    assert out.stdout.startswith("460 m paper cable") and "Traceback" not in out.stderr

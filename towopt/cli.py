@@ -7,6 +7,7 @@ answer at once.
 import argparse
 import json
 import math
+import os
 import sys
 
 from .errors import (
@@ -414,6 +415,12 @@ def main(argv=None) -> int:
     except TowoptError as exc:
         print(f"towopt: error: {exc}", file=sys.stderr)
         return exit_code(exc)
+    except BrokenPipeError:  # `towopt ... | head`: the reader has gone, nothing to report
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):  # stdout is not a file (captured in process)
+            pass
+        return 0
 
 
 if __name__ == "__main__":
