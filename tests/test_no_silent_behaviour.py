@@ -159,8 +159,9 @@ def test_run_settings_are_never_replaced_or_rounded_silently(kwargs, message):
     """0 is not 'missing' (it used to become the scenario's 600 s / 0.1 s), and a duration
     that is not a whole number of steps used to be rounded without notice."""
     system = build_system(make())
-    with pytest.raises(InputError, match=re.escape(message)):
-        simulate(system, **({"duration": 1.0, "dt": 0.5} | kwargs), backend="vm")
+    for backend in ("vm", "auto"):  # refused before a backend is chosen or anything built
+        with pytest.raises(InputError, match=re.escape(message)):
+            simulate(system, **({"duration": 1.0, "dt": 0.5} | kwargs), backend=backend)
 
 
 def test_inputs_that_would_be_ignored_are_refused(tmp_path):

@@ -32,8 +32,9 @@ EXIT_CODES: tuple[tuple[type[TowoptError], int], ...] = (
 """Exit status of each error class (first match); 0 is success, 1 an unexpected error."""
 
 
-def exit_code(exc: TowoptError) -> int:
-    return next(code for cls, code in EXIT_CODES if isinstance(exc, cls))
+def exit_code(error: type[TowoptError]) -> int:
+    """The exit status of an error class (EXIT_CODES, first match)."""
+    return next(code for cls, code in EXIT_CODES if issubclass(error, cls))
 
 
 def _steady_table(res, scenario) -> str:
@@ -149,28 +150,19 @@ def _cmd_run(args) -> int:
 
     scenario, system = _built(args.scenario)
     output = args.output or Path(args.scenario).with_suffix(".nc").name
+    common = {
+        "duration": args.duration,
+        "dt": args.dt,
+        "backend": args.backend,
+        "progress": not args.quiet,
+        "throw": False,
+    }
     if args.resume:
         if not Path(output).exists():
             raise InputError(f"--resume: no results file {output} to continue")
-        result = resume(
-            system,
-            output,
-            duration=args.duration,
-            dt=args.dt,
-            backend=args.backend,
-            progress=not args.quiet,
-            throw=False,
-        )
+        result = resume(system, output, **common)
     else:
-        result = simulate(
-            system,
-            duration=args.duration,
-            dt=args.dt,
-            backend=args.backend,
-            progress=not args.quiet,
-            output=output,
-            throw=False,
-        )
+        result = simulate(system, output=output, **common)
     if not result.ok:
         print(f"towopt: error: {result.message}", file=sys.stderr)
         print(f"towopt: partial result (marked incomplete) written to {output}", file=sys.stderr)
@@ -189,7 +181,7 @@ def _cmd_run(args) -> int:
         for path in plot_run(result, args.plot):
             print(f"  figure: {path}")
     if not result.ok:
-        return exit_code(result.error(result.message, result))
+        return exit_code(result.error)
     _warn(result.attrs.get("warnings", []), args.strict)
     return 0
 
@@ -414,7 +406,7 @@ def main(argv=None) -> int:
         return args.run(args)
     except TowoptError as exc:
         print(f"towopt: error: {exc}", file=sys.stderr)
-        return exit_code(exc)
+        return exit_code(type(exc))
     except BrokenPipeError:  # `towopt ... | head`: the reader has gone, nothing to report
         try:
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

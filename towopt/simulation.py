@@ -187,22 +187,7 @@ class Simulator:
         schedule: t -> p, parameters varying in time (a winch's cable length), each step
         taking them at its end time; steps then run one by one.
         """
-        for name, value in (("duration", duration), ("dt", dt)):
-            if not (math.isfinite(value) and value > 0):
-                raise InputError(f"{name} = {value!r}: must be a number > 0 [s]")
-        n_steps = int(round(duration / dt))
-        if abs(n_steps * dt - duration) > 1e-9 * max(duration, 1.0):
-            raise InputError(
-                f"duration = {duration:g} s is not a whole number of steps dt = {dt:g} s "
-                f"({duration / dt:.4g}): choose a duration of n x dt"
-            )
-        end = self.tow_path.end_time
-        if end is not None and t0 + duration > end * (1 + 1e-12) + 1e-9:
-            raise InputError(
-                f"the tow path ({self.tow_path.description}) ends at t = {end:g} s: a run to "
-                f"t = {t0 + duration:g} s would extrapolate it; shorten the duration or extend "
-                "the track"
-            )
+        n_steps = check_run(self.tow_path, duration, dt, t0)
         k = self.output_every
         if initial is None:
             x = self.initial_state()
@@ -351,6 +336,28 @@ def resume(
     return merged.returned(throw)
 
 
+def check_run(tow_path: TowPath, duration: float, dt: float, t0: float = 0.0) -> int:
+    """The number of steps of a run, or an InputError before anything is built: duration
+    and dt positive, a whole number of steps, and not beyond the end of a recorded path."""
+    for name, value in (("duration", duration), ("dt", dt)):
+        if not (math.isfinite(value) and value > 0):
+            raise InputError(f"{name} = {value!r}: must be a number > 0 [s]")
+    n_steps = int(round(duration / dt))
+    if abs(n_steps * dt - duration) > 1e-9 * max(duration, 1.0):
+        raise InputError(
+            f"duration = {duration:g} s is not a whole number of steps dt = {dt:g} s "
+            f"({duration / dt:.4g}): choose a duration of n x dt"
+        )
+    end = tow_path.end_time
+    if end is not None and t0 + duration > end * (1 + 1e-12) + 1e-9:
+        raise InputError(
+            f"the tow path ({tow_path.description}) ends at t = {end:g} s: a run to "
+            f"t = {t0 + duration:g} s would extrapolate it; shorten the duration or extend "
+            "the track"
+        )
+    return n_steps
+
+
 def model_settings(scenario: Scenario) -> dict:
     """Every default and numerical setting that affects a number (docs/model.md §14), with
     the values a scenario's model and its solvers use: recorded in every result file."""
@@ -471,14 +478,16 @@ def simulate(
     settings = sc.simulation
     duration = settings.duration if duration is None else duration
     dt = settings.dt if dt is None else dt
+    tow_path = tow_path or build_tow_path(sc.tow, Path(sc.source or "."))
+    n_steps = check_run(tow_path, duration, dt, t0)  # before anything is built or compiled
     backend = "compiled" if backend == "c" else backend
     if backend == "auto":
-        long_run = duration / dt >= AUTO_COMPILE_STEPS
+        long_run = n_steps >= AUTO_COMPILE_STEPS
         small = system.layout.n_elements <= AUTO_COMPILE_ELEMENTS
         backend = "compiled" if long_run and small and find_compiler() else "vm"
     sim = Simulator(
         system,
-        tow_path or build_tow_path(sc.tow, Path(sc.source or ".")),
+        tow_path,
         integrator=integrator or integrator_from(settings),
         output_every=settings.output_every if output_every is None else output_every,
         p=p,

@@ -17,7 +17,7 @@ import numpy as np
 from .errors import DesignError, InputError, Solved, Status
 from .steady import SteadyResult, SteadySolver, solve_steady
 from .system import System
-from .towpath import start_velocity
+from .towpath import start_position, start_velocity
 
 
 @dataclass
@@ -73,6 +73,7 @@ def design(
     norm = np.linalg.norm(heading)
     heading = heading / norm if norm > 0 else np.array([1.0, 0.0, 0.0])
     base_speed = speed if speed is not None else float(norm)
+    tow_point = start_position(sc)  # once: a recorded track is read and fitted only here
     name = f"cable.sections.{section}.length"
     if solve_for == "length":
         if section >= len(sc.cable.sections):
@@ -91,7 +92,15 @@ def design(
             p, velocity = system.with_parameters({name: x}), base_speed * heading
         else:
             p, velocity = system.parameters, x * heading
-        res = solve_steady(system, velocity, p=p, solver=solver, guess=state["guess"], throw=False)
+        res = solve_steady(
+            system,
+            velocity,
+            p=p,
+            solver=solver,
+            guess=state["guess"],
+            tow_point=tow_point,
+            throw=False,
+        )
         state["count"] += 1
         if not res.ok:
             raise _Failed(x, res)

@@ -97,11 +97,11 @@ class Layout:
 
     @property
     def pitch_index(self) -> int | None:
-        return self.nq - 2 if self.is_rigid else None
+        return None if self.euler_indices is None else self.euler_indices[1]
 
     @property
     def yaw_index(self) -> int | None:
-        return self.nq - 1 if self.is_rigid else None
+        return None if self.euler_indices is None else self.euler_indices[2]
 
     @property
     def position_mask(self) -> npt.NDArray[np.float64]:
