@@ -18,7 +18,7 @@ LAYERS = (
     ("errors", "frames"),  # no towopt imports at all
     ("cable", "scenario"),  # the element law; the file schema
     ("body",),  # the body law (shares the cable's flow regularization)
-    ("system", "towpath"),  # assembly; the tow point's path
+    ("system", "towpath", "loads"),  # assembly; the tow point's path; load checks
     ("integrators", "steady", "compile"),  # solvers on the assembled model; the C cache
     ("results",),
     ("simulation",),

@@ -4,6 +4,9 @@ import json
 import subprocess
 import sys
 
+import numpy as np
+import pytest
+
 from .conftest import run_cli as _run
 
 SCENARIO = "scenarios/paper/cable460_straight.toml"
@@ -20,7 +23,10 @@ def test_steady_json_has_the_documented_fields(tmp_path):
     assert data["body"]["depth"] == data["body"]["position"][2]
     assert data["layback"] > 0
     assert len(data["tension"]["elements"]) == 12 and len(data["nodes"]) == 13
-    assert data["tension"]["tow_point"] == data["tension"]["elements"][0]
+    # "tension" at the ends is the end force's magnitude, which the JSON gives as a vector too
+    assert data["tension"]["tow_point"] == pytest.approx(np.linalg.norm(data["tow_point_force"]))
+    assert data["tension"]["body"] == pytest.approx(np.linalg.norm(data["body_force"]))
+    assert 0 < data["tow_point_declination_deg"] < 90 and data["tow_point_azimuth_deg"] == 180
     assert plot.stat().st_size > 10_000
 
 

@@ -33,7 +33,7 @@ def test_designed_speed_and_layback_targets(system):
 def test_unreachable_target_and_tension_bound_are_reported(system):
     with pytest.raises(DesignError, match="unreachable.*reachable"):
         design(system, 5000.0, solve_for="length", speed=10 * KNOT)
-    with pytest.raises(DesignError, match="exceeds max_tension"):
+    with pytest.raises(DesignError, match="above max_tension"):
         design(system, 400.0, solve_for="length", speed=10 * KNOT, max_tension=40000.0)
 
 

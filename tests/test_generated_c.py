@@ -28,7 +28,7 @@ int main(void) {
   double tow[9], a[TOWOPT_N_OUTPUTS], b[TOWOPT_N_OUTPUTS], worst = 0.0, dt = 0.1;
   int i, k;
   for (i = 0; i < 3000; ++i) {
-    towopt_tow_state(towopt_time(host) + (1.0 - TOWOPT_ALPHA_F) * dt, tow);
+    towopt_tow_state(towopt_time(host) + dt, tow); /* where the tow point is at the step's end */
     if (towopt_step_with_tow(host, dt, tow) || towopt_step(own, dt)) return 3;
     towopt_outputs(host, a);
     towopt_outputs(own, b);
@@ -68,6 +68,16 @@ def test_generated_program_matches_the_python_backend(program, tmp_path):
     np.testing.assert_allclose(c["body_depth_m"], py.body_depth, rtol=1e-8)
     np.testing.assert_allclose(c["tension_body_N"], py.tension_body, rtol=1e-8)
     np.testing.assert_allclose(c["tension_tow_point_N"], py.tension_tow_point, rtol=1e-8)
+    for k, name in enumerate("xyz"):  # the end forces themselves, [N]: 1e-8 of their size
+        scale = 1e-8 * np.abs(py.tow_point_force).max()
+        np.testing.assert_allclose(
+            c[f"tow_point_force_{name}_N"], py.tow_point_force[:, k], atol=scale
+        )
+        scale = 1e-8 * np.abs(py.body_force).max()
+        np.testing.assert_allclose(c[f"body_force_{name}_N"], py.body_force[:, k], atol=scale)
+    declination, azimuth = py.tow_point_angles
+    np.testing.assert_allclose(c["tow_point_declination_deg"], declination, atol=1e-6)
+    np.testing.assert_allclose(c["tow_point_azimuth_deg"], azimuth, atol=1e-6)
     assert c["body_depth_m"].max() > c["body_depth_m"][0] + 1.0  # the turn happened
 
 

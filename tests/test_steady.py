@@ -22,7 +22,7 @@ def test_paper_configurations_converge_from_a_naive_start(name, convention):
         res = solve_steady(system, [knots * KNOT, 0, 0], solver=solver)
         assert res.converged, res.message
         assert res.iterations <= 12
-        assert np.all(res.tension > 0) and np.all(np.isfinite(res.nodes))
+        assert np.all(res.element_tension > 0) and np.all(np.isfinite(res.nodes))
         # equilibrium of the whole: top tension balances body and cable loads, so it exceeds
         # the body tension; the body sits astern and below
         assert res.tension_tow_point > res.tension_body
@@ -38,7 +38,7 @@ def test_mirrored_current_gives_a_mirrored_solution():
     assert abs(a.body_position[1]) > 1.0  # the side current does push the body sideways
     np.testing.assert_allclose(a.nodes * [1, -1, 1], b.nodes, atol=1e-6)
     np.testing.assert_allclose(a.body_euler * [-1, 1, -1], b.body_euler, atol=1e-8)
-    np.testing.assert_allclose(a.tension, b.tension, rtol=1e-9)
+    np.testing.assert_allclose(a.element_tension, b.element_tension, rtol=1e-9)
 
 
 def test_pinned_and_rigid_link_couplings_agree_on_depth():
@@ -63,7 +63,11 @@ def test_hanging_point_mass_tension_is_the_weight_below():
     n, L = BARE["elements"], BARE["length"]
     mid = (np.arange(n) + 0.5) * L / n
     expected = (2000.0 - rho * 0.3) * g + w * (L - mid)
-    np.testing.assert_allclose(res.tension, expected, rtol=1e-9)
+    np.testing.assert_allclose(res.element_tension, expected, rtol=1e-9)
+    # the end forces: the ship holds the whole wet weight, the cable holds the body's
+    wet_body = (2000.0 - rho * 0.3) * g
+    np.testing.assert_allclose(res.tow_point_force, [0, 0, wet_body + w * L], rtol=1e-12, atol=1e-6)
+    np.testing.assert_allclose(res.body_force, [0, 0, -wet_body], rtol=1e-12, atol=1e-6)
     np.testing.assert_allclose(res.nodes[:, :2], 0, atol=1e-9)
     stretch = np.sum(expected / BARE["axial_stiffness"]) * L / n
     assert res.depth == pytest.approx(L + stretch, rel=1e-9)

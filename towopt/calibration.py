@@ -152,8 +152,10 @@ def calibrate(
 
 
 def _outputs(system: System, q, U, p):
-    """Body depth [m] and tension at the body [N] in steady straight tow, symbolically."""
+    """Body depth [m] and tension at the body [N] in steady straight tow, symbolically: the
+    magnitude of the cable's end force on the body (docs/model.md §8.3), which is what the
+    paper's coupling force F_c is (§9)."""
     v = system.translation_velocity(U)
     tow = np.concatenate([np.zeros(3), U, np.zeros(3)])
-    _, _, tension, _, position, _ = system.observe(q, v, np.zeros(system.nq), tow, p)
-    return position[2], tension[-1]
+    obs = system.observe(q=q, v=v, a=np.zeros(system.nq), tow=tow, p=p)
+    return obs["body_position"][2], ca.norm_2(obs["body_force"])

@@ -38,6 +38,7 @@ def exit_code(error: type[TowoptError]) -> int:
 
 
 def _steady_table(res, scenario) -> str:
+    dec, azi = res.tow_point_angles
     turn = ""
     if res.turn_rate:
         side = "starboard" if res.turn_rate > 0 else "port"
@@ -57,16 +58,28 @@ def _steady_table(res, scenario) -> str:
         "  roll, pitch, yaw     "
         + "  ".join(f"{math.degrees(a):7.2f}" for a in res.body_euler)
         + " deg",
-        f"  tension at tow point {res.tension_tow_point:10.1f} N",
-        f"  tension at body      {res.tension_body:10.1f} N",
+        f"  tension at tow point {res.tension_tow_point:10.1f} N   (end force)",
+        f"  cable at tow point   {dec:10.2f} deg below horizontal, azimuth {azi:.1f} deg "
+        "(180 astern)",
+        f"  tension at body      {res.tension_body:10.1f} N   (end force)",
+        *(_section_line(load) for load in res.loads),
         f"  Newton iterations    {res.iterations:10d}   |residual| {res.residual:.2e} N",
         "",
-        "  element  tension [N]   top node x, y, z [m]",
+        "  element  element tension [N]   top node x, y, z [m]",
     ]
-    for e, t in enumerate(res.tension):
+    for e, t in enumerate(res.element_tension):
         x = res.nodes[e]
-        lines.append(f"  {e:7d}  {t:11.1f}   {x[0]:9.2f} {x[1]:9.2f} {x[2]:9.2f}")
+        lines.append(f"  {e:7d}  {t:19.1f}   {x[0]:9.2f} {x[1]:9.2f} {x[2]:9.2f}")
     return "\n".join(lines)
+
+
+def _section_line(load) -> str:
+    """One line on a section's peak tension and, with an MBL, its utilization."""
+    line = f"  section {load.name!r:12s} max tension {load.max_tension:10.1f} N"
+    if load.breaking_load is not None:
+        line += f", {load.utilization:.1%} of MBL {load.breaking_load:.0f} N"
+        line += f" (safety factor {load.safety_factor:.2f})"
+    return line
 
 
 def _cmd_steady(args) -> int:
@@ -166,14 +179,21 @@ def _cmd_run(args) -> int:
     if not result.ok:
         print(f"towopt: error: {result.message}", file=sys.stderr)
         print(f"towopt: partial result (marked incomplete) written to {output}", file=sys.stderr)
-    d, tb = result.body_depth, result.tension_body
+    d, tt, tb = result.body_depth, result.tension_tow_point, result.tension_body
     info = result.attrs
     print(
         f"{scenario.name}: {result.time[-1]:.1f} s simulated in {info['wall_time']:.2f} s "
         f"({info['backend']}, {info['steps']} steps)"
     )
-    print(f"  body depth   start {d[0]:9.2f}  min {d.min():9.2f}  max {d.max():9.2f}  m")
-    print(f"  body tension start {tb[0]:9.0f}  min {tb.min():9.0f}  max {tb.max():9.0f}  N")
+    print(f"  body depth           start {d[0]:9.2f}  min {d.min():9.2f}  max {d.max():9.2f}  m")
+    print(f"  tension at tow point start {tt[0]:9.0f}  min {tt.min():9.0f}  max {tt.max():9.0f}  N")
+    print(f"  tension at body      start {tb[0]:9.0f}  min {tb.min():9.0f}  max {tb.max():9.0f}  N")
+    for load in info.get("sections", []):
+        if load["breaking_load"] is not None:
+            print(
+                f"  section {load['name']!r}: max tension {load['max_tension']:.0f} N, "
+                f"{load['utilization']:.1%} of MBL"
+            )
     print(f"  results: {output}")
     if args.plot:
         from .plotting import plot_run
@@ -231,6 +251,12 @@ def _cmd_sweep(args) -> int:
         f"{a['name']}: {a['cases']} cases, {a['ok']} ok, {a['failed']} failed, "
         f"{a['missing']} missing -> {args.output}"
     )
+    if a["warned"]:
+        print(
+            f"towopt: warning: {a['warned']} case(s) carry warnings (the 'warnings' variable "
+            f"of {args.output})",
+            file=sys.stderr,
+        )
     return 0 if a["missing"] == 0 else 3
 
 
@@ -246,6 +272,7 @@ def _cmd_design(args) -> int:
         solve_for=args.solve_for,
         speed=speed,
         max_tension=args.max_tension,
+        safety_factor=args.safety_factor,
     )
     res = result.steady
     assert res is not None  # a successful design has its steady state
@@ -372,7 +399,16 @@ def parser() -> argparse.ArgumentParser:
         help="the top section's length (default) or the tow speed",
     )
     de.add_argument("--speed-knots", type=_positive("--speed-knots"), help="tow speed [kn]")
-    de.add_argument("--max-tension", type=_positive("--max-tension"), help="at the tow point [N]")
+    de.add_argument(
+        "--max-tension",
+        type=_positive("--max-tension"),
+        help="limit on the largest tension in the cable, end forces included [N]",
+    )
+    de.add_argument(
+        "--safety-factor",
+        type=_positive("--safety-factor"),
+        help="least breaking load / max tension over the sections that give breaking_load",
+    )
     de.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     de.add_argument("--strict", action="store_true", help=STRICT_HELP)
     de.set_defaults(run=_cmd_design)

@@ -60,11 +60,25 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
     )
     q, v, a = (ca.MX.sym(s, system.nq) for s in "qva")
     tow, p = ca.MX.sym("tow", 9), ca.MX.sym("p", system.parameters.size)
-    _, _, tension, _, position, euler = system.observe(q, v, a, tow, p)
-    observe = ca.Function(
+    obs = system.observe(q=q, v=v, a=a, tow=tow, p=p)
+    f_tow, f_body = obs["tow_point_force"], obs["body_force"]
+    declination = ca.atan2(f_tow[2], ca.hypot(f_tow[0], f_tow[1]))
+    bearing = ca.atan2(f_tow[1], f_tow[0]) - ca.atan2(tow[4], tow[3])  # from the course
+    observe = ca.Function(  # the order of TOWOPT_N_OUTPUTS in towopt_api.h
         "towopt_model_observe",
         [q, v, a, tow, p],
-        [ca.vertcat(position, euler, tension[0], tension[-1])],
+        [
+            ca.vertcat(
+                obs["body_position"],
+                obs["body_euler"],
+                ca.norm_2(f_tow),
+                ca.norm_2(f_body),
+                f_tow,
+                f_body,
+                declination,
+                ca.fmod(bearing + 4 * ca.pi, 2 * ca.pi),
+            )
+        ],
     )
     t = ca.SX.sym("t")
     path = ca.Function("towopt_model_tow", [t], tow_path.function(t))

@@ -8,6 +8,7 @@ All functions here accept CasADi symbols (SX or MX) or numbers.
 from typing import Any, TypeAlias
 
 import casadi as ca
+import numpy as np
 
 Symbolic: TypeAlias = Any
 """A CasADi expression (SX, MX or DM) or a number: CasADi's overloaded stubs cannot follow
@@ -43,3 +44,15 @@ def euler_rate_matrix(h: Symbolic) -> Symbolic:
 def smooth_norm(v: Symbolic, delta: float) -> Symbolic:
     """|v| regularized as sqrt(v.v + delta^2), smooth at v = 0 [units of v]."""
     return ca.sqrt(ca.dot(v, v) + delta**2)
+
+
+def lead_angles(force: Any, course: Any) -> tuple[Any, Any]:
+    """(declination, azimuth) [deg] of the line of a force [..., 3, global, Z down]: its
+    angle below the horizontal, and its horizontal direction as a relative bearing from
+    the horizontal `course` [..., 3] (0 ahead, 90 to starboard, 180 astern, in [0, 360));
+    a zero course is read as X. NumPy arrays (docs/model.md §8.3)."""
+    f, c = np.asarray(force, float), np.asarray(course, float)
+    declination = np.degrees(np.arctan2(f[..., 2], np.hypot(f[..., 0], f[..., 1])))
+    heading = np.arctan2(c[..., 1], c[..., 0])  # atan2(0, 0) = 0: along X
+    azimuth = np.degrees(np.arctan2(f[..., 1], f[..., 0]) - heading) % 360.0
+    return declination, azimuth

@@ -73,7 +73,7 @@ def plot_run(run, folder: str | Path) -> list[Path]:
     axes[1].legend()
     axes[2].plot(t, ds["tension_tow_point"].values / 1e3, label="at tow point")
     axes[2].plot(t, ds["tension_body"].values / 1e3, label="at body")
-    axes[2].set_ylabel("tension [kN]")
+    axes[2].set_ylabel("end-force tension [kN]")
     axes[2].set_xlabel("time [s]")
     axes[2].legend()
     for a in axes:

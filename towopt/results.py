@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from .errors import SimulationError, Solved, Status
+from .errors import InputError, SimulationError, Solved, Status
+from .frames import lead_angles
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -21,6 +22,10 @@ UNITS = {
     "body_velocity": "m/s",
     "tension_tow_point": "N",
     "tension_body": "N",
+    "tow_point_force": "N",
+    "body_force": "N",
+    "tow_point_declination": "deg",
+    "tow_point_azimuth": "deg",
     "element_tension": "N",
     "node_position": "m",
     "tow_point_position": "m",
@@ -46,7 +51,9 @@ class SimulationResult(Solved):
     v: np.ndarray  # [n, nq]
     a: np.ndarray  # [n, nq] (for generalized-alpha: the algorithm's acceleration variable)
     nodes: np.ndarray  # [n, N+1, 3] m
-    tension: np.ndarray  # [n, N] element tensions, N
+    element_tension: np.ndarray  # [n, N] element tensions EA eps, N
+    tow_point_force: np.ndarray  # [n, 3] N, the cable's pull on the tow point, global
+    body_force: np.ndarray  # [n, 3] N, the cable's pull on the body (anchor), global
     body_position: np.ndarray  # [n, 3] m
     body_euler: np.ndarray  # [n, 3] rad (roll, pitch, yaw)
     body_velocity: np.ndarray  # [n, 3] m/s
@@ -67,11 +74,19 @@ class SimulationResult(Solved):
 
     @property
     def tension_tow_point(self) -> np.ndarray:
-        return self.tension[:, 0]
+        """|tow_point_force| [n, N] (docs/model.md §8.3)."""
+        return np.linalg.norm(self.tow_point_force, axis=-1)
 
     @property
     def tension_body(self) -> np.ndarray:
-        return self.tension[:, -1]
+        """|body_force| [n, N]."""
+        return np.linalg.norm(self.body_force, axis=-1)
+
+    @property
+    def tow_point_angles(self) -> tuple[np.ndarray, np.ndarray]:
+        """(declination below the horizontal, azimuth as a relative bearing from the ship's
+        course over ground: 180 dead astern) [n, deg] of the cable's pull at the tow point."""
+        return lead_angles(self.tow_point_force, self.tow_point_velocity)
 
     def to_dataset(self) -> "xr.Dataset":
         """xarray Dataset with coordinates time [s], node, element, xyz, angle."""
@@ -86,7 +101,11 @@ class SimulationResult(Solved):
                 "body_velocity": (("time", "xyz"), self.body_velocity),
                 "tension_tow_point": (("time",), self.tension_tow_point),
                 "tension_body": (("time",), self.tension_body),
-                "element_tension": (("time", "element"), self.tension),
+                "tow_point_force": (("time", "xyz"), self.tow_point_force),
+                "body_force": (("time", "xyz"), self.body_force),
+                "tow_point_declination": (("time",), self.tow_point_angles[0]),
+                "tow_point_azimuth": (("time",), self.tow_point_angles[1]),
+                "element_tension": (("time", "element"), self.element_tension),
                 "node_position": (("time", "node", "xyz"), self.nodes),
                 "tow_point_position": (("time", "xyz"), self.tow_point),
                 "tow_point_velocity": (("time", "xyz"), self.tow_point_velocity),
@@ -123,8 +142,15 @@ class SimulationResult(Solved):
         """The result a saved file holds (see `to_dataset`)."""
         meta = ("complete", "status", "message", "frame")
         attrs = {k: v for k, v in ds.attrs.items() if k not in meta}
-        if isinstance(attrs.get("warnings"), str):  # written as JSON
-            attrs["warnings"] = json.loads(attrs["warnings"])
+        for key in ("warnings", "sections"):  # written as JSON
+            if isinstance(attrs.get(key), str):
+                attrs[key] = json.loads(attrs[key])
+        missing = [k for k in ("tow_point_force", "body_force") if k not in ds]
+        if missing:
+            raise InputError(
+                f"results file lacks {', '.join(missing)} (written by an earlier towopt): "
+                "run it again"
+            )
         complete = bool(ds.attrs.get("complete", 1))
         status = Status(ds.attrs.get("status", "success" if complete else "interrupted"))
         return cls(
@@ -133,7 +159,9 @@ class SimulationResult(Solved):
             v=ds["state_v"].values,
             a=ds["state_a"].values,
             nodes=ds["node_position"].values,
-            tension=ds["element_tension"].values,
+            element_tension=ds["element_tension"].values,
+            tow_point_force=ds["tow_point_force"].values,
+            body_force=ds["body_force"].values,
             body_position=ds["body_position"].values,
             body_euler=np.radians(ds["body_euler"].values),
             body_velocity=ds["body_velocity"].values,
@@ -153,7 +181,9 @@ class SimulationResult(Solved):
             "v",
             "a",
             "nodes",
-            "tension",
+            "element_tension",
+            "tow_point_force",
+            "body_force",
             "body_position",
             "body_euler",
             "body_velocity",
@@ -165,6 +195,14 @@ class SimulationResult(Solved):
         for key in ("steps", "halvings", "replayed_chunks", "steps_above_tolerance", "wall_time"):
             if key in self.attrs and key in later.attrs:  # counts of the whole run
                 attrs[key] = self.attrs[key] + later.attrs[key]
+        if "warnings" in self.attrs and "warnings" in later.attrs:  # both parts' findings
+            both = self.attrs["warnings"] + later.attrs["warnings"]
+            attrs["warnings"] = list(dict.fromkeys(both))
+        if "sections" in self.attrs and "sections" in later.attrs:  # the whole run's peaks
+            attrs["sections"] = [
+                a if a["max_tension"] >= b["max_tension"] else b
+                for a, b in zip(self.attrs["sections"], later.attrs["sections"], strict=True)
+            ]
         if "max_step_residual" in self.attrs and "max_step_residual" in later.attrs:
             attrs["max_step_residual"] = max(
                 self.attrs["max_step_residual"], later.attrs["max_step_residual"]
@@ -198,21 +236,23 @@ def load_result(path: str | Path) -> "xr.Dataset":
 
 
 def observe_samples(system, time, q, v, a, tow_path, p) -> dict:
-    """Derived outputs at the samples: nodes, tensions, body position, attitude, velocity."""
+    """Derived outputs at the samples: nodes, tensions, end forces, body position, attitude,
+    velocity."""
     n = len(time)
     tow = np.vstack([np.array(w) for w in tow_path.function.map(n)(np.reshape(time, (1, n)))])
     f = system.observe.map(n)
     p = system.parameters if p is None else p
-    nodes, _, tension, _, pos, euler = f(q.T, v.T, a.T, tow, p)
-    N1 = system.layout.n_elements + 1
-    nodes = np.array(nodes).reshape(3, N1, n, order="F").transpose(2, 1, 0)
+    obs = {k: np.array(w) for k, w in f(q=q.T, v=v.T, a=a.T, tow=tow, p=p).items()}
     lay = system.layout
+    nodes = obs["nodes"].reshape(3, lay.n_elements + 1, n, order="F").transpose(2, 1, 0)
     body_v = lay.body_velocity(v)
     return {
         "nodes": nodes,
-        "tension": np.array(tension).reshape(n, lay.n_elements),
-        "body_position": np.array(pos).T,
-        "body_euler": np.array(euler).T,
+        "element_tension": obs["tension"].reshape(n, lay.n_elements),
+        "tow_point_force": obs["tow_point_force"].T,
+        "body_force": obs["body_force"].T,
+        "body_position": obs["body_position"].T,
+        "body_euler": obs["body_euler"].T,
         "body_velocity": body_v,
         "tow_point": tow[:3].T,
         "tow_point_velocity": tow[3:6].T,

@@ -77,6 +77,7 @@ class Section(_Model):
     axial_stiffness: Positive  # EA [N]
     added_mass_coefficient: NonNegative = 1.0  # Cm [-]
     drag: Drag
+    breaking_load: Positive | None = None  # minimum breaking load MBL [N]; not in the model
 
 
 class Damping(_Model):
@@ -128,11 +129,13 @@ class Coefficients(_Model):
 # coefficients, and its 6.25 m^3 cannot be the displaced volume (docs/model.md §3). The volume, the
 # drag CD0 (S = 1 m^2) and the normal-force offset CZ0 are calibrated by least squares to the
 # nine steady depths and body tensions of docs/model.md §9 (studies/paper/run_paper.py, IPOPT on
-# the steady equations, sigma 2 m / 200 N): "paper" with the component drag-speed
-# convention (which reproduces the paper's depths within +-16 m), "paper-total" with the
-# total-speed convention (whose cable is too draggy: CD0 falls to its 0.01 bound and the
-# 460 m depths stay 20-36 m short). The remaining coefficients are round, statically stable
-# values (CZa, CYb, CMa < 0; CNb > 0; rate damping < 0), not fitted.
+# the steady equations, sigma 2 m / 200 N; the tension is the cable's end force on the body,
+# §8.3): "paper" with the component drag-speed convention (which reproduces the paper's
+# depths within +-16 m; its volume sits on the bound 0: the paper's 5 kn body tensions are
+# the body's dry weight), "paper-total" with the total-speed convention (whose cable is too
+# draggy: CD0 falls to its 0.01 bound and the 460 m depths stay 33-34 m short). The remaining
+# coefficients are round, statically stable values (CZa, CYb, CMa < 0; CNb > 0; rate damping
+# < 0), not fitted. studies/paper/REPORT.md has the fit and its residuals.
 _PAPER_TABLE2 = {
     "mass": 3250.0,
     "inertia": (3804.0, 10363.0, 8375.0),
@@ -155,13 +158,13 @@ _STABLE = {
 PRESETS = {
     "paper": {
         **_PAPER_TABLE2,
-        "volume": 0.0180,
-        "coefficients": {**_STABLE, "CD0": 0.6260, "CZ0": -0.1191},
+        "volume": 0.0,
+        "coefficients": {**_STABLE, "CD0": 0.6793, "CZ0": -0.0916},
     },
     "paper-total": {
         **_PAPER_TABLE2,
-        "volume": 0.1216,
-        "coefficients": {**_STABLE, "CD0": 0.0100, "CZ0": 0.2084},
+        "volume": 0.0719,
+        "coefficients": {**_STABLE, "CD0": 0.0100, "CZ0": 0.2393},
     },
 }
 

@@ -35,6 +35,7 @@ from .integrators import (
     integrator_from,
     step_function,
 )
+from .loads import plausibility_warnings, section_loads
 from .results import SimulationResult, observe_samples
 from .scenario import Scenario
 from .steady import MAX_ITERATIONS as STEADY_MAX_ITERATIONS
@@ -262,8 +263,26 @@ class Simulator:
                 f"the tolerance {self.tolerance:.2e} N (at most {stats.max_residual:.2e} N, "
                 f"the limit is accept_factor = {self.accept_factor:g} x the tolerance)"
             )
+        ends = {
+            "tension_tow_point": np.linalg.norm(derived["tow_point_force"], axis=-1),
+            "tension_body": np.linalg.norm(derived["body_force"], axis=-1),
+        }
+        sc, tension = self.system.scenario, derived["element_tension"]
+        loads = section_loads(sc, tension, *ends.values())
+        warnings += plausibility_warnings(
+            sc,
+            nodes=derived["nodes"],
+            element_tension=tension,
+            body_position=derived["body_position"],
+            body_euler=derived["body_euler"],
+            tow_point_velocity=derived["tow_point_velocity"],
+            values=self.system.view(self.p),
+            when=times,
+            **ends,
+        )
         info = {
             "warnings": warnings,
+            "sections": [load.to_dict() for load in loads],
             "integrator": type(self.integrator).__name__,
             "backend": self.backend,
             "integrator_coefficients": list(self.integrator.coefficients),

@@ -4,7 +4,8 @@ The design variable is one entry of the parameter vector (the length of a cable 
 with its element count fixed and its element length scaled) or the tow speed; the target is
 the body depth or the layback. Steady solves of the one built model, warm-started from the
 previous solve, bracket the target between the design bounds, then Brent's method on the
-steady map finds it. Bounds on tension are checked on the solution. A target outside what
+steady map finds it. The tension limit and the safety factor against breaking load are
+checked on the solution. A target outside what
 the bounds can reach is reported with the reachable range.
 """
 
@@ -48,13 +49,16 @@ def design(
     section: int = 0,
     bounds: tuple[float, float] | None = None,
     max_tension: float | None = None,
+    safety_factor: float | None = None,
     tolerance: float = 1e-3,
     throw: bool = True,
 ) -> DesignResult:
     """Find the section length [m] (solve_for "length", at tow `speed` [m/s]) or the tow
         speed [m/s] (solve_for "speed") that puts the body at `target_value` (depth or layback
         [m]). bounds: of the design variable (default 1 m to 5x the section length, or 0.2 to
-        20 m/s); max_tension [N] at the tow point. An unreachable target (status UNREACHABLE,
+        20 m/s); max_tension [N]: on the largest tension in the cable (end forces included:
+        the tow point's in a normal tow); safety_factor [-]: the least MBL / max tension of
+        the sections that give a breaking load. An unreachable target (status UNREACHABLE,
     the message gives the reachable range) or a violated limit (LIMIT_EXCEEDED) raises
     DesignError carrying the result, or with throw=False returns it."""
     from scipy.optimize import brentq  # here, not at the top: scipy is slow to import
@@ -68,6 +72,14 @@ def design(
     if not math.isfinite(target_value) or target_value <= 0:
         raise InputError(f"target {target} = {target_value}: must be a number > 0 [m]")
     sc = system.scenario
+    if safety_factor is not None:
+        if not (math.isfinite(safety_factor) and safety_factor > 0):
+            raise InputError(f"safety_factor = {safety_factor}: must be a number > 0")
+        if all(s.breaking_load is None for s in sc.cable.sections):
+            raise InputError(
+                f"safety_factor = {safety_factor:g} needs a breaking_load [N] on at least one "
+                "cable section of the scenario"
+            )
     solver = SteadySolver(system)
     heading = start_velocity(sc)
     norm = np.linalg.norm(heading)
@@ -132,8 +144,21 @@ def design(
     if abs(_measure(res, target) - target_value) > tolerance:
         message = f"could not meet {target} {target_value} m within {tolerance} m"
         return outcome(Status.NOT_SOLVED, message, x, res)
-    if max_tension is not None and res.tension_tow_point > max_tension:
-        tension = f"tension {res.tension_tow_point:.0f} N exceeds max_tension = {max_tension:.0f} N"
-        message = f"{solve_for} = {x:.3f} {unit} meets the target but the tow-point {tension}"
+    meets = f"{solve_for} = {x:.3f} {unit} meets the target, but"
+    peak = max(res.loads, key=lambda load: load.max_tension)
+    if max_tension is not None and peak.max_tension > max_tension:
+        message = (
+            f"{meets} section {peak.name!r} carries {peak.max_tension:.0f} N, above "
+            f"max_tension = {max_tension:.0f} N"
+        )
+        return outcome(Status.LIMIT_EXCEEDED, message, x, res)
+    rated = [load for load in res.loads if load.safety_factor is not None]
+    weakest = min(rated, key=lambda load: load.safety_factor or 0.0, default=None)
+    if safety_factor is not None and weakest and (weakest.safety_factor or 0.0) < safety_factor:
+        message = (
+            f"{meets} section {weakest.name!r} has a safety factor of "
+            f"{weakest.safety_factor:.2f} (MBL {weakest.breaking_load:.0f} N / "
+            f"{weakest.max_tension:.0f} N), below the {safety_factor:g} required"
+        )
         return outcome(Status.LIMIT_EXCEEDED, message, x, res)
     return outcome(Status.SUCCESS, "", x, res)

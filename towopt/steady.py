@@ -15,6 +15,8 @@ import casadi as ca
 import numpy as np
 
 from .errors import InputError, Solved, Status, SteadyError
+from .frames import lead_angles
+from .loads import SectionLoad, plausibility_warnings, section_loads
 from .system import System, section_element, section_parameters
 from .towpath import start_position, start_velocity
 
@@ -37,7 +39,7 @@ class SteadyResult(Solved):
     velocity: np.ndarray  # tow point velocity [m/s, global]
     q: np.ndarray  # generalized coordinates
     nodes: np.ndarray  # [N+1, 3] node positions [m]
-    tension: np.ndarray  # [N] element tensions [N]
+    element_tension: np.ndarray  # [N] element tensions EA eps [N]
     body_position: np.ndarray  # [3] CG (or end node) [m]
     body_euler: np.ndarray  # [3] roll, pitch, yaw [rad]
     iterations: int  # Newton iterations over all continuation stages
@@ -49,6 +51,9 @@ class SteadyResult(Solved):
     current: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [m/s] global
     tolerance: float = 0.0  # [N], the |residual|_inf Newton aimed at
     warnings: list[str] = field(default_factory=list)  # valid, but worth a look
+    tow_point_force: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [N] global
+    body_force: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [N] global
+    loads: list[SectionLoad] = field(default_factory=list)  # per section, against MBL
 
     @property
     def converged(self) -> bool:
@@ -95,13 +100,20 @@ class SteadyResult(Solved):
 
     @property
     def tension_tow_point(self) -> float:
-        """Tension of the top element, at the ship [N]."""
-        return float(self.tension[0])
+        """The cable's pull on the ship's tow point, |tow_point_force| [N] (§8.3)."""
+        return float(np.linalg.norm(self.tow_point_force))
 
     @property
     def tension_body(self) -> float:
-        """Tension of the lowest element, at the body [N]."""
-        return float(self.tension[-1])
+        """The cable's pull on the body (anchor), |body_force| [N] (§8.3)."""
+        return float(np.linalg.norm(self.body_force))
+
+    @property
+    def tow_point_angles(self) -> tuple[float, float]:
+        """(declination below the horizontal, azimuth as a relative bearing from the ship's
+        heading: 180 dead astern) [deg] of the cable's pull at the tow point."""
+        dec, azi = lead_angles(self.tow_point_force, self.velocity)
+        return float(dec), float(azi)
 
     def to_dict(self) -> dict:
         """Plain-JSON view (SI units, angles in degrees where named _deg)."""
@@ -121,11 +133,16 @@ class SteadyResult(Solved):
             "turn_radius": None if self.turn_rate == 0 else self.speed / abs(self.turn_rate),
             "body_turning_radius": self.body_turning_radius,
             "body_speed_through_water": self.body_speed_through_water,
-            "tension": {
+            "tension": {  # end-force magnitudes; element tensions EA eps (§8.3)
                 "tow_point": self.tension_tow_point,
                 "body": self.tension_body,
-                "elements": self.tension.tolist(),
+                "elements": self.element_tension.tolist(),
             },
+            "tow_point_force": self.tow_point_force.tolist(),
+            "body_force": self.body_force.tolist(),
+            "tow_point_declination_deg": self.tow_point_angles[0],
+            "tow_point_azimuth_deg": self.tow_point_angles[1],
+            "sections": [load.to_dict() for load in self.loads],
             "nodes": self.nodes.tolist(),
             "iterations": self.iterations,
             "residual": self.residual,
@@ -393,12 +410,23 @@ def solve_steady(
             f"converged by a round-off Newton step with |residual| = {res:.3e} N above the "
             f"tolerance {tol:.3e} N"
         )
-    if sc.cable.compression == "bilateral" and out.tension.min() < 0:
+    if sc.cable.compression == "bilateral" and out.element_tension.min() < 0:
         out.status = Status.SPURIOUS_ROOT
         out.message = (
             f"converged to a compressed configuration (min tension "
-            f"{out.tension.min():.1f} N): likely a spurious root"
+            f"{out.element_tension.min():.1f} N): likely a spurious root"
         )
+    out.warnings += plausibility_warnings(
+        sc,
+        nodes=out.nodes,
+        element_tension=out.element_tension,
+        body_position=out.body_position,
+        body_euler=out.body_euler,
+        tension_tow_point=out.tension_tow_point,
+        tension_body=out.tension_body,
+        tow_point_velocity=out.velocity,
+        values=system.view(p),
+    )
     return out.returned(throw)
 
 
@@ -406,15 +434,22 @@ def _result(solver, q, U, p, x0, status, iterations, residual, message, turn_rat
     system = solver.system
     v, a = (np.array(w).ravel() for w in solver.motion(q, x0, U, turn_rate))
     tow = np.concatenate([x0, U, np.cross([0, 0, turn_rate], U)])
-    nodes, _, tension, _, pos, euler = system.observe(q, v, a, tow, p)
+    obs = {k: np.array(w) for k, w in system.observe(q=q, v=v, a=a, tow=tow, p=p).items()}
+    tension = obs["tension"].ravel()
+    tow_force, body_force = obs["tow_point_force"].ravel(), obs["body_force"].ravel()
     return SteadyResult(
         status=status,
         velocity=U,
         q=np.asarray(q, float),
-        nodes=np.array(nodes).T,
-        tension=np.array(tension).ravel(),
-        body_position=np.array(pos).ravel(),
-        body_euler=np.array(euler).ravel(),
+        nodes=obs["nodes"].T,
+        element_tension=tension,
+        tow_point_force=tow_force,
+        body_force=body_force,
+        loads=section_loads(
+            system.scenario, tension, np.linalg.norm(tow_force), np.linalg.norm(body_force)
+        ),
+        body_position=obs["body_position"].ravel(),
+        body_euler=obs["body_euler"].ravel(),
         iterations=iterations,
         residual=float(residual),
         message=message,

@@ -32,6 +32,7 @@ STEADY_OUTPUTS = (
     "layback",
     "tension_tow_point",
     "tension_body",
+    "tow_point_declination_deg",
     "roll_deg",
     "pitch_deg",
     "yaw_deg",
@@ -42,6 +43,7 @@ UNITS = {
     "layback": "m",
     "tension_tow_point": "N",
     "tension_body": "N",
+    "tow_point_declination_deg": "deg",
     "roll_deg": "deg",
     "pitch_deg": "deg",
     "yaw_deg": "deg",
@@ -225,7 +227,7 @@ def _model(sc):
 
 
 def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict, sim: dict):
-    """One case: (outputs dict, error or ''); never raises for a failed computation.
+    """One case: (outputs dict, error or '', warnings); never raises for a failed computation.
     changes: {dotted scenario path: value}, and "turn.radius" for steady turns. A simulation
     case runs exactly as `towopt run` would run the case's scenario (its integrator, step,
     output interval, retries; the automatic backend choice)."""
@@ -259,13 +261,14 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
                 throw=False,
             )
         if not res.ok:
-            return {}, res.message or "steady solve failed"
+            return {}, res.message or "steady solve failed", []
         if compute != "simulation":
             out: dict[str, float | None] = {
                 "body_depth": res.depth,
                 "layback": res.layback,
                 "tension_tow_point": res.tension_tow_point,
                 "tension_body": res.tension_body,
+                "tow_point_declination_deg": res.tow_point_angles[0],
                 "body_speed_through_water": res.body_speed_through_water,
             }
             out |= dict(
@@ -273,7 +276,7 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
             )
             if compute == "steady-turn":
                 out["body_turning_radius"] = res.body_turning_radius
-            return out, ""
+            return out, "", res.warnings
         # the case's own settings, not those of the scenario the cached model was built for;
         # (q, v) of the steady tow: the run solves for the consistent acceleration
         settings = sc.simulation
@@ -292,10 +295,11 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
             throw=False,
         )
         if not run.ok:
-            return {}, run.message
-        return {spec: _summary(run, spec) for spec in sim["outputs"]}, ""
+            return {}, run.message, []
+        summary = {spec: _summary(run, spec) for spec in sim["outputs"]}
+        return summary, "", run.attrs["warnings"]
     except (TowoptError, RuntimeError) as exc:  # RuntimeError: raised inside CasADi's solvers
-        return {}, f"{type(exc).__name__}: {exc}"
+        return {}, f"{type(exc).__name__}: {exc}", []
 
 
 def _summary(run, spec):
@@ -318,8 +322,8 @@ def _summary(run, spec):
 def _task(args):
     index, base, base_dir, compute, changes, turn, sim = args
     t0 = time.perf_counter()
-    out, error = run_case(base, base_dir, compute, changes, turn, sim)
-    return index, out, error, time.perf_counter() - t0
+    out, error, warnings = run_case(base, base_dir, compute, changes, turn, sim)
+    return index, out, error, warnings, time.perf_counter() - t0
 
 
 # --- driver -------------------------------------------------------------------------------
@@ -336,7 +340,7 @@ def run_sweep(
 ) -> xr.Dataset:
     """Compute the sweep's cases (those still missing with `resume`) and write `output`."""
     output = Path(output)
-    status, values, errors = _start(sweep, output, resume)
+    status, values, errors, warned = _start(sweep, output, resume)
     todo = [(i, c) for i, c in sweep.cases() if status[i] == "missing"]
     turn = sweep.spec.turn.model_dump()
     sim = sweep.spec.simulation.model_dump()
@@ -353,16 +357,17 @@ def run_sweep(
 
     def record(result):
         nonlocal last_save
-        index, out, error, seconds = result
+        index, out, error, warnings, seconds = result
         case_times.append(seconds)
         status[index] = "failed" if error else "ok"
         errors[index] = error
+        warned[index] = "; ".join(warnings)
         for k, v in out.items():
             values[k][index] = v
         if bar is not None:
             bar.update(1)
         if time.perf_counter() - last_save > save_every:
-            _write(sweep, output, status, values, errors, case_times)
+            _write(sweep, output, status, values, errors, warned, case_times)
             last_save = time.perf_counter()
 
     try:
@@ -378,7 +383,7 @@ def run_sweep(
     finally:
         if bar is not None:
             bar.close()
-        ds = _write(sweep, output, status, values, errors, case_times)
+        ds = _write(sweep, output, status, values, errors, warned, case_times)
     return ds
 
 
@@ -407,6 +412,7 @@ def _start(sweep, output, resume):
     n = math.prod(sweep.shape)
     status = np.full(n, "missing", dtype=object)
     errors = np.full(n, "", dtype=object)
+    warned = np.full(n, "", dtype=object)
     values = {k: np.full(n, np.nan) for k in sweep.outputs}
     if resume and output.exists():
         from .results import load_result
@@ -418,12 +424,14 @@ def _start(sweep, output, resume):
             raise ScenarioError(f"{output}: its base scenario has changed since; cannot resume")
         status[:] = ds["status"].values.ravel()
         errors[:] = ds["error"].values.ravel()
+        if "warnings" in ds:
+            warned[:] = ds["warnings"].values.ravel()
         for k in values:
             values[k][:] = ds[k].values.ravel()
-    return status, values, errors
+    return status, values, errors, warned
 
 
-def _write(sweep, output, status, values, errors, case_times):
+def _write(sweep, output, status, values, errors, warned, case_times):
     dims = tuple(sweep.paths)
     coords = {}
     for path, axis in zip(sweep.paths, sweep.axes, strict=True):
@@ -437,6 +445,7 @@ def _write(sweep, output, status, values, errors, case_times):
     }
     data["status"] = (dims, status.astype(str).reshape(sweep.shape))
     data["error"] = (dims, errors.astype(str).reshape(sweep.shape))
+    data["warnings"] = (dims, warned.astype(str).reshape(sweep.shape))  # "; "-joined
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update(
         {
@@ -450,6 +459,7 @@ def _write(sweep, output, status, values, errors, case_times):
             "ok": int(np.sum(status == "ok")),
             "failed": int(np.sum(status == "failed")),
             "missing": int(np.sum(status == "missing")),
+            "warned": int(np.sum(warned != "")),
             "median_case_seconds": float(np.median(case_times)) if case_times else 0.0,
             "max_tension_limit": sweep.spec.limits.max_tension or 0.0,
             "max_depth_limit": sweep.spec.limits.max_depth or 0.0,

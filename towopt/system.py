@@ -34,6 +34,11 @@ SECTION_FIELDS = ELEMENT_PARAMETERS[1:7]  # per-section values; element length =
 RIGID_LINK_STIFFNESS = 10.0
 """EA of the rigid-link bar as a multiple of the lowest section's EA: stiff enough that the
 bar stretches by microns, soft enough that its force stays resolvable in double precision."""
+OBSERVED = (
+    *("nodes", "node_velocity", "tension", "energy", "body_position", "body_euler"),
+    *("tow_point_force", "body_force"),
+)
+"""Outputs of `System.observe`, in order."""
 SX_SOLVER_ELEMENTS = 400
 """Solvers expand models with at most this many elements to SX: a compact symbolic Jacobian,
 fast to evaluate, but its construction grows with the model (~0.5 s at 200 elements)."""
@@ -127,7 +132,9 @@ class System:
     residual(q, v, a, tow, p) -> residual [nq]: zero on a motion of the system; tow is the
         ship's tow point [x (m), v (m/s), a (m/s^2)], global, 9 entries.
     observe(q, v, a, tow, p) -> nodes [3 x (N+1), m], node_velocity [3 x (N+1), m/s],
-        tension [N elements, N], energy [J, strain], body_position [3, m], body_euler [3, rad].
+        tension [N elements, N], energy [J, strain], body_position [3, m], body_euler [3, rad],
+        tow_point_force [3, N], body_force [3, N]: the forces the cable exerts on the ship's
+        tow point and on what holds its lower end (body, anchor), global (docs/model.md §8.3).
     """
 
     scenario: Scenario
@@ -499,11 +506,15 @@ def build_system(scenario: Scenario) -> System:
     args = [q, v, a, tow, p]
     arg_names = ["q", "v", "a", "tow", "p"]
     res_f = ca.Function("residual", args, [residual], arg_names, ["residual"])
+    # The cable's end loads: minus the element terms (inertia, damping, elastic, drag,
+    # weight) gathered at the end nodes, i.e. what the attachment must supply (§8.3).
+    tow_point_force, body_force = -node_force[:, 0], -node_force[:, N]
     obs_f = ca.Function(
         "observe",
         args,
-        [X, V, ca.horzcat(*t_cols), ca.sum2(ca.horzcat(*e_cols)), body_position, body_euler],
+        [X, V, ca.horzcat(*t_cols), ca.sum2(ca.horzcat(*e_cols)), body_position, body_euler]
+        + [tow_point_force, body_force],
         arg_names,
-        ["nodes", "node_velocity", "tension", "energy", "body_position", "body_euler"],
+        OBSERVED,
     )
     return System(sc, layout, res_f, obs_f, tuple(names), np.array(values))

@@ -78,7 +78,7 @@ def main():
         # body tension along the optimizer's trajectory, from the same observation function
         path = sampled_path(res.time, tow_states(res))
         obs = observe_samples(system, res.time, res.q, res.v, res.a, path, system.parameters)
-        dT = np.abs(sim.tension_body - obs["tension"][:, -1]).max()
+        dT = np.abs(sim.tension_body - np.linalg.norm(obs["body_force"], axis=-1)).max()
         lines.append(
             f"| {label} | {problem.intervals} | {res.n_variables} | {res.n_constraints} |"
             f" {res.iterations} | {res.wall_time:.1f} | {res.ipopt_status} |"

@@ -57,8 +57,8 @@ def run_case(length, elements, knots, current, radius, body, duration=20.0, dt=0
         out["turn"] = _steady(solve_steady_turn(system, radius, straight=res, throw=False))
         run = simulate(system, duration=duration, dt=dt, backend="vm", throw=False)
         if run.ok:
-            ok = np.all(np.isfinite(run.nodes)) and np.all(run.tension >= 0)
-            out["run"] = "completed" if ok else "DEFECT: NaN or negative tension"
+            ok = np.all(np.isfinite(run.nodes)) and np.all(np.isfinite(run.element_tension))
+            out["run"] = "completed" if ok else "DEFECT: non-finite state or tension"
         else:
             out["run"] = "stopped with message" if run.message else "DEFECT: silent stop"
     return out
@@ -66,7 +66,7 @@ def run_case(length, elements, knots, current, radius, body, duration=20.0, dt=0
 
 def _steady(res):
     if res.ok:
-        ok = np.all(np.isfinite(res.nodes)) and np.all(res.tension >= 0)
+        ok = np.all(np.isfinite(res.nodes)) and np.all(np.isfinite(res.element_tension))
         return "converged" if ok else "DEFECT: non-finite converged state"
     return "failed with message" if res.message else "DEFECT: failed silently"
 

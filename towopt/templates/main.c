@@ -14,7 +14,9 @@ static void usage(FILE *f) {
           "Simulate the generated towopt scenario (" TOWOPT_SCENARIO_NAME ")\n"
           "from its steady straight tow and write a CSV with one row every K steps:\n"
           "  time [s], body x, y, z [m], body depth [m], roll, pitch, yaw [deg],\n"
-          "  tension at the tow point [N], tension at the body [N].\n"
+          "  tension at the tow point [N], tension at the body [N] (end-force magnitudes),\n"
+          "  the end forces' x, y, z components [N], the cable's declination at the tow\n"
+          "  point and its azimuth relative to the course [deg].\n"
           "Defaults: T = %g s, DT = %g s, K = %d, FILE = standard output.\n"
           "Exit status 0 on success, 2 on bad arguments, 3 if a step fails (the CSV then\n"
           "holds every row up to the failure and the error names the time and residual).\n",
@@ -30,9 +32,12 @@ static int number(const char *text, double *value) {
 static void row(FILE *f, const towopt_sim *s) {
   double o[TOWOPT_N_OUTPUTS];
   const double deg = 180.0 / 3.14159265358979323846;
+  int k;
   towopt_outputs(s, o);
-  fprintf(f, "%.10g,%.12g,%.12g,%.12g,%.12g,%.10g,%.10g,%.10g,%.10g,%.10g\n", towopt_time(s),
-          o[0], o[1], o[2], o[2], o[3] * deg, o[4] * deg, o[5] * deg, o[6], o[7]);
+  fprintf(f, "%.10g,%.12g,%.12g,%.12g,%.12g,%.10g,%.10g,%.10g", towopt_time(s), o[0], o[1], o[2],
+          o[2], o[3] * deg, o[4] * deg, o[5] * deg);
+  for (k = 6; k < 14; ++k) fprintf(f, ",%.10g", o[k]);
+  fprintf(f, ",%.10g,%.10g\n", o[14] * deg, o[15] * deg);
 }
 
 int main(int argc, char **argv) {
@@ -81,7 +86,9 @@ int main(int argc, char **argv) {
   n = lround(duration / dt);
   k = lround(every);
   fprintf(f, "time_s,body_x_m,body_y_m,body_z_m,body_depth_m,roll_deg,pitch_deg,yaw_deg,"
-             "tension_tow_point_N,tension_body_N\n");
+             "tension_tow_point_N,tension_body_N,tow_point_force_x_N,tow_point_force_y_N,"
+             "tow_point_force_z_N,body_force_x_N,body_force_y_N,body_force_z_N,"
+             "tow_point_declination_deg,tow_point_azimuth_deg\n");
   row(f, s);
   for (i = 1; i <= n; ++i) {
     status = towopt_step(s, dt);

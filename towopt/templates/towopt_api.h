@@ -8,8 +8,11 @@
  *   towopt_init_steady(s);                    state := steady straight tow at t = 0
  *   towopt_step(s, dt);                       advance dt [s] along the built-in tow path
  *   towopt_step_with_tow(s, dt, tow);         advance dt with the tow point given by the host:
- *                                             tow = {x, y, z, vx, vy, vz, ax, ay, az} at time
- *                                             t + (1 - TOWOPT_ALPHA_F) dt (t + dt for Newmark)
+ *                                             tow = {x, y, z, vx, vy, vz, ax, ay, az} at the
+ *                                             step's end t + dt (generalized-alpha evaluates
+ *                                             the equations at t + (1 - TOWOPT_ALPHA_F) dt
+ *                                             with the tow state interpolated linearly
+ *                                             between the step's start and end)
  *   towopt_outputs(s, out);                   read TOWOPT_N_OUTPUTS outputs (order below)
  *   towopt_free(s);
  *
@@ -25,8 +28,16 @@
 #define TOWOPT_NOT_CONVERGED 1
 #define TOWOPT_PITCH_LIMIT 2
 
-/* outputs: body x, y, z [m], roll, pitch, yaw [rad], tension at tow point, at body [N] */
-#define TOWOPT_N_OUTPUTS 8
+/* outputs, in order (docs/model.md §8.3):
+ *   0-2   body x, y, z [m] (CG of a rigid body, else the cable's end node)
+ *   3-5   roll, pitch, yaw [rad]
+ *   6, 7  tension at the tow point, at the body [N]: magnitudes of the end forces below
+ *   8-10  force of the cable on the ship's tow point [N, global]
+ *   11-13 force of the cable on the body (or anchor) [N, global]
+ *   14    declination of the cable's pull at the tow point below the horizontal [rad]
+ *   15    its azimuth, a relative bearing from the tow point's course [rad, 0..2 pi; pi
+ *         dead astern] */
+#define TOWOPT_N_OUTPUTS 16
 
 typedef struct towopt_sim towopt_sim;
 

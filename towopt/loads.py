@@ -1,0 +1,193 @@
+"""The loads that size equipment and the checks that a solution means what it says
+(docs/model.md §8.3-§8.5): section tensions against breaking load, and plausibility flags.
+
+Works on any number of samples: arrays carry leading axes (time) before the last one(s)
+(elements [..., N], nodes [..., N+1, 3], vectors [..., 3]); maxima are over all of them.
+"""
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from .body import PITCH_LIMIT
+from .frames import KNOT
+from .scenario import Scenario
+
+STRAIN_LIMIT = 0.01
+"""Strain above which a state is flagged when a section gives no breaking load: 1 %, past
+the elastic range of steel and synthetic tow cables (their strain at MBL is ~0.5-2 %)."""
+SPEED_LIMIT = 25 * KNOT
+"""[m/s] Tow speeds above this are flagged: no cable-towed body is towed faster."""
+SURFACE_TOLERANCE = 1e-6
+"""[m] A node this far above the surface (Z < 0) is flagged: the model keeps it wet."""
+
+
+@dataclass(frozen=True)
+class SectionLoad:
+    """The largest tension [N] a cable section carries (its elements' tensions and, for
+    the first and last section, the end forces), against its breaking load (MBL) [N]."""
+
+    name: str
+    max_tension: float
+    breaking_load: float | None
+
+    @property
+    def utilization(self) -> float | None:
+        """max tension / MBL [-] (None without an MBL)."""
+        return None if self.breaking_load is None else self.max_tension / self.breaking_load
+
+    @property
+    def safety_factor(self) -> float | None:
+        """MBL / max tension [-] (None without an MBL; inf for a slack section)."""
+        if self.breaking_load is None:
+            return None
+        return math.inf if self.max_tension <= 0 else self.breaking_load / self.max_tension
+
+    def to_dict(self) -> dict:
+        """Plain JSON: utilization and safety factor null without an MBL (or, the safety
+        factor, for a slack section)."""
+        return {
+            "name": self.name,
+            "max_tension": self.max_tension,
+            "breaking_load": self.breaking_load,
+            "utilization": self.utilization,
+            "safety_factor": None if self.safety_factor in (None, math.inf) else self.safety_factor,
+        }
+
+
+def section_peaks(
+    scenario: Scenario,
+    element_tension: np.ndarray,
+    tension_tow_point: np.ndarray | float,
+    tension_body: np.ndarray | float,
+) -> np.ndarray:
+    """Each section's largest tension [..., sections] (N) at every sample: over its element
+    tensions [..., N] and, for the first section, the tow point's end force, for the last,
+    the body's (magnitudes [...])."""
+    sections = scenario.cable.sections
+    T = np.asarray(element_tension, float)
+    peaks, first = [], 0
+    for s, sec in enumerate(sections):
+        peak = np.max(T[..., first : first + sec.elements], axis=-1)
+        if s == 0:
+            peak = np.maximum(peak, tension_tow_point)
+        if s == len(sections) - 1 and scenario.body.type != "free":
+            peak = np.maximum(peak, tension_body)
+        peaks.append(peak)
+        first += sec.elements
+    return np.stack(peaks, axis=-1)
+
+
+def section_loads(
+    scenario: Scenario,
+    element_tension: np.ndarray,
+    tension_tow_point: np.ndarray | float,
+    tension_body: np.ndarray | float,
+) -> list[SectionLoad]:
+    """Per-section maximum tension over elements and samples (see `section_peaks`)."""
+    peaks = section_peaks(scenario, element_tension, tension_tow_point, tension_body)
+    peak = np.max(np.reshape(peaks, (-1, peaks.shape[-1])), axis=0)
+    return [
+        SectionLoad(sec.name, float(t), sec.breaking_load)
+        for sec, t in zip(scenario.cable.sections, peak, strict=True)
+    ]
+
+
+def plausibility_warnings(
+    scenario: Scenario,
+    *,
+    nodes: np.ndarray,
+    element_tension: np.ndarray,
+    body_position: np.ndarray,
+    body_euler: np.ndarray,
+    tension_tow_point: np.ndarray | float,
+    tension_body: np.ndarray | float,
+    tow_point_velocity: np.ndarray,
+    values: Mapping[str, float] | None = None,
+    when: np.ndarray | None = None,
+) -> list[str]:
+    """Warnings for a solution outside what the model means (docs/model.md §8.5): nodes or
+    body above the surface, strain past the section's limit, tension past its MBL, body
+    pitch or roll at the run's limit, tow speed past SPEED_LIMIT, the body further from the
+    tow point than the cable reaches. Strain is judged by the section's peak tension / EA.
+    `when` [...] (sample times [s]) names the first time."""
+    nodes = np.asarray(nodes, float)
+    values = values or {}
+    warnings = []
+
+    def value(name: str, default: float) -> float:
+        return float(values.get(name, default))
+
+    def first(mask: np.ndarray) -> str:
+        if when is None or not np.ndim(mask):
+            return ""
+        hit = np.argwhere(np.reshape(mask, (len(when), -1)).any(axis=1))
+        return f" (first at t = {float(when[hit[0, 0]]):.1f} s)" if hit.size else ""
+
+    wet = nodes[..., 1:, 2]  # the tow point itself may sit above the water
+    above = wet < -SURFACE_TOLERANCE
+    if np.any(above):
+        warnings.append(
+            f"{int(np.max(np.sum(above, axis=-1)))} cable node(s) above the sea surface, up to "
+            f"{-float(np.min(wet)):.2f} m{first(above)}: the model keeps them submerged "
+            "(buoyancy and drag of water)"
+        )
+    body_z = np.asarray(body_position, float)[..., 2]
+    if scenario.body.type != "fixed" and np.any(body_z < -SURFACE_TOLERANCE):
+        warnings.append(
+            f"the body is above the sea surface, up to {-float(np.min(body_z)):.2f} m"
+            f"{first(body_z < -SURFACE_TOLERANCE)}: the model keeps it submerged"
+        )
+    peaks = section_peaks(scenario, element_tension, tension_tow_point, tension_body)
+    for k, sec in enumerate(scenario.cable.sections):
+        peak = peaks[..., k]
+        ea = value(f"cable.sections.{k}.axial_stiffness", sec.axial_stiffness)
+        mbl = sec.breaking_load
+        limit = STRAIN_LIMIT if mbl is None else mbl / ea
+        if mbl is not None and np.any(peak > mbl):
+            warnings.append(
+                f"section {sec.name!r}: tension {float(np.max(peak)):.4g} N exceeds its breaking "
+                f"load {mbl:.4g} N (utilization {float(np.max(peak)) / mbl:.3g}){first(peak > mbl)}"
+                ": the cable would part"
+            )
+        elif np.any(peak > limit * ea):
+            why = "its strain at breaking load" if mbl else "the default limit"
+            strained = peak > limit * ea
+            warnings.append(
+                f"section {sec.name!r}: strain {float(np.max(peak)) / ea:.3%} "
+                f"above {limit:.3%} ({why}){first(strained)}: beyond the linear-elastic cable "
+                "of the model"
+            )
+    if scenario.body.type == "rigid":
+        euler = np.abs(np.asarray(body_euler, float)[..., :2])
+        for k, angle in enumerate(("roll", "pitch")):
+            bad = euler[..., k] >= PITCH_LIMIT
+            if np.any(bad):
+                warnings.append(
+                    f"body |{angle}| reaches {math.degrees(float(np.max(euler[..., k]))):.1f} deg"
+                    f"{first(bad)}, at or beyond the {math.degrees(PITCH_LIMIT):.0f} deg limit "
+                    "runs enforce: the body model is not valid there"
+                )
+    speed = np.linalg.norm(np.asarray(tow_point_velocity, float)[..., :2], axis=-1)
+    if np.any(speed > SPEED_LIMIT):
+        warnings.append(
+            f"tow speed {float(np.max(speed)) / KNOT:.1f} kn{first(speed > SPEED_LIMIT)} is "
+            f"beyond {SPEED_LIMIT / KNOT:.0f} kn, outside the range the model was meant for"
+        )
+    if scenario.body.type != "fixed":
+        sections = enumerate(scenario.cable.sections)
+        reach = sum(value(f"cable.sections.{k}.length", s.length) for k, s in sections)
+        if scenario.body.type == "rigid":
+            arm = zip("xyz", scenario.body.tow_point, strict=True)
+            reach += math.hypot(*(value(f"body.tow_point_{c}", x) for c, x in arm))
+        ends = np.asarray(body_position, float)[..., :2] - nodes[..., 0, :2]
+        apart = np.linalg.norm(ends, axis=-1)
+        if np.any(apart > reach):
+            warnings.append(
+                f"the body is {float(np.max(apart)):.1f} m from the tow point horizontally"
+                f"{first(apart > reach)}, further than the unstretched cable reaches "
+                f"({reach:.1f} m): the cable is stretched past any physical strain"
+            )
+    return warnings
