@@ -319,6 +319,7 @@ def _cmd_optimize(args) -> int:
         "speed": res.speed.tolist(),
         "turn_rate": res.turn_rate.tolist(),
         "body_depth": res.body_depth.tolist(),
+        "tension_tow_point": res.tension_tow_point.tolist(),
         "cable_length": res.cable_length.tolist(),
     }
     if args.json:

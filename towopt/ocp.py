@@ -26,7 +26,7 @@ from .frames import KNOT
 from .integrators import Newmark, newmark_update
 from .simulation import Simulator
 from .steady import SteadyResult, solve_steady
-from .system import System
+from .system import OBSERVED, System
 from .towpath import Leg, TowPath, legs_path, sampled_path, start_velocity, track_path
 
 
@@ -144,6 +144,7 @@ class Transcription:
     length0: float
     x_index: int  # the rows of q of the body's (CG or end node) global X [m]
     depth_index: int  # and depth Z [m], + down
+    tow_point_force: ca.MX = field(default_factory=ca.MX)  # [3 x N+1] N, on the tow point
     g: list = field(default_factory=list)
     lbg: list = field(default_factory=list)
     ubg: list = field(default_factory=list)
@@ -177,6 +178,7 @@ class Problem:
     kind: ClassVar[str]
     intervals: int = 100
     limits: ShipLimits = field(default_factory=ShipLimits)
+    max_tension: float | None = None  # [N] bound on the cable's pull at the tow point
 
     def warm_start(self, U0: float) -> tuple[float, TowPath]:
         """A feasible manoeuvre from the straight tow at U0 [m/s]: (duration [s], path)."""
@@ -262,6 +264,7 @@ class Winch(Problem):
     payout_max: float = 1.0
     length_bounds: tuple[float, float] = (50.0, 1000.0)
     optimize_speed: bool = False
+    max_tension: Annotated[float, Field(gt=0)] | None = None  # [N], at the tow point
 
     def seabed(self, x):
         """Seabed depth [m] under global X = x [m] (numbers or CasADi symbols)."""
@@ -328,6 +331,7 @@ class OCPResult(Solved):
     cable_length: np.ndarray  # [N+1] m, the top section (constant unless winch)
     payout_rate: np.ndarray  # [N+1] m/s
     body_depth: np.ndarray  # [N+1] m
+    tension_tow_point: np.ndarray  # [N+1] N, |the cable's pull on the tow point|
     final_time: float  # [s]
     objective: float  # the kind's objective at the solution (T [s] for the fastest kinds)
     status: Status  # SUCCESS when IPOPT reports success, else NOT_SOLVED
@@ -364,6 +368,7 @@ class ProblemFile(BaseModel):
     length_min: Annotated[float, Field(gt=0)] = 50.0  # [m], top section
     length_max: Annotated[float, Field(gt=0)] = 1000.0
     optimize_speed: bool = False
+    max_tension: Annotated[float, Field(gt=0)] | None = None  # [N], at the tow point
     corridor_x: float = 1000.0  # [m] (corridor): the body X stays below this
 
 
@@ -435,6 +440,10 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
         ca.repmat(ca.DM(p[:i_len]), 1, N + 1), L[0, :], ca.repmat(ca.DM(p[i_len + 1 :]), 1, N + 1)
     )
     nlp.subject_to(system.residual_sx.map(N + 1)(Q, V, A, tow, P)[:, 1:])
+    observed = system.observe.map(N + 1)(Q, V, A, tow, P)
+    nlp.tow_point_force = observed[OBSERVED.index("tow_point_force")]
+    if problem.max_tension is not None:  # the end force's magnitude, squared (§8.3)
+        nlp.subject_to(ca.sum1(nlp.tow_point_force**2)[1:], 0.0, problem.max_tension**2)
     nm = Newmark()  # the simulator's average acceleration
     q1, v1 = newmark_update(Q[:, :-1], V[:, :-1], A[:, :-1], A[:, 1:], h, nm.beta, nm.gamma)
     nlp.subject_to(Q[:, 1:] - q1)
@@ -500,6 +509,7 @@ def optimize(
     stats = solver.stats()
     ipopt_status, iterations = str(stats.get("return_status")), int(stats.get("iter_count", 0))
     s = x.unpack(sol["x"])
+    pull = ca.Function("tow_point_force", [x.x], [nlp.tow_point_force])
     return OCPResult(
         time=np.linspace(0.0, s["T"], problem.intervals + 1),
         q=s["q"],
@@ -512,6 +522,7 @@ def optimize(
         cable_length=s["winch"][:, 0],
         payout_rate=s["winch"][:, 1],
         body_depth=s["q"][:, nlp.depth_index],
+        tension_tow_point=np.linalg.norm(np.array(pull(sol["x"])), axis=0),
         final_time=s["T"],
         objective=float(sol["f"]),
         status=Status.SUCCESS if stats.get("success") else Status.NOT_SOLVED,

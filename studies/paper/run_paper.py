@@ -47,40 +47,18 @@ PAPER = {
     (125, 15): (104, 36900, "shallower"),
 }
 FIT = {"body.volume": (0.03, 0.0, 2.0), "body.CD0": (0.62, 0.01, 5.0), "body.CZ0": (0.0, -2.0, 2.0)}
-
-
-DISCUSSION = [
-    "## Discussion: what matches, what does not, and why",
-    "",
-    "- **Total-speed convention (the paper's printed Eq. 12).** The cable alone is too draggy",
-    "  to reach the paper's depths: even with the body drag driven to its lower bound",
-    "  (CD0 = 0.01) the 293 m and 460 m bodies stay 4-36 m shallower than the paper's, and the",
-    "  fit degenerates (large standard errors, CD0 on its bound). This supports docs/model.md §2.3:",
-    "  the paper's published results were most likely computed with the coefficient applied",
-    "  to the squared velocity *components*.",
-    "- **Component convention.** Depths agree within about +-5 m except the 125 m cable at",
-    "  10-15 kn (5-11 m too shallow) and the 460 m cable at 10-15 kn (about 16 m too deep);",
-    "  no body with a U^2 drag can match both the short and the long cable, since the same",
-    "  body and cable physics serve all nine cases. Body tensions agree within about 500 N:",
-    "  the paper's tensions imply a body drag rising 3.2x from 5 to 10 kn (not 4x as U^2),",
-    "  which a quasi-steady drag cannot follow, so 10 kn is under- and 5 kn over-predicted.",
-    "- **Turns.** The long (460 m) body dives by about 1.6-2.7 m and runs inside the ship's",
-    "  circle, slower than the ship, and roll grows with speed (0.06-0.6 deg; the paper shows",
-    "  about 1-2 deg: its body's unpublished roll coefficients differ from our round values).",
-    "  The mid-turn depth of every U-turn run equals the steady-turn equilibrium in the",
-    "  rotating frame within 3 cm: two independent computations agree.",
-    "- **The short cable does not rise.** The paper reports the 125 m body rising and running",
-    "  outside the circle, faster than the ship. In towopt the 125 m body stays within 0.15 m",
-    "  of its depth and within 2.5 m of the ship's radius; its small outward push (centrifugal",
-    "  force on the 3.3 t body, ~0.2 kN at 15 kn) is smaller than the inward pull of the cable.",
-    "  Reproducing the paper's rise would need body hydrodynamics the paper does not give",
-    "  (e.g. lift from sideslip or yaw rate); we do not invent them. The paper's rigid-link",
-    "  coupling (Eq. 30) differs from our pinned default by < 0.5 m in steady depth (tested).",
-    "- **Sea trial.** The ship track is reconstructed from the paper's Fig. 4, not measured:",
-    "  only the character of the response (a dive of a few metres in the 270 deg turn,",
-    "  tension dropping slightly) can be compared, not time histories.",
-    "",
-]
+SIGMA_DEPTH = 2.0  # [m] misfit scale of the calibration
+SIGMA_TENSION = 200.0  # [N]
+BOUND_TOLERANCE = 1e-6  # a fitted value this close to a bound of FIT is on it
+CONVENTIONS = ("total", "component")
+PAPER_ROLL_DEG = (1, 2)  # docs/model.md §9.2: the paper's U-turn roll (Fig. 10), approximate
+# The presets of towopt/scenario.py before issue 13, fitted to the last element's tension
+# EA eps: INPUTS of the before/after comparison, not results of this run.
+PRESETS_BEFORE_ISSUE_13 = {
+    "total": {"body.volume": 0.1216, "body.CD0": 0.0100, "body.CZ0": 0.2084},
+    "component": {"body.volume": 0.0180, "body.CD0": 0.6260, "body.CZ0": -0.1191},
+}
+INTERPRETATION = "*Interpretation:*"
 
 
 def with_convention(scenario, convention, body=None):

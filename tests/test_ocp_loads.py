@@ -1,0 +1,30 @@
+"""Optimal control bounded by the cable's pull on the tow point (docs/model.md §8.3, §10)."""
+
+import numpy as np
+import pytest
+
+from towopt import build_system, load_scenario
+from towopt.ocp import DepthChange, optimize, resimulate
+
+SHORT = "scenarios/paper/cable125_straight.toml"
+
+
+@pytest.fixture(scope="module")
+def system():
+    return build_system(load_scenario(SHORT))
+
+
+def test_a_tension_bound_slows_the_fastest_rise_and_holds(system):
+    # rising 5 m by speed alone loads the cable; bounding the tow point's pull below the
+    # free optimum's peak makes the manoeuvre slower and puts the pull on the bound
+    free = optimize(system, DepthChange(depth_change=-5.0, intervals=24))
+    limit = free.tension_tow_point.max() - 1000.0
+    bounded = optimize(system, DepthChange(depth_change=-5.0, intervals=24, max_tension=limit))
+    assert bounded.final_time > free.final_time
+    # IPOPT's constraint tolerance (1e-8, on the squared force) is far below 1e-6 of it
+    assert bounded.tension_tow_point.max() <= limit * (1 + 1e-6)
+    assert bounded.tension_tow_point.max() >= limit * (1 - 1e-6)  # active
+    # the reported pull is the simulator's end force on the same states: the replay agrees
+    # to its positions' 1e-6 m times the top element's stiffness EA / L0 (~6e5 N/m) = 1 N
+    sim = resimulate(system, bounded)
+    np.testing.assert_allclose(sim.tension_tow_point, bounded.tension_tow_point, atol=1.0)
