@@ -46,6 +46,7 @@ class CalibrationResult(Solved):
     iterations: int = 0
     ipopt_status: str = ""
     objective: float = 0.0
+    warnings: list[str] = field(default_factory=list)  # e.g. a parameter on its bound
 
     @property
     def depth_residual(self) -> np.ndarray:
@@ -134,6 +135,16 @@ def calibrate(
     corr = cov / np.outer(se, se) if np.all(se > 0) else np.full_like(cov, np.nan)
     ok = bool(stats.get("success"))
     ipopt = str(stats.get("return_status", ""))
+    warnings = []
+    for name, value in zip(names, fitted, strict=True):
+        low, high = parameters[name][1:]
+        for side, bound in (("lower", low), ("upper", high)):
+            if abs(value - bound) <= 1e-6 * max(high - low, abs(bound), 1e-12):
+                warnings.append(
+                    f"{name} = {value:.6g} is on its {side} bound {bound:g}: the data pull it "
+                    "beyond what the bounds allow, and its standard error (which assumes an "
+                    "interior optimum) means little"
+                )
     result = CalibrationResult(
         status=Status.SUCCESS if ok else Status.NOT_SOLVED,
         message="" if ok else f"IPOPT: {ipopt} after {stats.get('iter_count', 0)} iterations",
@@ -147,6 +158,7 @@ def calibrate(
         iterations=int(stats.get("iter_count", 0)),
         ipopt_status=ipopt,
         objective=float(sol["f"]),
+        warnings=warnings,
     )
     return result.returned(throw)
 

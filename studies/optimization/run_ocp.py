@@ -73,6 +73,10 @@ def main():
     }
     for label, problem in problems.items():
         res = optimize(system, problem)
+        if isinstance(problem, Winch):  # the momentum flux the winch model leaves out
+            mu = system.view()["cable.sections.0.mass_per_length"]
+            flux = mu * np.abs(res.payout_rate).max() * res.speed.max()
+            pull = res.tension_tow_point.min()
         sim = resimulate(system, res)
         dz = np.abs(sim.body_depth - res.body_depth).max()
         # body tension along the optimizer's trajectory, from the same observation function
@@ -114,19 +118,23 @@ def main():
         plt.close(fig)
     lm = linearize(system)
     modes = lm.modes()
+    ev = lm.eigenvalues
+    zero = np.abs(ev) < 1e-9 * np.abs(ev).max()  # zero to round-off of the largest
+    growing = int(np.sum(ev.real[~zero] > 0))
     lines += [
         "",
         "## Linearized modes about the steady tow (inputs: ship speed, heading rate)",
         "",
-        f"{lm.A.shape[0]} states; max real part of the eigenvalues {lm.eigenvalues.real.max():.2e} (stable; one",
-        "zero eigenvalue: the ship heading). Slowest modes:",
+        f"{lm.A.shape[0]} states; {int(zero.sum())} zero eigenvalue(s) (|lambda| < 1e-9 of "
+        f"the largest; interpretation: the ship heading, which no force restores); of the "
+        f"others, {growing} with a positive real part, the largest real part "
+        f"{ev.real[~zero].max():.2e} 1/s. Slowest modes:",
         "",
         "| natural frequency [rad/s] | damping ratio | real part [1/s] |",
         "|---:|---:|---:|",
     ]
     lines += [f"| {w:.4f} | {z:.3f} | {r:.4f} |" for w, z, r in modes[:10]]
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    ev = lm.eigenvalues
     ax.plot(ev.real, ev.imag, "x")
     ax.set_xscale("symlog", linthresh=1e-2)
     ax.set_xlabel("real part [1/s]")
@@ -141,8 +149,9 @@ def main():
         "The winch problem keeps the NPFEM element equations with the top section's unstretched",
         "length as a state: cable paid out at the tow point enters with the tow point's motion,",
         "the mass of the section changes with its length, and the momentum flux of the entering",
-        "mass (d(mu l)/dt times the relative velocity) is not modelled (small at payout rates of",
-        "~1 m/s against tow speeds of ~5 m/s and cable mass ~5 kg/m: ~25 N).",
+        "mass (d(mu l)/dt times the relative velocity) is not modelled. Its size in the winch",
+        f"solution above: mu max|payout rate| U = {flux:.0f} N, against a tow-point pull of",
+        f"at least {pull:.0f} N ({100 * flux / pull:.2f} %).",
         "",
         "Figures: `figures/ocp_uturn.png`, `figures/ocp_depth.png`, `figures/ocp_winch.png`, `figures/eigenvalues.png`.",
         "Design charts (depth and tension vs speed for several cable lengths):",
