@@ -89,7 +89,9 @@ def calibrate(
         q = ca.MX.sym(f"q{len(x_parts)}", system.nq)
         x_parts.append(q)
         x0_parts.append(start.q)
-        g_parts.append(solver.residual(q, np.zeros(3), U, p, [0.0, 0.0], 0.0))
+        # the steady equations in units of the system's weight: O(1), like the misfits
+        scale = system.force_scale(p_start)
+        g_parts.append(solver.residual(q, np.zeros(3), U, p, [0.0, 0.0], 0.0) / scale)
         depth, tension = _outputs(system, q, U, p)
         outputs.append(ca.vertcat(depth, tension))
         terms.append(((depth - obs.depth) / sigma_depth) ** 2)
@@ -102,7 +104,7 @@ def calibrate(
         "expand": True,  # one SX graph: exact Hessians several times cheaper to evaluate
         "ipopt.mumps_permuting_scaling": 0,
         "ipopt.mumps_scaling": 0,
-        "ipopt.tol": 1e-9,
+        "ipopt.tol": 1e-8,  # IPOPT's default: its dual infeasibility floors near 2e-9 here
         "ipopt.max_iter": 300,
     }
     nlp_solver = ca.nlpsol("calibration", "ipopt", nlp, options)
