@@ -5,9 +5,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from towopt.cable import ELEMENT_PARAMETERS, DragLaw, element_function
+from towopt.sea import ENVIRONMENT_PARAMETERS
 
 PE = np.array([40.0, 2.6e7, 5.2, 0.04, 1.0, 1.8, 1.8, 0.0, 0.0])
-ENV = np.array([1025.0, 9.81, 0.0, 0.0, 0.0])
+ENV = np.array([1025.0, 9.81, 0.0, 0.0, 0.0, 1.0, 0.0])  # ENVIRONMENT_PARAMETERS
+STILL = np.zeros(len(ENVIRONMENT_PARAMETERS))  # no water, no gravity
 ZERO = np.zeros(6)
 
 
@@ -35,7 +37,7 @@ def test_rigid_motion_gives_zero_strain_energy_and_force(shift, ax, angle, compr
     x2 = x1 + np.array([PE[0], 0, 0])  # unstretched
     R = _rotation(ax, angle)
     X = np.concatenate([R @ x1 + shift, R @ x2 + shift])
-    r, tension, energy = f(X, ZERO, ZERO, PE, [0.0, 0.0, 0, 0, 0])
+    r, tension, energy = f(X, ZERO, ZERO, PE, STILL)
     if compression == "none":  # unstretched lies inside the slack blend: tiny, positive
         assert float(tension) <= PE[1] * 1e-5
     else:
@@ -50,7 +52,7 @@ def test_elastic_force_is_axial_EA_strain_and_independent_of_rotation(ax, angle,
     R = _rotation(ax, angle)
     t = R @ np.array([1.0, 0, 0])
     X = np.concatenate([np.zeros(3), PE[0] * (1 + strain) * t])
-    r, tension, energy = (np.array(v).ravel() for v in f(X, ZERO, ZERO, PE, [0.0] * 5))
+    r, tension, energy = (np.array(v).ravel() for v in f(X, ZERO, ZERO, PE, STILL))
     T = PE[1] * strain
     np.testing.assert_allclose(tension, T, rtol=1e-9)
     np.testing.assert_allclose(r, np.concatenate([-T * t, T * t]), atol=1e-6 * T)
@@ -62,11 +64,11 @@ def test_tension_only_element_carries_no_compression_beyond_the_blend():
     f = element_function(DragLaw("crossflow"), compression="none", blend=1e-5)
     for strain in (-1e-5 * 1.01, -1e-3, -0.3):
         X = np.concatenate([np.zeros(3), [PE[0] * (1 + strain), 0, 0]])
-        r, tension, _ = f(X, ZERO, ZERO, PE, [0.0] * 5)
+        r, tension, _ = f(X, ZERO, ZERO, PE, STILL)
         assert float(tension) == 0.0 and np.abs(np.array(r)).max() == 0.0
     g = element_function(DragLaw("crossflow"), compression="bilateral")
     X = np.concatenate([np.zeros(3), [PE[0] * (1 - 1e-3), 0, 0]])
-    assert float(g(X, ZERO, ZERO, PE, [0.0] * 5)[1]) < 0
+    assert float(g(X, ZERO, ZERO, PE, STILL)[1]) < 0
 
 
 def test_normal_drag_is_the_crossflow_law_and_weight_is_wet_weight():

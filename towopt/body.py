@@ -11,8 +11,9 @@ from collections.abc import Mapping
 
 import casadi as ca
 
-from .cable import ENVIRONMENT_PARAMETERS, FLOW_REGULARIZATION
+from .cable import FLOW_REGULARIZATION
 from .frames import Symbolic, euler_rate_matrix, global_to_body, smooth_norm
+from .sea import ENVIRONMENT_PARAMETERS, CurrentProfile, current_at
 
 COEFFICIENTS = (
     *("CD0", "CDa2", "CDb2"),  # axial force CX = -(CD0 + CDa2 a^2 + CDb2 b^2)
@@ -77,8 +78,8 @@ def hydrodynamic_loads(
     return force, moment
 
 
-def rigid_body_function() -> ca.Function:
-    """Rigid body residual and tow point kinematics.
+def rigid_body_function(current: CurrentProfile | None = None) -> ca.Function:
+    """Rigid body residual and tow point kinematics, in the current at the CG's depth.
 
     Inputs: qb, vb, ab [6 each], pb [RIGID_PARAMETERS], env [ENVIRONMENT_PARAMETERS].
     Outputs: r [6] (body equations, generalized), tow_point [3, m], tow_point_velocity [3],
@@ -88,7 +89,8 @@ def rigid_body_function() -> ca.Function:
     pb = ca.SX.sym("pb", len(RIGID_PARAMETERS))
     env = ca.SX.sym("env", len(ENVIRONMENT_PARAMETERS))
     k = _split(pb, RIGID_PARAMETERS)
-    rho, g, current = env[0], env[1], env[2:5]
+    rho, g = env[0], env[1]
+    water = current_at(current, qb[2], env)
     h, h_dot, h_ddot = qb[3:], vb[3:], ab[3:]
     T = global_to_body(h)
     A = euler_rate_matrix(h)
@@ -100,7 +102,7 @@ def rigid_body_function() -> ca.Function:
 
     ez = ca.DM([0, 0, 1])
     buoyancy = -rho * k["volume"] * g * ez  # global
-    rel_body = T @ (vb[:3] - current)
+    rel_body = T @ (vb[:3] - water)
     f_h, m_h = hydrodynamic_loads(
         rel_body, omega, 0.5 * rho * k["reference_area"], k, k["reference_length"]
     )
@@ -121,17 +123,18 @@ def rigid_body_function() -> ca.Function:
     )
 
 
-def point_body_function() -> ca.Function:
+def point_body_function(current: CurrentProfile | None = None) -> ca.Function:
     """Point-mass body at the cable end: residual [3, N] from (x, v, a, pb, env).
 
-    m a + ma (a - 0) - (m - rho V) g ez + 1/2 rho CdA |v - Vc| (v - Vc) (uniform current).
+    m a + ma (a - 0) - (m - rho V) g ez + 1/2 rho CdA |v - Vc| (v - Vc), Vc the current at
+    the body's depth.
     """
     x, v, a = (ca.SX.sym(n, 3) for n in "xva")
     pb = ca.SX.sym("pb", len(POINT_PARAMETERS))
     env = ca.SX.sym("env", len(ENVIRONMENT_PARAMETERS))
     k = _split(pb, POINT_PARAMETERS)
-    rho, g, current = env[0], env[1], env[2:5]
-    rel = v - current
+    rho, g = env[0], env[1]
+    rel = v - current_at(current, x[2], env)
     drag = -0.5 * rho * k["drag_area"] * smooth_norm(rel, FLOW_REGULARIZATION) * rel
     weight = (k["mass"] - rho * k["volume"]) * g * ca.DM([0, 0, 1])
     r = (k["mass"] + k["added_mass"]) * a - weight - drag

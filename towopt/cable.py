@@ -17,6 +17,7 @@ import casadi as ca
 import numpy as np
 
 from .frames import Symbolic, smooth_norm
+from .sea import ENVIRONMENT_PARAMETERS, CurrentProfile, current_at
 
 ELEMENT_PARAMETERS = (
     "length",  # unstretched element length L0 [m]
@@ -29,7 +30,6 @@ ELEMENT_PARAMETERS = (
     "damping_mass",  # Rayleigh b [1/s], on absolute velocity
     "damping_stiffness",  # Rayleigh c [s], on strain rate
 )
-ENVIRONMENT_PARAMETERS = ("water_density", "gravity", "current_x", "current_y", "current_z")
 
 FLOW_REGULARIZATION = 1e-6
 """delta [m/s] in |v| = sqrt(v.v + delta^2): keeps drag and its Jacobian finite at rest."""
@@ -109,13 +109,15 @@ def element_function(
     compression: str = "none",
     blend: float = 1e-5,
     quadrature: int = 2,
+    current: CurrentProfile | None = None,
 ) -> ca.Function:
     """The element law as a CasADi Function (SX inside, ready to `map` over elements).
 
     Inputs: X, V, A [6: node 1 then node 2; m, m/s, m/s^2, global], pe [ELEMENT_PARAMETERS],
     env [ENVIRONMENT_PARAMETERS]. Outputs: r [6, N], tension [N], energy [J].
     drag_speed "total" applies Cd to |V|^2 (the paper's printed form), "component" to the
-    squared normal / tangential components.
+    squared normal / tangential components. `current`: a depth profile, evaluated at each
+    quadrature point's depth (None: the uniform current of env, docs/model.md §5).
     """
     if drag_speed not in ("total", "component"):
         raise ValueError(f"drag_speed must be 'total' or 'component', not {drag_speed!r}")
@@ -123,7 +125,7 @@ def element_function(
     pe = ca.SX.sym("pe", len(ELEMENT_PARAMETERS))
     env = ca.SX.sym("env", len(ENVIRONMENT_PARAMETERS))
     L0, EA, mu, D, Cm, c_n, c_t, b_damp, c_damp = (pe[i] for i in range(pe.numel()))
-    rho, g, current = env[0], env[1], env[2:5]
+    rho, g = env[0], env[1]
 
     x1, x2 = X[:3], X[3:]
     delta = x2 - x1
@@ -156,7 +158,8 @@ def element_function(
     zeta, weight = (zeta + 1) / 2, weight / 2
     drag_force = ca.SX.zeros(6)
     for z, w in zip(zeta, weight, strict=True):
-        flow = (1 - z) * V[:3] + z * V[3:] - current  # relative velocity [m/s]
+        water = current_at(current, (1 - z) * X[2] + z * X[5], env)  # at this point's depth
+        flow = (1 - z) * V[:3] + z * V[3:] - water  # relative velocity [m/s]
         vt = ca.dot(t, flow)
         vn_vec = flow - vt * t
         speed = smooth_norm(flow, FLOW_REGULARIZATION)

@@ -6,6 +6,7 @@ is validated on load; errors name the file, the field, the value and what is all
 Units are SI unless the key says otherwise (`speed_knots`, `heading_deg`, `angle_deg`).
 """
 
+import math
 import tomllib
 from pathlib import Path
 from typing import Annotated, Literal
@@ -27,10 +28,62 @@ class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
 
 
+class CurrentProfile(_Model):
+    """Horizontal current against depth (docs/model.md §5): rows at strictly increasing
+    depths [m] from the surface; the current towards global X and Y (`x`, `y` [m/s]), or its
+    `speed` [m/s] with the direction it flows towards (`towards_deg`) or comes from
+    (`from_deg`), in degrees from X towards Y. Interpolated C1 between rows, constant below
+    the last. `scale` and `rotation_deg` (about the vertical, + from X to Y) act on the whole
+    profile and are parameters: a sweep over them does not rebuild the model."""
+
+    depth: Annotated[list[NonNegative], Field(min_length=2)]
+    x: list[Finite] | None = None
+    y: list[Finite] | None = None
+    speed: list[NonNegative] | None = None
+    towards_deg: list[Finite] | None = None
+    from_deg: list[Finite] | None = None
+    scale: Finite = 1.0
+    rotation_deg: Finite = 0.0
+
+    @model_validator(mode="after")
+    def _check(self):
+        d = self.depth
+        if any(b <= a for a, b in zip(d, d[1:], strict=False)):
+            raise ValueError(f"depth {d} must increase strictly")
+        given = {k for k in ("x", "y", "speed", "towards_deg", "from_deg") if getattr(self, k)}
+        if given not in ({"x", "y"}, {"speed", "towards_deg"}, {"speed", "from_deg"}):
+            raise ValueError(
+                f"give x and y, or speed with towards_deg or from_deg (got {sorted(given)})"
+            )
+        for k in given:
+            if len(getattr(self, k)) != len(d):
+                raise ValueError(f"{k} has {len(getattr(self, k))} rows, depth has {len(d)}")
+        return self
+
+    def components(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """(x, y) [m/s] at the rows, towards global X and Y, before scale and rotation."""
+        if self.x is not None and self.y is not None:
+            return tuple(self.x), tuple(self.y)
+        assert self.speed is not None
+        towards = self.towards_deg or [a + 180.0 for a in self.from_deg or []]
+        rad = [math.radians(a) for a in towards]
+        return (
+            tuple(u * math.cos(a) for u, a in zip(self.speed, rad, strict=True)),
+            tuple(u * math.sin(a) for u, a in zip(self.speed, rad, strict=True)),
+        )
+
+
 class Environment(_Model):
     water_density: Positive = 1025.0  # [kg/m^3]
     gravity: Positive = 9.81  # [m/s^2]
     current: Vector3 = (0.0, 0.0, 0.0)  # [m/s], uniform, global frame
+    current_profile: CurrentProfile | None = None  # instead of `current`
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.current_profile is not None and any(self.current):
+            raise ValueError("give current (uniform) or current_profile, not both")
+        return self
 
 
 class BareDrag(_Model):

@@ -17,6 +17,7 @@ import numpy as np
 from .errors import InputError, Solved, Status, SteadyError
 from .frames import lead_angles
 from .loads import SectionLoad, plausibility_warnings, section_loads
+from .sea import ENVIRONMENT_PARAMETERS
 from .system import System, section_element, section_parameters
 from .towpath import start_position, start_velocity
 
@@ -244,18 +245,31 @@ def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
     At the body the cable must balance the body's wet weight and drag (rigid body: CD0 S at
     zero incidence); each element above lies along the force it transmits and adds its own
     weight and drag, evaluated by the element law itself. Exact for a point body in the
-    limit of short elements; a rigid body's attitude is taken level.
+    limit of short elements; a rigid body's attitude is taken level. In a current profile
+    the march is repeated once with the depths the first march found.
     """
+    system = solver.system
+    x0 = np.asarray(tow_point, float)
+    nodes = _march(solver, x0, velocity, p, body_depth=float(x0[2]))
+    if system.has_current_profile:
+        nodes = _march(solver, x0, velocity, p, body_depth=float(nodes[-1, 2]))
+    up = nodes[-2] - nodes[-1]
+    return system.place(nodes, up / np.linalg.norm(up), heading, p)
+
+
+def _march(solver: SteadySolver, x0, velocity, p, body_depth: float) -> np.ndarray:
+    """Node positions [N+1, 3] marched up from a body at `body_depth` [m] (the depths set
+    the current), then placed under the tow point x0."""
     system = solver.system
     sc = system.scenario
     P = system.view(p)
-    env = p[:5]
-    F = system.body_end_load(np.asarray(velocity, float) - system.current(p), p)
+    env = p[: len(ENVIRONMENT_PARAMETERS)]
+    F = system.body_end_load(np.asarray(velocity, float) - system.current(p, body_depth), p)
     ez = np.array([0.0, 0.0, 1.0])
     P["cable.damping.mass"] = 0.0
     blend = 2 * sc.cable.slack_blend if sc.cable.compression == "none" else 0.0
     V = np.tile(velocity, 2)
-    spans = []
+    spans, lower = [], np.array([0.0, 0.0, body_depth])
     for s in reversed(range(len(sc.cable.sections))):
         n = sc.cable.sections[s].elements
         pe = np.array(section_parameters(P, s, n)).ravel()
@@ -263,16 +277,16 @@ def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
         for _ in range(n):
             t = F / np.linalg.norm(F) if np.linalg.norm(F) > 0 else -ez
             for _ in range(3):
-                X = np.concatenate([np.zeros(3), L0 * (1 - blend) * t])
+                X = np.concatenate([lower, lower + L0 * (1 - blend) * t])
                 r = np.array(solver.elements[s](X, V, np.zeros(6), pe, env)[0]).ravel()
                 G = -(r[:3] + r[3:])  # weight + drag on the element [N]
                 mid = F - G / 2
                 t = mid / np.linalg.norm(mid) if np.linalg.norm(mid) > 0 else -ez
             spans.append(L0 * (1 + np.linalg.norm(mid) / EA) * t)
+            lower = lower + spans[-1]
             F = F - G
     top_down = np.array(spans[::-1])  # element vectors from the top, pointing up the cable
-    nodes = np.asarray(tow_point, float) + np.vstack([np.zeros(3), -np.cumsum(top_down, axis=0)])
-    return system.place(nodes, top_down[-1] / np.linalg.norm(top_down[-1]), heading, p)
+    return x0 + np.vstack([np.zeros(3), -np.cumsum(top_down, axis=0)])
 
 
 def _evaluate(solver, q, args):
@@ -347,17 +361,21 @@ def solve_steady(
     x0 = np.asarray(start_position(sc) if tow_point is None else tow_point, float)
     tol = TOLERANCE * system.force_scale(p)
     max_step = solver.max_step(p)
-    current = system.current(p)
-    i_current = system.parameter_slice("environment.current")
-    flow = U - current
+    # the flow past the system: at the surface, and its largest anywhere in a profile
+    flow = U - system.current(p)
+    flows = [U - system.current(p, z) for z in _profile_depths(system)]
+    fastest = max(float(np.linalg.norm(f)) for f in flows)
     heading = math.atan2(flow[1], flow[0]) if np.linalg.norm(flow[:2]) > 0 else 0.0
     if sc.tow.type == "straight" and np.linalg.norm(flow[:2]) == 0:
         heading = math.radians(sc.tow.heading_deg)
+    i_current = system.parameter_slice("environment.current")
+    i_scale = system.parameter_index("environment.current_profile.scale")
 
-    def stage(lam, q):
+    def stage(lam, q):  # the water's velocity relative to the system scaled by lam
         pl = p.copy()
-        pl[i_current] = lam * current
-        still = lam * np.linalg.norm(flow) < 1e-9
+        pl[i_current] = lam * p[i_current]
+        pl[i_scale] = lam * p[i_scale]
+        still = lam * fastest < 1e-9
         args = (x0, lam * U, pl, [YAW_ANCHOR if still else 0.0, heading], lam * turn_rate)
         return _newton(solver, q, args, tol, max_step)
 
@@ -376,7 +394,7 @@ def solve_steady(
 
     total_it, lam_ok = 0, None
     starts = [] if guess is None else [np.asarray(guess, float)]
-    if not system.layout.is_anchored and np.linalg.norm(flow) > 0:
+    if not system.layout.is_anchored and fastest > 0:
         # the shape marched up from the body is usually closer than a neighbouring solution
         starts.insert(0, towed_guess(solver, x0, U, p, heading))
     for start in starts:
@@ -391,7 +409,7 @@ def solve_steady(
         if not ok:
             why = "static (no-flow) equilibrium did not converge"
             return result(q, Status.NEWTON_FAILED, total_it, res, why)
-        lam_ok, dlam = (0.0, 1.0) if np.linalg.norm(flow) > 0 else (1.0, 0.0)
+        lam_ok, dlam = (0.0, 1.0) if fastest > 0 else (1.0, 0.0)
         while lam_ok < 1.0:
             lam = min(1.0, lam_ok + dlam)
             q_try, ok, it, res = stage(lam, q)
@@ -430,6 +448,13 @@ def solve_steady(
     return out.returned(throw)
 
 
+def _profile_depths(system: System) -> list[float]:
+    """Depths [m] at which the current is sampled to judge the flow: the surface, and the
+    rows of a current profile."""
+    table = system.scenario.environment.current_profile
+    return [0.0] + (list(table.depth) if table else [])
+
+
 def _result(solver, q, U, p, x0, status, iterations, residual, message, turn_rate):
     system = solver.system
     v, a = (np.array(w).ravel() for w in solver.motion(q, x0, U, turn_rate))
@@ -456,7 +481,7 @@ def _result(solver, q, U, p, x0, status, iterations, residual, message, turn_rat
         tow_point=x0,
         turn_rate=turn_rate,
         body_velocity=system.layout.body_velocity(v),
-        current=system.current(p),
+        current=system.current(p, float(obs["body_position"][2, 0])),
     )
 
 

@@ -29,6 +29,7 @@ from .cable import ELEMENT_PARAMETERS, DragLaw, element_function
 from .errors import InputError
 from .frames import Symbolic, euler_rate_matrix, global_to_body
 from .scenario import Drag, Scenario
+from .sea import ENVIRONMENT_PARAMETERS, CurrentProfile, current_at
 
 SECTION_FIELDS = ELEMENT_PARAMETERS[1:7]  # per-section values; element length = length / n
 RIGID_LINK_STIFFNESS = 10.0
@@ -187,10 +188,15 @@ class System:
         p = self.parameters if p is None else p
         return dict(zip(self.parameter_names, np.asarray(p, float).tolist(), strict=True))
 
-    def current(self, p: np.ndarray | None = None) -> np.ndarray:
-        """The uniform current [m/s, global] in p."""
-        p = self.parameters if p is None else p
-        return np.asarray(p, float)[self.parameter_slice("environment.current")].copy()
+    def current(self, p: np.ndarray | None = None, depth: float = 0.0) -> np.ndarray:
+        """The current [m/s, global] at `depth` [m] for parameters p (docs/model.md §5)."""
+        p = np.asarray(self.parameters if p is None else p, float)
+        env = ca.DM(p[: len(ENVIRONMENT_PARAMETERS)])
+        return np.array(ca.DM(current_at(current_profile(self.scenario), depth, env))).ravel()
+
+    @property
+    def has_current_profile(self) -> bool:
+        return self.scenario.environment.current_profile is not None
 
     def with_parameters(
         self, values: Mapping[str, Any] | None = None, /, *, p: Symbolic | None = None, **named: Any
@@ -321,6 +327,11 @@ def _parameter_entries(sc: Scenario) -> list[tuple[str, str | None, float]]:
     out += [
         (f"environment.current[{i}]", "environment.current", c) for i, c in enumerate(env.current)
     ]
+    profile = env.current_profile  # without one, scale and rotation act on a zero profile
+    for field_name, default in (("scale", 1.0), ("rotation_deg", 0.0)):
+        path = f"environment.current_profile.{field_name}" if profile else None
+        value = getattr(profile, field_name) if profile else default
+        out.append((f"environment.current_profile.{field_name}", path, value))
     for s, sec in enumerate(sc.cable.sections):
         here = f"cable.sections.{s}"
         (cn, n_path), (ct, t_path) = _drag_scales(sec.drag)
@@ -400,11 +411,26 @@ def _drag_law(drag: Drag) -> DragLaw:
     return DragLaw(drag.law)
 
 
+def current_profile(scenario: Scenario) -> CurrentProfile | None:
+    """The scenario's current table as the law takes it (None: uniform current)."""
+    table = scenario.environment.current_profile
+    if table is None:
+        return None
+    return CurrentProfile(tuple(table.depth), *table.components())
+
+
 def section_element(scenario: Scenario, s: int) -> ca.Function:
     """The element Function of section s (one per section: laws differ between sections)."""
     cab = scenario.cable
     law = _drag_law(cab.sections[s].drag)
-    return element_function(law, cab.drag_speed, cab.compression, cab.slack_blend, cab.quadrature)
+    return element_function(
+        law,
+        cab.drag_speed,
+        cab.compression,
+        cab.slack_blend,
+        cab.quadrature,
+        current_profile(scenario),
+    )
 
 
 def section_parameters(P: Mapping[str, Symbolic], s: int, n: int) -> Symbolic:
@@ -445,14 +471,15 @@ def build_system(scenario: Scenario) -> System:
     names, values = scenario_parameters(sc)
     p = ca.MX.sym("p", len(names))
     P = {n: p[i] for i, n in enumerate(names)}
-    env = p[0:5]
+    env = p[0 : len(ENVIRONMENT_PARAMETERS)]
+    water = current_profile(sc)
 
     q, v, a = (ca.MX.sym(s, layout.nq) for s in "qva")
     tow = ca.MX.sym("tow", 9)
     free = [ca.reshape(w[: 3 * n_free], 3, n_free) for w in (q, v, a)]
     body_res = ca.MX.zeros(layout.n_body)
     if end == "pinned":
-        rigid = rigid_body_function()
+        rigid = rigid_body_function(water)
         pb = ca.vertcat(*(P[f"body.{n}"] for n in RIGID_PARAMETERS))
         qb, vb, ab = (w[layout.body_slice] for w in (q, v, a))
         body_res, x_end, v_end, a_end, J = rigid(qb, vb, ab, pb, env)
@@ -482,14 +509,14 @@ def build_system(scenario: Scenario) -> System:
     node_force = ca.horzcat(r[:3, :], ca.MX.zeros(3, 1)) + ca.horzcat(ca.MX.zeros(3, 1), r[3:, :])
     cable_rows = node_force[:, 1 : 1 + n_free]
     if end == "point":
-        point = point_body_function()
+        point = point_body_function(water)
         pb = ca.vertcat(*(P[f"body.{n}"] for n in POINT_PARAMETERS))
         r_point = point(X[:, N], V[:, N], A[:, N], pb, env)
         cable_rows = ca.horzcat(cable_rows[:, :-1], cable_rows[:, -1] + r_point)
     elif end == "pinned":
         body_res = body_res + J.T @ node_force[:, N]
     elif end == "rigid-link":
-        rigid = rigid_body_function()
+        rigid = rigid_body_function(water)
         pb = ca.vertcat(*(P[f"body.{n}"] for n in RIGID_PARAMETERS))
         qb, vb, ab = (w[layout.body_slice] for w in (q, v, a))
         body_res = rigid(qb, vb, ab, pb, env)[0]
