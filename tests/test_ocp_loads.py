@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from towopt import build_system, load_scenario
-from towopt.ocp import DepthChange, optimize, resimulate
+from towopt.ocp import DepthChange, Winch, optimize, resimulate
 
 SHORT = "scenarios/paper/cable125_straight.toml"
 
@@ -28,3 +28,16 @@ def test_a_tension_bound_slows_the_fastest_rise_and_holds(system):
     # to its positions' 1e-6 m times the top element's stiffness EA / L0 (~6e5 N/m) = 1 N
     sim = resimulate(system, bounded)
     np.testing.assert_allclose(sim.tension_tow_point, bounded.tension_tow_point, atol=1.0)
+
+
+def test_a_winch_replay_reports_the_loads_of_the_cable_length_at_each_sample(system):
+    # the outputs of a run under a length schedule use each sample's length, as the steps do:
+    # end forces agree with the optimizer's to positions' 1e-6 m x EA / L0 (~1 N, above)
+    problem = Winch(intervals=60, duration=240.0, seabed_depth=200.0, altitude=40.0,
+                    clearance=25.0, payout_max=0.8, length_bounds=(30.0, 400.0),
+                    hills=((700.0, 60.0, 250.0),))  # fmt: skip
+    res = optimize(system, problem)
+    assert np.ptp(res.cable_length) > 2.0  # the length does change
+    sim = resimulate(system, res)
+    assert sim.attrs["halvings"] == 0  # the same steps as the transcription's
+    np.testing.assert_allclose(sim.tension_tow_point, res.tension_tow_point, atol=1.0)

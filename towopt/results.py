@@ -237,7 +237,7 @@ def load_result(path: str | Path) -> "xr.Dataset":
 
 def observe_samples(system, time, q, v, a, tow_path, p) -> dict:
     """Derived outputs at the samples: nodes, tensions, end forces, body position, attitude,
-    velocity."""
+    velocity; p [n_p] (None: the system's), or one column per sample [n_p, n] (a schedule)."""
     n = len(time)
     tow = np.vstack([np.array(w) for w in tow_path.function.map(n)(np.reshape(time, (1, n)))])
     f = system.observe.map(n)

@@ -77,7 +77,7 @@ class Section(_Model):
     axial_stiffness: Positive  # EA [N]
     added_mass_coefficient: NonNegative = 1.0  # Cm [-]
     drag: Drag
-    breaking_load: Positive | None = None  # minimum breaking load MBL [N]; not in the model
+    breaking_load: Positive | None = None  # minimum breaking load MBL [N]; checked, not modelled
 
 
 class Damping(_Model):

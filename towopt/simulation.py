@@ -243,7 +243,9 @@ class Simulator:
             if bar is not None:
                 bar.close()
         wall = wallclock.perf_counter() - start
-        result = self._result(np.array(times), states, status, message, dt, wall, stats, attrs)
+        times_ = np.array(times)
+        p = self.p if schedule is None else np.column_stack([schedule(t) for t in times_])
+        result = self._result(times_, states, status, message, dt, wall, stats, attrs, p)
         if output is not None:
             result.write(output)
         return result.returned(throw)
@@ -253,9 +255,10 @@ class Simulator:
             x = self._robust_step(x, t + i * dt, dt, max_halvings, stats, schedule)
         return x
 
-    def _result(self, times, states, status, message, dt, wall, stats, attrs):
+    def _result(self, times, states, status, message, dt, wall, stats, attrs, p):
+        """The result of the samples; p [n_p] or, under a schedule, [n_p, samples]."""
         q, v, a = (np.array([s[i] for s in states]) for i in range(3))
-        derived = observe_samples(self.system, times, q, v, a, self.tow_path, self.p)
+        derived = observe_samples(self.system, times, q, v, a, self.tow_path, p)
         warnings = []
         if stats.above_tolerance:
             warnings.append(
@@ -276,7 +279,7 @@ class Simulator:
             body_position=derived["body_position"],
             body_euler=derived["body_euler"],
             tow_point_velocity=derived["tow_point_velocity"],
-            values=self.system.view(self.p),
+            values=self.system.view(np.max(p, axis=-1) if np.ndim(p) == 2 else p),
             when=times,
             **ends,
         )
