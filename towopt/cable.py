@@ -117,7 +117,7 @@ def element_function(
     env [ENVIRONMENT_PARAMETERS]. Outputs: r [6, N], tension [N], energy [J].
     drag_speed "total" applies Cd to |V|^2 (the paper's printed form), "component" to the
     squared normal / tangential components. `current`: a depth profile, evaluated at each
-    quadrature point's depth (None: the uniform current of env, docs/model.md §5).
+    quadrature point's depth (None: the uniform current of env, docs/model.md §2.7).
     """
     if drag_speed not in ("total", "component"):
         raise ValueError(f"drag_speed must be 'total' or 'component', not {drag_speed!r}")

@@ -120,7 +120,15 @@ def _cmd_steady(args) -> int:
     if args.plot:
         from .plotting import plot_profiles
 
-        path = plot_profiles([res], [f"{res.speed / KNOT:.1f} kn"], args.plot, scenario.name)
+        current = None
+        table = scenario.environment.current_profile
+        if table is not None:  # sampled to below the deepest node and the last row
+            rows = table.depth
+            deepest = max(float(res.nodes[:, 2].max()), rows[-1])
+            z = [1.1 * deepest * k / 199 for k in range(200)]
+            current = [[d, *system.current(None, d)[:2]] for d in z]
+        label = f"{res.speed / KNOT:.1f} kn"
+        path = plot_profiles([res], [label], args.plot, scenario.name, current=current)
         if not args.json:
             print(f"\n  profile plot: {path}")
     return 0

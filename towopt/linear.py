@@ -5,8 +5,9 @@ State z = [q_rel; w; psi]: generalized coordinates relative to the tow point (ca
 body CG minus the tow point; Euler angles as they are), their rates w, and the ship heading
 psi [rad]. Inputs u = [U (m/s), r (rad/s)]. The ship is kinematic: its tow point moves at
 U (cos psi, sin psi, 0) and accelerates at U r (-sin psi, cos psi, 0) (inputs held constant).
-By translation invariance (uniform current) the ship's position drops out, so the steady tow
-is an equilibrium of these equations; A and B are their exact Jacobians there.
+By horizontal translation invariance (the current varies with depth at most) the ship's
+position drops out, so the steady tow is an equilibrium of these equations; A and B are
+their exact Jacobians there.
 """
 
 from dataclasses import dataclass

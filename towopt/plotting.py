@@ -9,13 +9,21 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def plot_profiles(results, labels, path: str | Path, title: str = "") -> Path:
-    """Cable profiles in the vertical plane of the tow: layback (m) vs depth (m, down)."""
-    fig, ax = plt.subplots(figsize=(7, 5))
+def plot_profiles(results, labels, path: str | Path, title: str = "", current=None) -> Path:
+    """Cable profiles in the vertical plane of the tow: layback (m) vs depth (m, down); with
+    `current` (rows depth [m], cx, cy [m/s, global]) the current profile beside them, along
+    and across the first result's tow direction."""
+    panels = 2 if current is not None else 1
+    widths = [3, 1] if panels == 2 else [1]
+    fig, axes = plt.subplots(1, panels, figsize=(7 + 2 * (panels - 1), 5), sharey=True,
+                             width_ratios=widths, squeeze=False)  # fmt: skip
+    ax = axes[0, 0]
+    directions = []
     for res, label in zip(results, labels, strict=True):
         u = res.velocity[:2] / max(np.linalg.norm(res.velocity[:2]), 1e-12)
         if np.linalg.norm(res.velocity[:2]) == 0:
             u = np.array([1.0, 0.0])
+        directions.append(u)
         aft = -(res.nodes[:, :2] - res.tow_point[:2]) @ u
         (line,) = ax.plot(aft, res.nodes[:, 2], ".-", label=label)
         body_aft = -(res.body_position[:2] - res.tow_point[:2]) @ u
@@ -27,6 +35,18 @@ def plot_profiles(results, labels, path: str | Path, title: str = "") -> Path:
     ax.grid(True, alpha=0.3)
     ax.legend()
     ax.set_title(title or "steady cable profile (squares: body)")
+    if current is not None:
+        rows = np.asarray(current, float)
+        u = directions[0]
+        side = np.array([-u[1], u[0]])  # to starboard of the tow direction
+        cax = axes[0, 1]
+        cax.plot(rows[:, 1:3] @ u, rows[:, 0], label="along the tow")
+        cax.plot(rows[:, 1:3] @ side, rows[:, 0], label="to starboard")
+        cax.axvline(0.0, color="k", lw=0.5)
+        cax.set_xlabel("current [m/s]")
+        cax.set_title("current profile")
+        cax.grid(True, alpha=0.3)
+        cax.legend(fontsize="small")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     return _save(fig, path)

@@ -29,7 +29,7 @@ class _Model(BaseModel):
 
 
 class CurrentProfile(_Model):
-    """Horizontal current against depth (docs/model.md §5): rows at strictly increasing
+    """Horizontal current against depth (docs/model.md §2.7): rows at strictly increasing
     depths [m] from the surface; the current towards global X and Y (`x`, `y` [m/s]), or its
     `speed` [m/s] with the direction it flows towards (`towards_deg`) or comes from
     (`from_deg`), in degrees from X towards Y. Interpolated C1 between rows, constant below

@@ -1,4 +1,4 @@
-"""The water the cable moves in (docs/model.md §5): the current, uniform or varying with
+"""The water the cable moves in (docs/model.md §2.7): the current, uniform or varying with
 depth, as a small symbolic law.
 
 The current at depth z [m, + down] is

@@ -189,7 +189,7 @@ class System:
         return dict(zip(self.parameter_names, np.asarray(p, float).tolist(), strict=True))
 
     def current(self, p: np.ndarray | None = None, depth: float = 0.0) -> np.ndarray:
-        """The current [m/s, global] at `depth` [m] for parameters p (docs/model.md §5)."""
+        """The current [m/s, global] at `depth` [m] for parameters p (docs/model.md §2.7)."""
         p = np.asarray(self.parameters if p is None else p, float)
         env = ca.DM(p[: len(ENVIRONMENT_PARAMETERS)])
         return np.array(ca.DM(current_at(current_profile(self.scenario), depth, env))).ravel()
