@@ -186,3 +186,16 @@ def test_a_profile_and_a_uniform_current_together_are_refused():
     table = {"depth": [0.0, 50.0], "x": [0.1, 0.1], "y": [0.0, 0.0]}
     with pytest.raises(ScenarioError, match="not both"):
         make(environment={"current": [0.1, 0.0, 0.0], "current_profile": table})
+
+
+def test_a_profile_scaled_in_the_scenario_is_the_same_model_with_another_p():
+    from towopt.system import structure_key
+
+    doubled = dict(SHEAR, scale=2.0)
+    a, b = towed(20), towed(20, doubled)
+    assert structure_key(a) == structure_key(b)  # a sweep over the scale shares one model
+    system = build_system(a)
+    p = system.with_parameters(environment__current_profile__scale=2.0)
+    shared = solve_steady(system, p=p)
+    own = solve_steady(build_system(b))
+    np.testing.assert_allclose(shared.nodes, own.nodes, atol=1e-9)
