@@ -13,7 +13,7 @@ import casadi as ca
 
 from .cable import FLOW_REGULARIZATION
 from .frames import Symbolic, euler_rate_matrix, global_to_body, smooth_norm
-from .sea import ENVIRONMENT_PARAMETERS, CurrentProfile, current_at
+from .sea import ENVIRONMENT_PARAMETERS, CurrentProfile, Seabed, current_at, penetration_force
 
 COEFFICIENTS = (
     *("CD0", "CDa2", "CDb2"),  # axial force CX = -(CD0 + CDa2 a^2 + CDb2 b^2)
@@ -78,8 +78,13 @@ def hydrodynamic_loads(
     return force, moment
 
 
-def rigid_body_function(current: CurrentProfile | None = None) -> ca.Function:
-    """Rigid body residual and tow point kinematics, in the current at the CG's depth.
+def rigid_body_function(
+    current: CurrentProfile | None = None, seabed: Seabed | None = None
+) -> ca.Function:
+    """Rigid body residual and tow point kinematics, in the current at the CG's depth. On a
+    seabed the body rests on four points of its body frame, (+-l/2, +-l/8, clearance) with l
+    its reference length: each carries a quarter of the contact stiffness and damping, so
+    that a grounded body is held level by the bed as well as up (docs/model.md §2.8).
 
     Inputs: qb, vb, ab [6 each], pb [RIGID_PARAMETERS], env [ENVIRONMENT_PARAMETERS].
     Outputs: r [6] (body equations, generalized), tow_point [3, m], tow_point_velocity [3],
@@ -109,6 +114,15 @@ def rigid_body_function(current: CurrentProfile | None = None) -> ca.Function:
     translation = k["mass"] * ab[:3] - k["mass"] * g * ez - buoyancy - T.T @ f_h
     torque = m_h + ca.cross(r_b, T @ buoyancy)
     rotation = A.T @ (inertia @ omega_dot + ca.cross(omega, inertia @ omega) - torque)
+    residual = ca.vertcat(translation, rotation)
+    if seabed is not None:  # the bed's pushes at the corners, as generalized forces J^T f
+        half, stiffness = k["reference_length"] / 2, env[10] / 4
+        damping = 2 * env[9] * ca.sqrt(env[10] * k["mass"]) / 4
+        for sx, sy in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+            corner = qb[:3] + T.T @ ca.vertcat(sx * half, sy * half / 4, env[11])
+            Jc = ca.jacobian(corner, qb)
+            push = penetration_force(seabed, corner, Jc @ vb, env, stiffness, damping)
+            residual = residual - Jc.T @ push
 
     tow_point = qb[:3] + T.T @ r_t
     J = ca.jacobian(tow_point, qb)
@@ -117,17 +131,19 @@ def rigid_body_function(current: CurrentProfile | None = None) -> ca.Function:
     return ca.Function(
         "rigid_body",
         [qb, vb, ab, pb, env],
-        [ca.vertcat(translation, rotation), tow_point, velocity, acceleration, J],
+        [residual, tow_point, velocity, acceleration, J],
         ["qb", "vb", "ab", "pb", "env"],
         ["r", "tow_point", "tow_point_velocity", "tow_point_acceleration", "J"],
     )
 
 
-def point_body_function(current: CurrentProfile | None = None) -> ca.Function:
+def point_body_function(
+    current: CurrentProfile | None = None, seabed: Seabed | None = None
+) -> ca.Function:
     """Point-mass body at the cable end: residual [3, N] from (x, v, a, pb, env).
 
-    m a + ma (a - 0) - (m - rho V) g ez + 1/2 rho CdA |v - Vc| (v - Vc), Vc the current at
-    the body's depth.
+    m a + ma (a - 0) - (m - rho V) g ez + 1/2 rho CdA |v - Vc| (v - Vc) - F_bed, Vc the
+    current at the body's depth, F_bed the seabed's push.
     """
     x, v, a = (ca.SX.sym(n, 3) for n in "xva")
     pb = ca.SX.sym("pb", len(POINT_PARAMETERS))
@@ -137,5 +153,8 @@ def point_body_function(current: CurrentProfile | None = None) -> ca.Function:
     rel = v - current_at(current, x[2], env)
     drag = -0.5 * rho * k["drag_area"] * smooth_norm(rel, FLOW_REGULARIZATION) * rel
     weight = (k["mass"] - rho * k["volume"]) * g * ca.DM([0, 0, 1])
-    r = (k["mass"] + k["added_mass"]) * a - weight - drag
+    stiffness, mass = env[10], k["mass"] + k["added_mass"]
+    damping = 2 * env[9] * ca.sqrt(stiffness * mass)  # of critical, its vertical mode
+    bed = penetration_force(seabed, x, v, env, stiffness, damping, env[11])
+    r = (k["mass"] + k["added_mass"]) * a - weight - drag - bed
     return ca.Function("point_body", [x, v, a, pb, env], [r], ["x", "v", "a", "pb", "env"], ["r"])

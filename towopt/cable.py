@@ -17,7 +17,7 @@ import casadi as ca
 import numpy as np
 
 from .frames import Symbolic, smooth_norm
-from .sea import ENVIRONMENT_PARAMETERS, CurrentProfile, current_at
+from .sea import ENVIRONMENT_PARAMETERS, CurrentProfile, Seabed, current_at, penetration_force
 
 ELEMENT_PARAMETERS = (
     "length",  # unstretched element length L0 [m]
@@ -110,6 +110,7 @@ def element_function(
     blend: float = 1e-5,
     quadrature: int = 2,
     current: CurrentProfile | None = None,
+    seabed: Seabed | None = None,
 ) -> ca.Function:
     """The element law as a CasADi Function (SX inside, ready to `map` over elements).
 
@@ -118,6 +119,7 @@ def element_function(
     drag_speed "total" applies Cd to |V|^2 (the paper's printed form), "component" to the
     squared normal / tangential components. `current`: a depth profile, evaluated at each
     quadrature point's depth (None: the uniform current of env, docs/model.md §2.7).
+    `seabed`: the bed's push on each quadrature point that reaches it (§2.8).
     """
     if drag_speed not in ("total", "component"):
         raise ValueError(f"drag_speed must be 'total' or 'component', not {drag_speed!r}")
@@ -156,7 +158,7 @@ def element_function(
     # drag: Gauss-Legendre quadrature of N^T f(zeta) L along the element
     zeta, weight = np.polynomial.legendre.leggauss(quadrature)
     zeta, weight = (zeta + 1) / 2, weight / 2
-    drag_force = ca.SX.zeros(6)
+    drag_force, bed_force = ca.SX.zeros(6), ca.SX.zeros(6)
     for z, w in zip(zeta, weight, strict=True):
         water = current_at(current, (1 - z) * X[2] + z * X[5], env)  # at this point's depth
         flow = (1 - z) * V[:3] + z * V[3:] - water  # relative velocity [m/s]
@@ -170,10 +172,16 @@ def element_function(
         sq_n, sq_t = (speed**2, speed**2) if drag_speed == "total" else (vn**2, vt_abs**2)
         f = -0.5 * rho * D * (cdn * sq_n * vn_vec / vn + cdt * sq_t * (vt / vt_abs) * t)
         drag_force += w * length * ca.vertcat((1 - z) * f, z * f)
+        if seabed is not None:  # per unit length, on the stretched length like drag
+            k, ratio = env[8], env[9]
+            point, speed_q = (1 - z) * X[:3] + z * X[3:], (1 - z) * V[:3] + z * V[3:]
+            c = 2 * ratio * ca.sqrt(k * (mu + Cm * rho * area))  # critical: 2 sqrt(k m)
+            bed = penetration_force(seabed, point, speed_q, env, k, c)
+            bed_force += w * length * ca.vertcat((1 - z) * bed, z * bed)
 
     wet_weight = (mu - rho * area) * g  # [N/m]
     gravity = wet_weight * L0 / 2 * ca.DM([0, 0, 1, 0, 0, 1])
-    r = mass_times(A) + damped + elastic - drag_force - gravity
+    r = mass_times(A) + damped + elastic - drag_force - bed_force - gravity
     return ca.Function(
         "cable_element",
         [X, V, A, pe, env],

@@ -73,11 +73,44 @@ class CurrentProfile(_Model):
         )
 
 
+class Seabed(_Model):
+    """The seabed (docs/model.md §2.8): flat at `depth` [m], or a bathymetry profile along
+    global X (`x` [m], strictly increasing, and `depth` [m] at each), constant beyond the
+    table. Contact is a penalty: `stiffness` per unit length of cable [N/m^2] (100 kN/m/m^2
+    by default), `body_stiffness` [N/m] (default: the body's wet weight over 1 cm), damping
+    `damping_ratio` of critical; the body touches `body_clearance` [m] below its CG (or
+    node). No friction. `stiffness`, `damping_ratio`, `body_*` and a flat `depth` are
+    parameters."""
+
+    depth: Positive | Annotated[list[Positive], Field(min_length=2)]
+    x: list[Finite] | None = None
+    stiffness: Positive = 1.0e5
+    damping_ratio: NonNegative = 0.5
+    body_stiffness: Positive | None = None
+    body_clearance: NonNegative = 0.0
+
+    @model_validator(mode="after")
+    def _check(self):
+        if isinstance(self.depth, list):
+            if self.x is None or len(self.x) != len(self.depth):
+                raise ValueError("a depth table needs x [m] of the same length")
+            if any(b <= a for a, b in zip(self.x, self.x[1:], strict=False)):
+                raise ValueError(f"x {self.x} must increase strictly")
+        elif self.x is not None:
+            raise ValueError("x is for a depth table: give depth as a list, or leave x out")
+        return self
+
+    @property
+    def shallowest(self) -> float:
+        return min(self.depth) if isinstance(self.depth, list) else self.depth
+
+
 class Environment(_Model):
     water_density: Positive = 1025.0  # [kg/m^3]
     gravity: Positive = 9.81  # [m/s^2]
     current: Vector3 = (0.0, 0.0, 0.0)  # [m/s], uniform, global frame
     current_profile: CurrentProfile | None = None  # instead of `current`
+    seabed: Seabed | None = None  # none: deep water
 
     @model_validator(mode="after")
     def _check(self):
@@ -370,6 +403,17 @@ class Scenario(_Model):
     tow: Tow
     simulation: Simulation = Simulation()
     source: str = Field(default="", exclude=True)  # directory of the file it came from
+
+    @model_validator(mode="after")
+    def _check(self):
+        bed = self.environment.seabed
+        top = self.tow.position[2] if self.tow.type == "fixed" else 0.0
+        if bed is not None and bed.shallowest <= top:
+            raise ValueError(
+                f"environment.seabed.depth: shallowest {bed.shallowest:g} m is not below the "
+                f"tow point (depth {top:g} m)"
+            )
+        return self
 
 
 def _describe(err: ErrorDetails) -> str:

@@ -234,9 +234,81 @@ def hanging_guess(system: System, tow_point, heading: float = 0.0, stretch: floa
     anchor = system.anchor(p)
     if anchor is not None:
         nodes = _sagging_nodes(x0, anchor, L0[1:], stretch)
+        bed = system.seabed_depth(nodes[:, 0], p)
+        if bed is not None and np.any(nodes[:, 2] > bed):  # a line that lies on the bed
+            grounded = _grounded_nodes(x0, anchor, L0[1:], stretch)
+            nodes = nodes if grounded is None else grounded
     else:
         nodes = x0 + np.outer(np.cumsum(L0) * (1 + stretch), [0, 0, 1])
-    return system.place(nodes, np.array([0.0, 0.0, -1.0]), heading, p)
+    return system.place(_on_the_bed(system, nodes, p), np.array([0.0, 0.0, -1.0]), heading, p)
+
+
+def _bisect(f, lo: float, hi: float, iterations: int = 100) -> float:
+    """A root of f between lo and hi (f(lo), f(hi) of opposite signs), by bisection."""
+    flo = f(lo)
+    for _ in range(iterations):
+        mid = (lo + hi) / 2
+        if (f(mid) > 0) == (flo > 0):
+            lo, flo = mid, f(mid)
+        else:
+            hi = mid
+    return (lo + hi) / 2
+
+
+def _grounded_nodes(x0, anchor, lengths, stretch):
+    """Nodes of an inextensible catenary from x0 that touches a flat bed at the anchor's
+    depth tangentially and lies along it to the anchor (the line's shape on a frictionless
+    bed), its length raised until every element's chord is stretched by `stretch` (chords
+    of the curved part are shorter than their arcs); None when the cable is too short to
+    reach the bed."""
+    nodes, target = None, np.sum(lengths) * (1 + stretch)
+    for _ in range(8):
+        nodes = _catenary_on_bed(x0, anchor, lengths, target)
+        if nodes is None:
+            return None
+        short = np.min(np.linalg.norm(np.diff(nodes, axis=0), axis=1) / lengths) / (1 + stretch)
+        if short >= 1:
+            break
+        target /= short
+    return nodes
+
+
+def _catenary_on_bed(x0, anchor, lengths, total):
+    """The catenary-on-the-bed nodes of `_grounded_nodes` for a cable of length `total`,
+    spaced in proportion to `lengths`."""
+    d = np.asarray(anchor, float) - x0
+    span, drop = np.hypot(d[0], d[1]), d[2]
+    u = np.array([d[0], d[1], 0.0]) / span
+
+    def scale(reach):  # a = H/w of the catenary of drop `drop` over `reach`
+        return _bisect(lambda a: a * (np.cosh(reach / a) - 1) - drop, reach / 700, 1e6 * reach)
+
+    def excess(reach):  # suspended + grounded length minus the cable's
+        a = scale(reach)
+        return a * np.sinh(reach / a) + span - reach - total
+
+    if drop <= 0 or excess(span) >= 0 or drop + span <= total:
+        return None  # too short to touch, or so long that it lies slack on the bed
+    reach = _bisect(excess, 1e-9 * span, span)
+    a = scale(reach)
+    hung = a * np.sinh(reach / a)  # suspended length
+    at = np.concatenate([[0.0], np.cumsum(lengths)]) * total / np.sum(lengths)
+    from_touch = np.maximum(hung - at, 0.0)  # arc length from the touchdown, if suspended
+    w = a * np.arcsinh(from_touch / a)  # horizontal distance back from the touchdown
+    horizontal = np.where(at <= hung, reach - w, reach + (at - hung))
+    depth = np.where(at <= hung, drop - a * (np.cosh(w / a) - 1), drop)
+    return x0 + np.outer(horizontal, u) + np.outer(depth, [0.0, 0.0, 1.0])
+
+
+def _on_the_bed(system: System, nodes: np.ndarray, p) -> np.ndarray:
+    """Nodes of a guess that lie below the seabed, moved up onto it (a guess far inside the
+    bed meets its full penalty stiffness at the first Newton step)."""
+    bed = system.seabed_depth(nodes[:, 0], p)
+    if bed is None:
+        return nodes
+    out = nodes.copy()
+    out[:, 2] = np.minimum(out[:, 2], bed)
+    return out
 
 
 def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
@@ -253,6 +325,7 @@ def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
     nodes = _march(solver, x0, velocity, p, body_depth=float(x0[2]))
     if system.has_current_profile:
         nodes = _march(solver, x0, velocity, p, body_depth=float(nodes[-1, 2]))
+    nodes = _on_the_bed(system, nodes, p)
     up = nodes[-2] - nodes[-1]
     return system.place(nodes, up / np.linalg.norm(up), heading, p)
 

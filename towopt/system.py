@@ -29,7 +29,7 @@ from .cable import ELEMENT_PARAMETERS, DragLaw, element_function
 from .errors import InputError
 from .frames import Symbolic, euler_rate_matrix, global_to_body
 from .scenario import Drag, Scenario
-from .sea import ENVIRONMENT_PARAMETERS, CurrentProfile, current_at
+from .sea import ENVIRONMENT_PARAMETERS, CurrentProfile, Seabed, current_at
 
 SECTION_FIELDS = ELEMENT_PARAMETERS[1:7]  # per-section values; element length = length / n
 RIGID_LINK_STIFFNESS = 10.0
@@ -194,6 +194,16 @@ class System:
         env = ca.DM(p[: len(ENVIRONMENT_PARAMETERS)])
         return np.array(ca.DM(current_at(current_profile(self.scenario), depth, env))).ravel()
 
+    def seabed_depth(self, x: npt.ArrayLike, p: np.ndarray | None = None) -> np.ndarray | None:
+        """The seabed's depth [m] under global X = x [m] (None in deep water, §2.8)."""
+        bed = seabed(self.scenario)
+        if bed is None:
+            return None
+        env = ca.DM(
+            np.asarray(self.parameters if p is None else p, float)[: len(ENVIRONMENT_PARAMETERS)]
+        )
+        return np.array([float(bed.depth_at(float(xi), env)) for xi in np.ravel(x)])
+
     @property
     def has_current_profile(self) -> bool:
         return self.scenario.environment.current_profile is not None
@@ -332,6 +342,7 @@ def _parameter_entries(sc: Scenario) -> list[tuple[str, str | None, float]]:
         path = f"environment.current_profile.{field_name}" if profile else None
         value = getattr(profile, field_name) if profile else default
         out.append((f"environment.current_profile.{field_name}", path, value))
+    out += [(f"environment.seabed.{name}", path, value) for name, path, value in _seabed(sc)]
     for s, sec in enumerate(sc.cable.sections):
         here = f"cable.sections.{s}"
         (cn, n_path), (ct, t_path) = _drag_scales(sec.drag)
@@ -366,6 +377,33 @@ def _parameter_entries(sc: Scenario) -> list[tuple[str, str | None, float]]:
     elif body.type == "fixed":
         out += [(f"body.position[{i}]", "body.position", x) for i, x in enumerate(body.position)]
     return [(name, path, float(value)) for name, path, value in out]
+
+
+def _seabed(sc: Scenario) -> list[tuple[str, str | None, float]]:
+    """(field, scenario path or None, value) of the seabed's parameters (zeros, unused,
+    without a seabed)."""
+    bed = sc.environment.seabed
+    names = ("depth", "stiffness", "damping_ratio", "body_stiffness", "body_clearance")
+    if bed is None:
+        return [(n, None, 0.0) for n in names]
+    body = sc.body
+    env = sc.environment
+    wet = 0.0
+    if body.type in ("rigid", "point"):
+        wet = (body.mass - env.water_density * body.volume) * env.gravity
+    values = {
+        "depth": 0.0 if isinstance(bed.depth, list) else bed.depth,  # a table's offset
+        "stiffness": bed.stiffness,
+        "damping_ratio": bed.damping_ratio,
+        "body_stiffness": bed.body_stiffness or max(abs(wet), 1.0) / 0.03,  # 3 cm at rest
+        "body_clearance": bed.body_clearance,
+    }
+    paths: dict[str, str | None] = {n: f"environment.seabed.{n}" for n in names}
+    if isinstance(bed.depth, list):
+        paths["depth"] = None
+    if bed.body_stiffness is None:
+        paths["body_stiffness"] = None
+    return [(n, paths[n], float(values[n])) for n in names]
 
 
 def scenario_parameters(sc: Scenario) -> tuple[list[str], list[float]]:
@@ -419,6 +457,16 @@ def current_profile(scenario: Scenario) -> CurrentProfile | None:
     return CurrentProfile(tuple(table.depth), *table.components())
 
 
+def seabed(scenario: Scenario) -> Seabed | None:
+    """The scenario's seabed as the law takes it (None: deep water)."""
+    bed = scenario.environment.seabed
+    if bed is None:
+        return None
+    if isinstance(bed.depth, list):
+        return Seabed(tuple(bed.x or ()), tuple(bed.depth))
+    return Seabed()
+
+
 def section_element(scenario: Scenario, s: int) -> ca.Function:
     """The element Function of section s (one per section: laws differ between sections)."""
     cab = scenario.cable
@@ -430,6 +478,7 @@ def section_element(scenario: Scenario, s: int) -> ca.Function:
         cab.slack_blend,
         cab.quadrature,
         current_profile(scenario),
+        seabed(scenario),
     )
 
 
@@ -472,14 +521,14 @@ def build_system(scenario: Scenario) -> System:
     p = ca.MX.sym("p", len(names))
     P = {n: p[i] for i, n in enumerate(names)}
     env = p[0 : len(ENVIRONMENT_PARAMETERS)]
-    water = current_profile(sc)
+    water, bed = current_profile(sc), seabed(sc)
 
     q, v, a = (ca.MX.sym(s, layout.nq) for s in "qva")
     tow = ca.MX.sym("tow", 9)
     free = [ca.reshape(w[: 3 * n_free], 3, n_free) for w in (q, v, a)]
     body_res = ca.MX.zeros(layout.n_body)
     if end == "pinned":
-        rigid = rigid_body_function(water)
+        rigid = rigid_body_function(water, bed)
         pb = ca.vertcat(*(P[f"body.{n}"] for n in RIGID_PARAMETERS))
         qb, vb, ab = (w[layout.body_slice] for w in (q, v, a))
         body_res, x_end, v_end, a_end, J = rigid(qb, vb, ab, pb, env)
@@ -509,14 +558,14 @@ def build_system(scenario: Scenario) -> System:
     node_force = ca.horzcat(r[:3, :], ca.MX.zeros(3, 1)) + ca.horzcat(ca.MX.zeros(3, 1), r[3:, :])
     cable_rows = node_force[:, 1 : 1 + n_free]
     if end == "point":
-        point = point_body_function(water)
+        point = point_body_function(water, bed)
         pb = ca.vertcat(*(P[f"body.{n}"] for n in POINT_PARAMETERS))
         r_point = point(X[:, N], V[:, N], A[:, N], pb, env)
         cable_rows = ca.horzcat(cable_rows[:, :-1], cable_rows[:, -1] + r_point)
     elif end == "pinned":
         body_res = body_res + J.T @ node_force[:, N]
     elif end == "rigid-link":
-        rigid = rigid_body_function(water)
+        rigid = rigid_body_function(water, bed)
         pb = ca.vertcat(*(P[f"body.{n}"] for n in RIGID_PARAMETERS))
         qb, vb, ab = (w[layout.body_slice] for w in (q, v, a))
         body_res = rigid(qb, vb, ab, pb, env)[0]
