@@ -1,5 +1,6 @@
-"""Shared helpers: small scenarios built in code, the command line run in process, and a
-compile cache of the test session's own (never the user's ~/.cache/towopt)."""
+"""Shared helpers: small scenarios built in code, the command line run in process, a
+compile cache of the test session's own (never the user's ~/.cache/towopt), and one
+reproducible Hypothesis profile."""
 
 import contextlib
 import copy
@@ -9,10 +10,17 @@ import tempfile
 from dataclasses import dataclass
 
 import pytest
+from hypothesis import settings
 
 from towopt import parse_scenario
 
 os.environ["TOWOPT_CACHE"] = tempfile.mkdtemp(prefix="towopt-test-cache-")
+
+# Property-based tests draw the same examples on every run and machine (derandomize: the
+# examples follow from each test's source, no example database is read or written), so a
+# failure reproduces. Each test states its own max_examples.
+settings.register_profile("towopt", derandomize=True, database=None, deadline=None)
+settings.load_profile("towopt")
 
 
 @dataclass
@@ -82,3 +90,13 @@ def make(base=PAPER, **changes):
 @pytest.fixture(scope="session")
 def paper():
     return make()
+
+
+def newton_slack(tolerance, min_tension, system):
+    """What a force imbalance `tolerance` [N] can move: forces by twice it [N] (two solutions
+    each balanced to within it, or one imbalance applied suddenly: a step load's dynamic
+    factor), and nodes by that force over the cable's weakest, transverse stiffness
+    min_tension / length [m] (a string of tension T and length L yields at most L/T)."""
+    force = 2 * tolerance
+    length = sum(s.length for s in system.scenario.cable.sections)
+    return force, force * length / min_tension

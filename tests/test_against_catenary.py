@@ -63,21 +63,61 @@ def hanging(n, compression="none", section=None, ends=(SPAN, DROP)):
     return res
 
 
+def slope(s, H, V, w=W, ea=EA):
+    """d/ds of the catenary's integrand (1 + T/EA) (H, V - w s) / T, T = |(H, V - w s)|."""
+    u = np.array([np.full_like(s, H), V - w * s])
+    T = np.hypot(*u)
+    return np.array([0 * s, -w * (1 / T + 1 / ea)]) + u * w * (V - w * s) / T**3
+
+
+def sensitivity(s, H, V, step=1e-5):
+    """d(x, z)(s) / d(H, V) of the closed form, by central differences [2, len(s), 2]."""
+    cols = []
+    for k, scale in enumerate((H, V)):
+        e = np.eye(2)[k] * step * scale
+        plus, minus = np.array(irvine(s, *(e + (H, V)))), np.array(irvine(s, *((H, V) - e)))
+        cols.append((plus - minus) / (2 * step * scale))
+    return np.stack(cols, axis=-1)
+
+
 @pytest.mark.parametrize("compression", ["none", "bilateral"])
 def test_hanging_cable_matches_irvine_catenary_at_second_order(compression):
+    # With straight elements and half of each element's weight on either node, an element's
+    # tension is exactly sqrt(H_h^2 + (V_h - w s_mid)^2) and a node's position the midpoint
+    # sum of Irvine's integrand f: the discrete cable is the catenary solved by the midpoint
+    # rule. Its error is the rule's leading term (Euler-Maclaurin), predicted here from the
+    # closed form alone: the sum over [0, s] falls short of the integral by
+    # h^2/24 [f'(s) - f'(0)], so (H, V) shift by dHV = J^-1 h^2/24 [f'(L) - f'(0)]
+    # (J = d(x, z)(L) / d(H, V)) to close the span, and the nodes move by
+    # J(s) dHV - h^2/24 [f'(s) - f'(0)]. What is left is the next order, relatively
+    # h^2 f''' / f' ~ (w h / H)^2 (w / H: the largest curvature): that is the tolerance.
     H, V = irvine_solution()
-    errors = []
+    errors, next_orders = [], []
     for n in (8, 16, 32):
         res = hanging(n, compression)
+        h = L / n
         s = np.linspace(0, L, n + 1)
-        x, z = irvine(s, H, V)
-        errors.append(np.max(np.hypot(res.nodes[:, 0] - x, res.nodes[:, 2] - z)))
-        # element tension against the catenary's at the element's middle
         mid = (s[:-1] + s[1:]) / 2
-        np.testing.assert_allclose(res.element_tension, np.hypot(H, V - W * mid), rtol=0.3 / n**2)
+        shift = h**2 / 24 * (slope(L, H, V) - slope(0.0, H, V))
+        d_HV = np.linalg.solve(sensitivity(L, H, V), shift)
+        T = np.hypot(H, V - W * mid)
+        predicted_tension = (H * d_HV[0] + (V - W * mid) * d_HV[1]) / T
+        predicted_nodes = np.einsum("ikj,j->ik", sensitivity(s, H, V), d_HV)
+        predicted_nodes -= h**2 / 24 * (slope(s, H, V) - slope(0.0, H, V)[:, None])
+        x, z = irvine(s, H, V)
+        nodes_error = np.array([res.nodes[:, 0] - x, res.nodes[:, 2] - z])
+        next_order = (W * h / H) ** 2
+        for error, predicted in (
+            (res.element_tension - T, predicted_tension),
+            (nodes_error, predicted_nodes),
+        ):
+            assert np.abs(error - predicted).max() < next_order * np.abs(predicted).max()
+        errors.append(np.max(np.hypot(*nodes_error)))
+        next_orders.append(next_order)
+    # so each halving divides the error by 4 up to the same relative next order
     rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    assert errors[-1] < 0.02  # [m] on a 100 m cable with 32 elements
-    assert np.all(rates > 1.8), (errors, rates)
+    slack = np.log2((1 + np.array(next_orders[:-1])) / (1 - np.array(next_orders[1:])))
+    assert np.all(np.abs(rates - 2) < slack), (errors, rates, slack)
 
 
 def test_end_forces_match_the_catenary_end_tensions_at_second_order():

@@ -32,6 +32,14 @@ def test_long_cable_with_normal_drag_reaches_the_critical_angle():
     phi_c = brentq(lambda f: w * np.cos(f) - R * np.sin(f) ** 2, 1e-6, np.pi / 2)
     d = np.diff(res.nodes, axis=0)
     phi = np.arctan2(d[:, 2], -d[:, 0])
+    # phi_c is the inextensible angle. Drag acts on the stretched length, so an element at
+    # strain eps lies at the root of w cos(phi) = (1 + eps) R sin^2(phi): lower by
+    # R sin(phi_c) / (w + 2 R cos(phi_c)) per unit strain, and the strain is largest at the
+    # top, eps <= w L sin(phi_c) / EA (the tension gathers the tangential weight only). A
+    # disturbance from the discrete free end decays up the cable as
+    # (h / s)^(1 + 2 R cos(phi_c) / w), (1/10)^6.8 ten elements in: negligible.
+    stretch = R * np.sin(phi_c) / (w + 2 * R * np.cos(phi_c))
+    stretch *= w * section["length"] * np.sin(phi_c) / section["axial_stiffness"]
     middle = phi[10:-10]
-    np.testing.assert_allclose(middle, phi_c, atol=np.radians(0.05))
+    assert np.all((phi_c - stretch <= middle) & (middle <= phi_c)), np.degrees(middle - phi_c)
     assert np.all(np.abs(res.nodes[:, 1]) < 1e-9)

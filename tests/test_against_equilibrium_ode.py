@@ -41,7 +41,7 @@ def continuous_body_position():
 
 def test_steady_tow_converges_to_the_continuous_equilibrium_at_second_order():
     exact = continuous_body_position()
-    errors = []
+    errors, positions = [], []
     ns = (4, 8, 16, 32)
     for n in ns:
         section = {
@@ -59,7 +59,16 @@ def test_steady_tow_converges_to_the_continuous_equilibrium_at_second_order():
         )
         res = solve_steady(build_system(sc))
         assert res.converged
+        positions.append(res.body_position)
         errors.append(np.linalg.norm(res.body_position - exact))
+    # second order, with a margin of 0.3 for the h^4 term that still bends the n = 4 point
     slope = np.polyfit(np.log(ns), np.log(errors), 1)[0]
     assert -2.3 < slope < -1.7, (errors, slope)
-    assert errors[-1] / np.linalg.norm(exact) < 2e-3
+    # The element loads are symmetric about each element's middle (half the weight on each
+    # node, Gauss points placed symmetrically), so the error runs in even powers,
+    # C h^2 + D h^4: Richardson's (4 x_32 - x_16) / 3 removes the h^2 term and leaves
+    # 4 D h_32^4, under a quarter of the error C h_32^2 of x_32 while the h^4 term is under
+    # a quarter of the h^2 term at n = 16 (the asymptotic range). A discrete limit off the
+    # continuous one by more than that fails.
+    richardson = (4 * positions[-1] - positions[-2]) / 3
+    assert np.linalg.norm(richardson - exact) < errors[-1] / 4, (richardson - exact, errors)

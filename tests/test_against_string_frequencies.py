@@ -35,7 +35,11 @@ def taut(n):
     return build_system(sc)
 
 
+AMPLITUDE = 0.01  # [m], mode 1, sideways
+
+
 def measured_frequency(n, periods=4, steps_per_period=400):
+    """(omega [rad/s] from the middle node's zero crossings, T, m, dt)."""
     system = taut(n)
     sim = Simulator(
         system, build_tow_path(system.scenario.tow), integrator=Newmark(), output_every=1
@@ -43,7 +47,7 @@ def measured_frequency(n, periods=4, steps_per_period=400):
     q, v, _ = sim.initial_state()
     x = q.reshape(-1, 3)[:, 0]
     q = q.reshape(-1, 3).copy()
-    q[:, 1] = 0.01 * np.sin(np.pi * x / (L * (1 + STRAIN)))  # mode 1, 1 cm, sideways
+    q[:, 1] = AMPLITUDE * np.sin(np.pi * x / (L * (1 + STRAIN)))
     T = EA * STRAIN
     m = MU + CM * RHO * np.pi * D**2 / 4
     f_guess = 1 / (2 * L) * np.sqrt(T / m)
@@ -54,20 +58,39 @@ def measured_frequency(n, periods=4, steps_per_period=400):
     for i in np.nonzero(np.diff(np.sign(y)) != 0)[0]:
         crossings.append(res.time[i] - y[i] * (res.time[i + 1] - res.time[i]) / (y[i + 1] - y[i]))
     period = 2 * np.mean(np.diff(crossings))
-    return 2 * np.pi / period, T, m
+    return 2 * np.pi / period, T, m, dt
+
+
+def observed(omega, dt):
+    """What a run shows of a mode omega: average-acceleration Newmark (the trapezoidal rule)
+    turns omega into (2/dt) atan(omega dt / 2), and the 1 cm amplitude stiffens the string
+    (Kirchhoff-Carrier: its stretch adds EA k^2 a^2 / 4 to the tension, a Duffing term) by
+    3/32 (k a)^2 / eps relatively, k = pi / L_stretched: 9e-7 here."""
+    k = np.pi / (L * (1 + STRAIN))
+    return 2 / dt * np.arctan(omega * dt / 2) * (1 + 3 / 32 * (k * AMPLITUDE) ** 2 / STRAIN)
+
+
+# What the two corrections leave: the chain's Duffing term is the string's times
+# (2 sin(th/2) / th)^2, 2 % less at n = 6 (2e-8); the crossings' linear interpolation errs
+# by O((omega dt)^2) of a step, ~1e-7 of a period, and cancels in their differences.
+REL = 1e-7
 
 
 @pytest.mark.parametrize("n", [6, 10])
 def test_taut_cable_vibrates_at_the_discrete_consistent_mass_frequency(n):
-    omega, T, m = measured_frequency(n)
+    omega, T, m, dt = measured_frequency(n)
     h = L / n  # unstretched element length: tension and mass are per unstretched length
     h_s = h * (1 + STRAIN)
     th = np.pi / n
     exact = np.sqrt((T / h_s) * (2 - 2 * np.cos(th)) / ((m * h / 6) * (4 + 2 * np.cos(th))))
-    assert omega == pytest.approx(exact, rel=2e-4)
+    assert omega == pytest.approx(observed(exact, dt), rel=REL)
 
 
 def test_refined_cable_approaches_the_string_frequency():
-    omega, T, m = measured_frequency(40)
+    # the consistent mass overestimates the string's frequency by th^2/24 (+ th^4/1920,
+    # 2e-8 at n = 40), th = pi / n: the gap closes at second order
+    n = 40
+    omega, T, m, dt = measured_frequency(n)
     string = np.pi / (L * (1 + STRAIN)) * np.sqrt(T * (1 + STRAIN) / m)
-    assert omega == pytest.approx(string, rel=2e-3)
+    gap = omega / observed(string, dt) - 1
+    assert gap == pytest.approx((np.pi / n) ** 2 / 24, abs=REL)

@@ -32,6 +32,9 @@ def test_B_is_the_time_derivative_of_A_hdot_along_a_trajectory():
         omega = lambda s: np.array(A(_h(s))).dot(_hd(s))  # noqa: E731
         numeric = (omega(t + dt) - omega(t - dt)) / (2 * dt)
         exact = np.array(A(_h(t))).dot(_hdd(t)) + np.array(B(_h(t), _hd(t))).ravel()
+        # central difference: truncation dt^2/6 max|d3 omega/dt3| = 6e-11 (3.4 on this
+        # trajectory) and round-off eps |omega| / dt ~ 1e-10, where a misprinted term of B
+        # is O(0.1): 1e-8 leaves 50x
         np.testing.assert_allclose(exact, numeric, atol=1e-8)
 
 
@@ -45,5 +48,6 @@ def test_omega_matches_the_rotation_rate_of_T():
     W = -dT @ T.T
     omega = np.array([W[2, 1], W[0, 2], W[1, 0]])
     expected = np.array(ca.Function("A", [h], [euler_rate_matrix(h)])(_h(t))).dot(_hd(t))
+    # central difference: truncation ~ dt^2 = 1e-12, round-off eps / dt ~ 2e-10: 50x
     np.testing.assert_allclose(omega, expected, atol=1e-8)
-    np.testing.assert_allclose(T @ T.T, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(T @ T.T, np.eye(3), atol=1e-12)  # round-off: a few eps

@@ -38,8 +38,13 @@ def body_at(system, integrator, dt, duration=12.0):
     "integrator", [Newmark(), GeneralizedAlpha(0.8)], ids=["newmark", "gen-alpha"]
 )
 def test_second_order_convergence_in_dt(system, integrator):
-    reference = body_at(system, integrator, 0.0125)
+    ref = 0.0125
+    reference = body_at(system, integrator, ref)
     dts = np.array([0.4, 0.2, 0.1, 0.05])
     errors = [np.max(np.abs(body_at(system, integrator, dt) - reference)) for dt in dts]
     slope = np.polyfit(np.log(dts), np.log(errors), 1)[0]
-    assert 1.8 < slope < 2.3, (errors, slope)
+    # Against the reference the error of a second-order method is C (dt^2 - ref^2), whose
+    # fitted slope on these steps is 2.03, not 2. The margin, 0.1, is for the higher-order
+    # terms at the coarsest step (a first-order method would miss by 1).
+    expected = np.polyfit(np.log(dts), np.log(dts**2 - ref**2), 1)[0]
+    assert abs(slope - expected) < 0.1, (errors, slope, expected)

@@ -8,6 +8,8 @@ from towopt import KNOT, DesignError, build_system, design, linearize, load_scen
 from .test_against_string_frequencies import CM, EA, MU, RHO, STRAIN, D, L, taut
 
 PAPER = "scenarios/paper/cable460_straight.toml"
+DESIGN_TOLERANCE = 1e-3  # [m]: design's default `tolerance`, what it promises on the target
+EPS = np.finfo(float).eps
 
 
 @pytest.fixture(scope="module")
@@ -16,18 +18,20 @@ def system():
 
 
 def test_designed_length_reproduces_the_target_depth_when_solved_forward(system):
+    # a round trip (consistency): design's root finding against a plain forward solve
     result = design(system, 300.0, solve_for="length", speed=10 * KNOT)
     p = system.with_parameters(cable__sections__0__length=result.value)
     forward = solve_steady(system, [10 * KNOT, 0, 0], p=p)
-    assert forward.depth == pytest.approx(300.0, abs=1e-3)
+    assert forward.depth == pytest.approx(300.0, abs=DESIGN_TOLERANCE)
     assert 335.0 < result.value < 500.0  # deeper than the paper cable's 288 m needs more cable
 
 
 def test_designed_speed_and_layback_targets(system):
     fast = design(system, 250.0, solve_for="speed")
-    assert solve_steady(system, [fast.value, 0, 0]).depth == pytest.approx(250.0, abs=1e-3)
+    depth = solve_steady(system, [fast.value, 0, 0]).depth
+    assert depth == pytest.approx(250.0, abs=DESIGN_TOLERANCE)
     lay = design(system, 300.0, target="layback", solve_for="length", speed=10 * KNOT)
-    assert lay.steady.layback == pytest.approx(300.0, abs=1e-3)
+    assert lay.steady.layback == pytest.approx(300.0, abs=DESIGN_TOLERANCE)
 
 
 def test_unreachable_target_and_tension_bound_are_reported(system):
@@ -38,9 +42,13 @@ def test_unreachable_target_and_tension_bound_are_reported(system):
 
 
 def test_linear_model_matches_finite_differences_of_the_nonlinear_model(system):
+    # consistency of the linearization with the model it linearizes; the physics is checked
+    # against the string's frequencies below
     lm = linearize(system)
     z, u = lm.equilibrium, lm.inputs
-    assert np.abs(np.array(lm.dynamics(z, u))).max() < 1e-6  # the steady tow is an equilibrium
+    # the steady tow is an equilibrium: its Newton tolerance (~5e-5 N) over the lightest
+    # node's mass (~60 kg) leaves accelerations below 1e-6 m/s^2
+    assert np.abs(np.array(lm.dynamics(z, u))).max() < 1e-6
 
     def f(zz, uu):
         return np.array(lm.dynamics(zz, uu)).ravel()
@@ -48,9 +56,13 @@ def test_linear_model_matches_finite_differences_of_the_nonlinear_model(system):
     h = 1e-6
     A = np.array([(f(z + h * e, u) - f(z - h * e, u)) / (2 * h) for e in np.eye(z.size)]).T
     B = np.array([(f(z, u + h * e) - f(z, u - h * e)) / (2 * h) for e in np.eye(2)]).T
-    np.testing.assert_allclose(lm.A, A, atol=1e-6 * np.abs(lm.A).max())
-    np.testing.assert_allclose(lm.B, B, atol=1e-6 * np.abs(lm.B).max())
-    assert lm.eigenvalues.real.max() < 1e-9  # towing is stable (one zero: the heading)
+    # central differences: the h^2 truncation is negligible; f's round-off, a few ulps of
+    # its terms ~ |A| |z|, over h gives 10 eps |z| / h of |A|
+    fd = 10 * EPS * np.abs(z).max() / h
+    np.testing.assert_allclose(lm.A, A, rtol=0, atol=fd * np.abs(lm.A).max())
+    np.testing.assert_allclose(lm.B, B, rtol=0, atol=fd * np.abs(lm.B).max())
+    # towing is stable (one zero: the heading), to the eigenvalues' round-off ~ eps |A|
+    assert lm.eigenvalues.real.max() < 100 * EPS * np.abs(lm.A).max()
 
 
 @pytest.mark.parametrize("n", [6, 10])
@@ -61,6 +73,7 @@ def test_taut_string_eigenvalues_are_the_discrete_string_frequencies(n):
     th = np.arange(1, n) * np.pi / n
     transverse = np.sqrt((T / h_s) * (2 - 2 * np.cos(th)) / ((m * h / 6) * (4 + 2 * np.cos(th))))
     freqs = np.sort(np.abs(lm.eigenvalues.imag[lm.eigenvalues.imag > 1e-9]))
+    roundoff = 100 * EPS * np.abs(lm.A).max()  # [1/s]: an eigenvalue's, a few eps |A|
     for w in transverse:  # each transverse mode twice (y and z), no damping
-        assert np.sum(np.isclose(freqs, w, rtol=1e-6)) == 2
-    assert np.abs(lm.eigenvalues.real).max() < 1e-6
+        assert np.sum(np.isclose(freqs, w, rtol=0, atol=roundoff)) == 2
+    assert np.abs(lm.eigenvalues.real).max() < roundoff

@@ -9,6 +9,13 @@ from towopt.cable import ELEMENT_PARAMETERS, DragLaw, element_function
 PE = np.array([40.0, 2.6e7, 5.2, 0.04, 1.0, 1.8, 1.8, 0.0, 0.0])
 ENV = np.array([1025.0, 9.81, 0.0, 0.0, 0.0])
 ZERO = np.zeros(6)
+BLEND = 1e-5  # element_function's default slack blend half-width
+
+
+def strain_roundoff(X):
+    """Bound on the strain's round-off: the length comes from coordinate differences, each
+    good to a few ulps of the largest coordinate, so |d eps| <= 10 eps_mach max|X| / L0."""
+    return 10 * np.finfo(float).eps * np.abs(X).max() / PE[0]
 
 
 def _rotation(axis, angle):
@@ -21,7 +28,7 @@ vec = st.lists(st.floats(-1e3, 1e3), min_size=3, max_size=3)
 axis = st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda a: np.linalg.norm(a) > 0.1)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)  # derandomized by the conftest profile
 @given(
     shift=vec,
     ax=axis,
@@ -35,15 +42,25 @@ def test_rigid_motion_gives_zero_strain_energy_and_force(shift, ax, angle, compr
     x2 = x1 + np.array([PE[0], 0, 0])  # unstretched
     R = _rotation(ax, angle)
     X = np.concatenate([R @ x1 + shift, R @ x2 + shift])
-    r, tension, energy = f(X, ZERO, ZERO, PE, [0.0, 0.0, 0, 0, 0])
-    if compression == "none":  # unstretched lies inside the slack blend: tiny, positive
-        assert float(tension) <= PE[1] * 1e-5
+    r, tension, energy = (np.array(v).ravel() for v in f(X, ZERO, ZERO, PE, [0.0] * 5))
+    d_eps = strain_roundoff(X)
+    t = R @ np.array([1.0, 0, 0])
+    if compression == "none":
+        # zero strain lies inside the slack blend: T(0) = EA blend / 4 exactly (docs D2),
+        # T' = EA / 2 there, so the moved element keeps it to EA d_eps / 2
+        T0, U0 = PE[1] * BLEND / 4, PE[1] * PE[0] * BLEND**2 / 12
+        assert abs(tension[0] - T0) <= PE[1] * d_eps / 2
+        assert abs(energy[0] - U0) <= T0 * PE[0] * d_eps  # U' = L0 T
     else:
-        assert abs(float(energy)) < 1e-12 * PE[1] * PE[0] and abs(float(tension)) < 1e-3
-        assert np.abs(np.array(r)).max() < 1e-3
+        T0 = U0 = 0.0
+        assert abs(tension[0]) <= PE[1] * d_eps
+        assert abs(energy[0]) <= PE[1] * PE[0] * d_eps**2 / 2
+    # the force is T0 along the (rotated) axis, whatever the rigid motion
+    expected = np.concatenate([-T0 * t, T0 * t])
+    np.testing.assert_allclose(r, expected, atol=PE[1] * d_eps)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40)  # derandomized by the conftest profile
 @given(ax=axis, angle=st.floats(-np.pi, np.pi), strain=st.floats(1e-4, 1e-2))
 def test_elastic_force_is_axial_EA_strain_and_independent_of_rotation(ax, angle, strain):
     f = element_function(DragLaw("crossflow"))
@@ -52,10 +69,12 @@ def test_elastic_force_is_axial_EA_strain_and_independent_of_rotation(ax, angle,
     X = np.concatenate([np.zeros(3), PE[0] * (1 + strain) * t])
     r, tension, energy = (np.array(v).ravel() for v in f(X, ZERO, ZERO, PE, [0.0] * 5))
     T = PE[1] * strain
-    np.testing.assert_allclose(tension, T, rtol=1e-9)
-    np.testing.assert_allclose(r, np.concatenate([-T * t, T * t]), atol=1e-6 * T)
-    # taut branch of the blended law: U = EA L0 (eps^2/2 + blend^2/6)
-    np.testing.assert_allclose(energy, PE[1] * PE[0] * (strain**2 / 2 + 1e-10 / 6), rtol=1e-7)
+    rel = strain_roundoff(X) / strain  # the strain's relative round-off
+    np.testing.assert_allclose(tension, T, rtol=rel)
+    np.testing.assert_allclose(r, np.concatenate([-T * t, T * t]), rtol=0, atol=2 * rel * T)
+    # taut branch of the blended law: U = EA L0 (eps^2/2 + blend^2/6), eps^2 to 2 rel
+    U = PE[1] * PE[0] * (strain**2 / 2 + BLEND**2 / 6)
+    np.testing.assert_allclose(energy, U, rtol=2 * rel)
 
 
 def test_tension_only_element_carries_no_compression_beyond_the_blend():

@@ -1,5 +1,10 @@
 """Simulation through generated C (docs/model.md §11): the standalone program, the embedding API
-and the Python backend give the same run."""
+and the Python backend give the same run.
+
+Consistency checks, not validation: one model through three drivers. Each step converges to
+1e-9 of the force scale, so runs agree to about that fraction; rtol 1e-8 leaves 10x for what
+carries over from step to step.
+"""
 
 import csv
 import shutil

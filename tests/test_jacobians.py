@@ -10,12 +10,20 @@ from .conftest import BARE, make
 
 
 def _fd(f, x, h):
+    """Central differences of f at x with step h, column by column."""
     cols = []
     for j in range(x.size):
         e = np.zeros(x.size)
         e[j] = h
         cols.append((f(x + e) - f(x - e)) / (2 * h))
     return np.array(cols).T
+
+
+def _roundoff(J, x, h):
+    """What central differences can resolve, per row: each entry of f is good to a few ulps
+    of its terms, ~ |J| |x|, so a difference over 2 h errs by up to 10 eps (|J| |x|) / h;
+    the h^2 truncation is far below that at h = 1e-6."""
+    return 10 * np.finfo(float).eps * (np.abs(J) @ np.abs(x))[:, None] / h
 
 
 @pytest.mark.parametrize("body", ["rigid", "point", "rigid-link"])
@@ -43,9 +51,7 @@ def test_residual_jacobians_match_finite_differences(body):
     J = np.array(jac(q, v, a))
     x = np.concatenate([q, v, a])
     Jfd = _fd(lambda z: np.array(F(z[:n], z[n : 2 * n], z[2 * n :], tow, p)).ravel(), x, 1e-6)
-    scale = np.abs(J).max(axis=1, keepdims=True) + 1.0
-    assert np.abs(J - Jfd).max() / 1.0 < 1e-4 * np.abs(J).max()
-    assert np.all(np.abs(J - Jfd) <= 1e-5 * scale + 1e-6 * np.abs(J).max())
+    assert np.all(np.abs(J - Jfd) <= _roundoff(J, x, 1e-6))
 
 
 def test_steady_jacobian_matches_finite_differences():
@@ -56,4 +62,4 @@ def test_steady_jacobian_matches_finite_differences():
     args = ([0, 0, 0], res.velocity, system.parameters, [0, 0], 0.01)  # turning
     J = np.array(solver.jacobian(res.q, *args))
     Jfd = _fd(lambda z: np.array(solver.residual(z, *args)).ravel(), res.q, 1e-6)
-    np.testing.assert_allclose(J, Jfd, atol=1e-5 * np.abs(J).max())
+    assert np.all(np.abs(J - Jfd) <= _roundoff(J, res.q, 1e-6))

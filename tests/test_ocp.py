@@ -23,6 +23,14 @@ from towopt.ocp import (
 from towopt.towpath import start_velocity
 
 SHORT = "scenarios/paper/cable125_straight.toml"
+RELAX = 1e-8  # IPOPT's bound_relax_factor: bounds hold to 1e-8 max(1, |bound|)
+
+
+def turn_time_bounds(limits):
+    """A half turn under |r| <= r_max, |dr/dt| <= r'_max from and to r = 0 takes at least
+    pi / r_max, and ramping up and down once costs r_max / r'_max more [s]."""
+    r, ramp = limits.turn_rate_max, limits.turn_acceleration_max
+    return math.pi / r, math.pi / r + r / ramp
 
 
 @pytest.fixture(scope="module")
@@ -59,11 +67,12 @@ def test_fastest_uturn_converges_and_gets_faster_when_the_turn_rate_bound_is_rel
         assert res.ok, res.message
         assert res.ship[-1, 2] == pytest.approx(math.pi, abs=1e-6)
         assert np.all(np.abs(res.body_depth - res.body_depth[0]) <= 2.0 + 1e-6)
-        assert np.abs(res.turn_rate).max() <= math.radians(rate) + 1e-8
+        assert np.abs(res.turn_rate).max() <= math.radians(rate) + RELAX
+        # turning at the bound most of the way, the depth band never slowing it
+        low, high = turn_time_bounds(limits)
+        assert low <= res.final_time <= high
         times.append(res.final_time)
     assert times[1] < times[0]
-    # turning at the bound most of the way: T is close to pi / r_max plus the rate ramps
-    assert times[0] < math.pi / math.radians(0.8) * 1.3
 
 
 def test_fastest_depth_change_by_speed_alone(system):
@@ -89,7 +98,8 @@ def test_winch_follows_the_seabed_within_its_limits_and_replays_exactly(system):
     ix = system.layout.body_position_index  # body X (CG)
     seabed = np.array([problem.seabed(float(x)) for x in res.q[:, ix]])  # under the body
     assert np.all(seabed - res.body_depth >= 25.0 - 1e-6)  # clearance kept
-    assert np.abs(res.payout_rate).max() <= 0.8 + 1e-8 and res.cable_length.min() >= 30.0 - 1e-8
+    assert np.abs(res.payout_rate).max() <= 0.8 + RELAX
+    assert res.cable_length.min() >= 30.0 * (1 - RELAX)
     assert np.ptp(res.cable_length) > 5.0  # the winch works: hauls in over the hill
     sim = resimulate(system, res)
     assert sim.attrs["halvings"] == 0
@@ -100,13 +110,16 @@ def test_turn_within_a_corridor_slows_the_ship_to_keep_the_body_inside(system):
     ix = system.layout.body_position_index  # body X (CG)
     free = optimize(system, UTurn(intervals=24, depth_band=40.0))
     limit = free.q[:, ix].max() - 80.0  # the body overshot to here turning freely
-    inside = optimize(system, Corridor(intervals=24, depth_band=40.0, corridor_x=limit))
+    corridor = Corridor(intervals=24, depth_band=40.0, corridor_x=limit)
+    inside = optimize(system, corridor)
     assert inside.ok, inside.message
     assert inside.q[:, ix].max() <= limit + 1e-6  # body X (CG) within the corridor
     assert inside.speed.min() < free.speed.min() - 0.5  # by slowing down: a tighter turn
-    assert inside.final_time == pytest.approx(
-        free.final_time, rel=1e-3
-    )  # the turn rate still limits
+    # the turn rate still limits: both take the rate-limited time, to IPOPT's tol (1e-8)
+    # with a 100x margin
+    low, high = turn_time_bounds(corridor.limits)
+    assert low <= inside.final_time <= high
+    assert inside.final_time == pytest.approx(free.final_time, rel=1e-6)
 
 
 def test_a_solve_ipopt_does_not_finish_raises_or_returns_its_result(system):

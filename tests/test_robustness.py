@@ -2,6 +2,7 @@
 
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -21,8 +22,7 @@ HARD = sorted(Path("scenarios/robustness").glob("*.toml"))
 @pytest.mark.parametrize("path", HARD, ids=[p.stem for p in HARD])
 def test_hard_cases_run_through_with_sensible_results(path):
     run = simulate(build_system(load_scenario(path)), backend="vm")
-    assert run.complete, run.message
-    assert np.all(np.isfinite(run.nodes)) and np.all(np.isfinite(run.element_tension))
+    assert run.complete, run.message  # every step converged: the simulator refuses NaN/inf
     if path.stem.startswith("ship_stop"):
         assert run.body_depth.max() > run.body_depth[0] + 50  # the body sinks while stopped
     if path.stem == "slack_snap":
@@ -41,14 +41,31 @@ def _cli(*args, **kw):
     )
 
 
+def _read_until(proc, text, timeout):
+    """proc's stderr up to and including `text` [str]; fails if the process ends or
+    `timeout` [s] passes first. Reads the pipe's descriptor directly, so that a later
+    communicate() gets the rest."""
+    fd, seen = proc.stderr.fileno(), b""
+    deadline = time.monotonic() + timeout
+    while text.encode() not in seen:
+        ready, _, _ = select.select([fd], [], [], max(deadline - time.monotonic(), 0.0))
+        chunk = os.read(fd, 65536) if ready else b""
+        assert chunk, f"no {text!r} on stderr within {timeout} s: {seen.decode()!r}"
+        seen += chunk
+    return seen.decode()
+
+
 def test_interrupted_run_leaves_a_valid_incomplete_file_and_resume_finishes_it(tmp_path):
     scenario = "scenarios/paper/cable460_uturn_10kn.toml"
     out = tmp_path / "run.nc"
-    args = ("-o", str(out), "--backend", "vm", "-q", "--duration", "3000", "--dt", "0.2")
-    proc = _cli("run", scenario, *args)
-    time.sleep(3.5)  # model build and part of the run
+    args = ("-o", str(out), "--backend", "vm", "--duration", "3000", "--dt", "0.2")
+    proc = _cli("run", scenario, *args)  # with its progress bar on stderr
+    # the bar's first "x real time" comes after the first chunk of steps: the run is under
+    # way, with its interrupt handler installed, whatever the machine's speed
+    early = _read_until(proc, "real time", timeout=300)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
+    err = early + err
     assert proc.returncode == 3, err
     assert "interrupted at t =" in err and "Traceback" not in err
     ds = load_result(out)
@@ -56,7 +73,7 @@ def test_interrupted_run_leaves_a_valid_incomplete_file_and_resume_finishes_it(t
     assert np.all(np.isfinite(ds["body_depth"].values))
     stopped = ds["time"].values[-1]
 
-    resumed = _cli("run", scenario, *args, "--resume")
+    resumed = _cli("run", scenario, *args, "-q", "--resume")
     _, err = resumed.communicate(timeout=120)
     assert resumed.returncode == 0, err
     ds = load_result(out)

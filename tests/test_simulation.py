@@ -17,17 +17,23 @@ from towopt import (
     simulate,
 )
 
-from .conftest import make
+from .conftest import make, newton_slack
 
 UTURN = "scenarios/paper/cable460_uturn_15kn.toml"
 
 
 def test_run_started_from_the_steady_tow_stays_there():
     sc = make(tow={"type": "straight", "speed_knots": 10.0})
-    res = simulate(build_system(sc), duration=200.0, dt=0.1, backend="vm")
+    system = build_system(sc)
+    res = simulate(system, duration=200.0, dt=0.1, backend="vm")
     assert res.complete
-    assert np.ptp(res.body_depth) < 1e-3  # [m] drift over 200 s
-    assert np.ptp(res.tension_body) < 1e-2  # [N]
+    # Only unbalanced residuals can move it: the steady start's (within its tolerance, the
+    # same 1e-9 of the force scale) and a step's. Applied suddenly, an imbalance moves a
+    # force by at most twice itself, and the nodes by that over the cable's stiffness.
+    imbalance = res.attrs["newton_tolerance"] + res.attrs["max_step_residual"]  # [N]
+    force, length = newton_slack(imbalance, res.element_tension.min(), system)
+    assert np.ptp(res.tension_body) < force  # [N], over 200 s
+    assert np.ptp(res.body_depth) < length  # [m]
 
 
 def test_netcdf_file_has_the_documented_variables_and_no_temporary_is_left(tmp_path):
@@ -63,10 +69,17 @@ def test_uturn_long_cable_dives_and_runs_inside_the_ship_circle():
     assert res.body_depth[mid] > d0 + 1.0  # deeper mid-turn
     centre = np.array([200 * 15 * 0.514444, 1000.0])
     assert np.hypot(*(res.body_position[mid, :2] - centre)) < 1000.0  # inside the circle
-    assert np.all(res.element_tension > 0) and np.all(np.isfinite(res.nodes))
+    # taut through the turn: every element beyond the slack blend, on the linear branch
+    # (the simulator itself refuses non-finite states, so no finiteness check here)
+    sections = system.scenario.cable.sections
+    ea = np.repeat([s.axial_stiffness for s in sections], system.layout.section_elements)
+    assert np.all(res.element_tension > ea * system.scenario.cable.slack_blend)
 
 
 def test_compiled_backend_matches_the_virtual_machine():
+    # a consistency check, not a validation: the same equations through two evaluators.
+    # Each step converges to 1e-9 of the force scale, so the runs agree to about that
+    # fraction; the tolerances leave 10x for what carries over from step to step.
     system = build_system(load_scenario(UTURN))
     vm = simulate(system, duration=300.0, backend="vm")
     c = simulate(system, duration=300.0, backend="compiled")
@@ -77,10 +90,20 @@ def test_compiled_backend_matches_the_virtual_machine():
 
 
 def test_generalized_alpha_runs_the_same_manoeuvre_closely():
+    # Both are second order: each differs from the exact motion by about 4/3 of its change
+    # when dt is halved (Richardson), so they differ from each other by at most the sum.
     system = build_system(load_scenario(UTURN))
-    nm = simulate(system, duration=300.0, backend="vm")
-    ga = simulate(system, duration=300.0, backend="vm", integrator=GeneralizedAlpha(0.8))
-    np.testing.assert_allclose(ga.body_depth, nm.body_depth, atol=2e-3)
+    errors, depths = [], []
+    for integrator in (Newmark(), GeneralizedAlpha(0.8)):
+        coarse, fine = (
+            simulate(
+                system, duration=300.0, dt=dt, output_every=k, integrator=integrator, backend="vm"
+            )
+            for dt, k in ((0.1, 10), (0.05, 20))
+        )
+        errors.append(4 / 3 * np.abs(fine.body_depth - coarse.body_depth).max())
+        depths.append(coarse.body_depth)
+    assert np.abs(depths[1] - depths[0]).max() < sum(errors), errors
 
 
 def test_a_run_that_cannot_converge_stops_with_the_time_and_residual_and_an_incomplete_file(
@@ -109,7 +132,6 @@ def test_failed_steps_are_retried_with_halved_steps():
         simulate(system, duration=800.0, dt=20.0, backend="vm", max_halvings=0)
     res = simulate(system, duration=800.0, dt=20.0, backend="vm", max_halvings=3)
     assert res.complete and res.attrs["halvings"] > 0
-    assert np.all(np.isfinite(res.body_depth))
 
 
 def test_body_near_the_pitch_singularity_stops_cleanly():
@@ -126,6 +148,7 @@ def test_body_near_the_pitch_singularity_stops_cleanly():
 
 
 def test_large_models_compile_from_the_map_graph_and_match_the_virtual_machine():
+    # consistency of two evaluators, as above
     from towopt.compile import SX_CODEGEN_ELEMENTS
 
     sc = load_scenario(UTURN)

@@ -14,7 +14,7 @@ from towopt import (
     solve_steady_turn,
 )
 
-from .conftest import make
+from .conftest import make, newton_slack
 
 TURN = {
     "type": "turn",
@@ -25,18 +25,36 @@ TURN = {
 }
 
 
+def _settled(run):
+    """Body depth, end tensions and body turning radius over the run's last 50 s: their
+    means and how much they still move."""
+    last = run.time > 750.0
+    radius = np.hypot(*(run.body_position[last, :2] - np.array([0.0, 1000.0])).T)
+    values = [run.body_depth, run.tension_body, run.tension_tow_point]
+    values = np.array([v[last] for v in values] + [radius])
+    return values.mean(axis=1), np.ptp(values, axis=1)
+
+
 def test_long_run_on_a_circle_settles_to_the_steady_turn():
+    # The settled run differs from the steady turn by Newmark's O(dt^2) error, which
+    # Richardson's (4 x_dt/2 - x_dt) / 3 removes. What may remain: the transient's last
+    # wobble, and what the steady solve's and the steps' Newton residuals can move.
     system = build_system(make(tow=TURN))
     steady = solve_steady_turn(system, 1000.0, "starboard")
     assert steady.converged
-    run = simulate(system, duration=800.0, dt=0.2, backend="vm")
-    last = run.time > 750.0
-    assert run.body_depth[last].mean() == pytest.approx(steady.depth, abs=0.1)
-    assert run.tension_body[last].mean() == pytest.approx(steady.tension_body, rel=5e-3)
-    assert run.tension_tow_point[last].mean() == pytest.approx(steady.tension_tow_point, rel=5e-3)
-    centre = np.array([0.0, 1000.0])
-    radius = np.hypot(*(run.body_position[last, :2] - centre).T).mean()
-    assert radius == pytest.approx(steady.body_turning_radius, abs=0.5)
+    runs = [
+        simulate(system, duration=800.0, dt=dt, output_every=k, backend="vm")
+        for dt, k in ((0.2, 5), (0.1, 10))
+    ]
+    (coarse, wobble_coarse), (fine, wobble_fine) = (_settled(run) for run in runs)
+    extrapolated = (4 * fine - coarse) / 3
+    imbalance = steady.tolerance + max(run.attrs["max_step_residual"] for run in runs)
+    force, length = newton_slack(imbalance, steady.element_tension.min(), system)
+    slack = (4 * wobble_fine + wobble_coarse) / 3 + [length, force, force, length]
+    expected = [steady.depth, steady.tension_body, steady.tension_tow_point]
+    expected.append(steady.body_turning_radius)
+    assert np.all(np.abs(extrapolated - expected) < slack), (extrapolated - expected, slack)
+    assert np.all(np.abs(coarse - expected) > slack)  # not trivially: dt^2 shows at dt = 0.2 s
 
 
 def test_port_turn_mirrors_starboard_and_straight_is_the_limit():
@@ -44,10 +62,19 @@ def test_port_turn_mirrors_starboard_and_straight_is_the_limit():
     solver = SteadySolver(system)
     stbd = solve_steady_turn(system, 800.0, "starboard", solver=solver)
     port = solve_steady_turn(system, 800.0, "port", solver=solver)
-    np.testing.assert_allclose(port.nodes * [1, -1, 1], stbd.nodes, atol=1e-6)
-    wide = solve_steady_turn(system, 1e7, "starboard", solver=solver)
+    _, slack = newton_slack(stbd.tolerance, stbd.element_tension.min(), system)
+    np.testing.assert_allclose(port.nodes * [1, -1, 1], stbd.nodes, rtol=0, atol=slack)
+    # The depth is the same turning either way (the mirror), so it leaves the straight tow's
+    # at even order in the turn rate U/R: doubling R quarters the change, up to the next
+    # order, (L/R)^2 relatively, and the Newton tolerance's share.
     straight = solve_steady(system, solver=solver)
-    assert wide.depth == pytest.approx(straight.depth, abs=1e-3)
+    radii = (2e4, 4e4)
+    change = [solve_steady_turn(system, R, solver=solver).depth - straight.depth for R in radii]
+    length = sum(s.length for s in system.scenario.cable.sections)
+    _, slack = newton_slack(straight.tolerance, straight.element_tension.min(), system)
+    next_order = (length / radii[0]) ** 2 + slack / abs(change[1])
+    order = np.log2(change[0] / change[1])
+    assert abs(order - 2) < np.log2((1 + next_order) / (1 - next_order)), (change, order)
     assert stbd.body_turning_radius < 800.0  # the long-cable body runs inside the ship's circle
     assert stbd.body_speed_through_water < 10 * KNOT
 

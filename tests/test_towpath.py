@@ -55,11 +55,12 @@ def test_speed_changes_are_ramped_smoothly_and_continuous_at_joins():
     _fd_consistent(path, times[1:-1])
     speeds = np.array([np.linalg.norm(path.state(t)[1]) for t in times])
     assert speeds[0] == pytest.approx(3.0) and speeds.max() == pytest.approx(5.0, rel=1e-9)
-    # position and velocity are continuous everywhere (no jump between fine samples)
+    # position is continuous everywhere: a chord between samples 0.01 s apart is at most
+    # the arc, at most 5 m/s x 0.01 s; round-off of positions ~1e3 m is ~1e-12 m
     fine = np.linspace(0.0, 600.0, 60001)
     xs = path.sample(fine)
     steps = np.linalg.norm(np.diff(xs, axis=0), axis=1)
-    assert steps.max() < 5.0 * 0.01 * 1.0001
+    assert steps.max() < 5.0 * 0.01 + 1e-9
 
 
 def test_recorded_track_is_interpolated_smoothly(tmp_path):
