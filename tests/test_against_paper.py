@@ -24,11 +24,16 @@ def study():
 def test_presets_are_the_calibration_of_the_paper_table(study, convention, preset):
     fit, _ = study.run_calibration(convention)
     values = PRESETS[preset]
-    assert fit.parameters["body.volume"] == pytest.approx(values["volume"], abs=2e-4)
+    # the presets are the fit rounded to 4 decimals: 5e-5, plus 1e-6 for the fit's own
+    # reproducibility (IPOPT's tolerance 1e-8 moves these parameters by ~1e-8)
+    rounding = 5e-5 + 1e-6
+    assert fit.parameters["body.volume"] == pytest.approx(values["volume"], abs=rounding)
     for name in ("CD0", "CZ0"):
         assert fit.parameters[f"body.{name}"] == pytest.approx(
-            values["coefficients"][name], abs=2e-4
+            values["coefficients"][name], abs=rounding
         )
+    on_bound = {w.split(" = ")[0] for w in fit.warnings}  # the fit says when it hit a bound
+    assert on_bound == {"component": {"body.volume"}, "total": {"body.CD0"}}[convention]
 
 
 def test_component_convention_reproduces_the_paper_depths_better(study):
@@ -36,8 +41,8 @@ def test_component_convention_reproduces_the_paper_depths_better(study):
     for convention in ("total", "component"):
         fit, _ = study.run_calibration(convention)
         errors[convention] = np.sqrt(np.mean(fit.depth_residual**2))
-    assert errors["component"] < 0.5 * errors["total"]
-    assert errors["component"] < 10.0  # [m] rms over the nine configurations
+    assert errors["component"] < errors["total"]  # the claim of docs/model.md §9.5
+    assert errors["component"] < 10.0  # [m] rms over the nine cases: the claim of §9.5
 
 
 def _turn_depth_change(name):
