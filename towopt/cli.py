@@ -127,8 +127,16 @@ def _cmd_steady(args) -> int:
             deepest = max(float(res.nodes[:, 2].max()), rows[-1])
             z = [1.1 * deepest * k / 199 for k in range(200)]
             current = [[d, *system.current(None, d)[:2]] for d in z]
+        bed = None
+        if scenario.environment.seabed is not None:  # along the tow, under the cable
+            heading = math.atan2(res.velocity[1], res.velocity[0]) if res.speed else 0.0
+            aft = [-40.0 + k * (1.2 * res.layback + 80.0) / 99 for k in range(100)]
+            x = [res.tow_point[0] - a * math.cos(heading) for a in aft]
+            under = system.seabed_depth(x)
+            assert under is not None  # the scenario has a seabed
+            bed = list(zip(aft, under, strict=True))
         label = f"{res.speed / KNOT:.1f} kn"
-        path = plot_profiles([res], [label], args.plot, scenario.name, current=current)
+        path = plot_profiles([res], [label], args.plot, scenario.name, current, bed)
         if not args.json:
             print(f"\n  profile plot: {path}")
     return 0

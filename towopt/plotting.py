@@ -9,10 +9,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def plot_profiles(results, labels, path: str | Path, title: str = "", current=None) -> Path:
+def plot_profiles(
+    results, labels, path: str | Path, title: str = "", current=None, seabed=None
+) -> Path:
     """Cable profiles in the vertical plane of the tow: layback (m) vs depth (m, down); with
     `current` (rows depth [m], cx, cy [m/s, global]) the current profile beside them, along
-    and across the first result's tow direction."""
+    and across the first result's tow direction; with `seabed` (rows distance astern [m],
+    depth [m]) the bed under the first result."""
     panels = 2 if current is not None else 1
     widths = [3, 1] if panels == 2 else [1]
     fig, axes = plt.subplots(1, panels, figsize=(7 + 2 * (panels - 1), 5), sharey=True,
@@ -28,6 +31,9 @@ def plot_profiles(results, labels, path: str | Path, title: str = "", current=No
         (line,) = ax.plot(aft, res.nodes[:, 2], ".-", label=label)
         body_aft = -(res.body_position[:2] - res.tow_point[:2]) @ u
         ax.plot(body_aft, res.body_position[2], "s", color=line.get_color(), ms=8)
+    if seabed is not None:
+        bed = np.asarray(seabed, float)
+        ax.fill_between(bed[:, 0], bed[:, 1], bed[:, 1].max() + 20.0, color="0.8", label="seabed")
     ax.set_xlabel("distance astern of the tow point [m]")
     ax.set_ylabel("depth [m]")
     ax.invert_yaxis()

@@ -77,7 +77,7 @@ class Seabed(_Model):
     """The seabed (docs/model.md §2.8): flat at `depth` [m], or a bathymetry profile along
     global X (`x` [m], strictly increasing, and `depth` [m] at each), constant beyond the
     table. Contact is a penalty: `stiffness` per unit length of cable [N/m^2] (100 kN/m/m^2
-    by default), `body_stiffness` [N/m] (default: the body's wet weight over 1 cm), damping
+    by default), `body_stiffness` [N/m] (default: the body's wet weight over 3 cm), damping
     `damping_ratio` of critical; the body touches `body_clearance` [m] below its CG (or
     node). No friction. `stiffness`, `damping_ratio`, `body_*` and a flat `depth` are
     parameters."""

@@ -38,6 +38,7 @@ from .integrators import (
 from .loads import plausibility_warnings, section_loads
 from .results import SimulationResult, observe_samples
 from .scenario import Scenario
+from .sea import SEABED_BLEND
 from .steady import MAX_ITERATIONS as STEADY_MAX_ITERATIONS
 from .steady import TOLERANCE as STEADY_TOLERANCE
 from .steady import YAW_ANCHOR, SteadySolver, solve_steady
@@ -392,6 +393,7 @@ def model_settings(scenario: Scenario) -> dict:
         "damping_mass": cab.damping.mass,
         "damping_stiffness": cab.damping.stiffness,
         "flow_regularization": FLOW_REGULARIZATION,
+        "seabed_blend": SEABED_BLEND,
         "rigid_link_stiffness_multiple": RIGID_LINK_STIFFNESS,
         "steady_tolerance": STEADY_TOLERANCE,
         "steady_max_iterations": STEADY_MAX_ITERATIONS,
