@@ -264,7 +264,6 @@ class Winch(Problem):
     payout_max: float = 1.0
     length_bounds: tuple[float, float] = (50.0, 1000.0)
     optimize_speed: bool = False
-    max_tension: Annotated[float, Field(gt=0)] | None = None  # [N], at the tow point
 
     def seabed(self, x):
         """Seabed depth [m] under global X = x [m] (numbers or CasADi symbols)."""
