@@ -123,3 +123,19 @@ def test_a_bathymetry_table_passes_its_rows_monotonically():
     depth = system.seabed_depth(x)
     assert np.all(np.diff(depth) <= 1e-12)  # no overshoot: rises, levels, rises
     assert depth.max() == 300.0 and depth.min() == 100.0
+
+
+def test_the_winch_problem_follows_the_scenarios_own_bathymetry():
+    import casadi as ca
+
+    from towopt import load_scenario
+    from towopt.ocp import Winch, transcribe
+
+    sc = load_scenario("scenarios/paper/cable125_straight.toml")
+    table = {"depth": [260.0, 200.0, 230.0], "x": [-200.0, 100.0, 400.0]}
+    environment = sc.environment.model_copy(update={"seabed": make(
+        environment={"seabed": table}).environment.seabed})  # fmt: skip
+    system = build_system(sc.model_copy(update={"environment": environment}))
+    nlp = transcribe(system, Winch(intervals=6, duration=30.0), system.parameters)
+    x = ca.DM([-300.0, 0.0, 100.0, 250.0, 900.0]).T
+    np.testing.assert_allclose(np.ravel(nlp.bed(x)), system.seabed_depth(np.ravel(x)), rtol=0)

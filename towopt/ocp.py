@@ -11,6 +11,7 @@ warm start from a simulation of the kind's feasible manoeuvre).
 import dataclasses
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import reduce
 from operator import mul
@@ -24,9 +25,10 @@ from .body import PITCH_LIMIT
 from .errors import InputError, OptimizationError, Solved, Status
 from .frames import KNOT
 from .integrators import Newmark, newmark_update
+from .sea import ENVIRONMENT_PARAMETERS
 from .simulation import Simulator
 from .steady import SteadyResult, solve_steady
-from .system import OBSERVED, System
+from .system import OBSERVED, System, seabed
 from .towpath import Leg, TowPath, legs_path, sampled_path, start_velocity, track_path
 
 
@@ -145,6 +147,7 @@ class Transcription:
     x_index: int  # the rows of q of the body's (CG or end node) global X [m]
     depth_index: int  # and depth Z [m], + down
     tow_point_force: ca.MX = field(default_factory=ca.MX)  # [3 x N+1] N, on the tow point
+    bed: Callable[[Any], Any] | None = None  # the scenario's seabed depth [m] at global X
     g: list = field(default_factory=list)
     lbg: list = field(default_factory=list)
     ubg: list = field(default_factory=list)
@@ -252,8 +255,8 @@ class Winch(Problem):
     """Follow the seabed at `altitude` [m] above it, never closer than `clearance` [m], for
     `duration` [s] straight on at the start speed (or a free speed, `optimize_speed`), by
     paying out the top section (length within `length_bounds` [m], |rate| <= `payout_max`
-    [m/s]). The seabed: `seabed_depth` [m] minus Gaussian `hills` (x [m], height [m], width
-    [m]) along global X."""
+    [m/s]). The seabed: the scenario's (docs/model.md §2.8) when it has one, else
+    `seabed_depth` [m] minus Gaussian `hills` (x [m], height [m], width [m]) along global X."""
 
     kind: ClassVar[str] = "winch"
     duration: float = 600.0
@@ -286,10 +289,12 @@ class Winch(Problem):
         x.bound("winch", -self.payout_max, self.payout_max, row=1)
 
     def constrain(self, nlp):
-        nlp.subject_to(self.seabed(nlp.body_x) - nlp.depth, self.clearance, np.inf)
+        seabed = nlp.bed or self.seabed  # the scenario's seabed, if it has one
+        nlp.subject_to(seabed(nlp.body_x) - nlp.depth, self.clearance, np.inf)
 
     def objective(self, nlp):
-        miss = nlp.depth - (self.seabed(nlp.body_x) - self.altitude)
+        seabed = nlp.bed or self.seabed
+        miss = nlp.depth - (seabed(nlp.body_x) - self.altitude)
         return nlp.h * ca.sumsqr(miss) + 10.0 * nlp.h * ca.sumsqr(nlp.winch[1, :])
 
 
@@ -429,6 +434,10 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
         x.guess(name, values)
     x.guess("winch", [length0, 0.0])
     nlp = Transcription(x, T, Q, V, A, S, C, W, L, U0, z0, length0, ix, iz)
+    bed = seabed(system.scenario)
+    if bed is not None:  # its depth at the body's X, with this p's offset
+        env = ca.DM(p[: len(ENVIRONMENT_PARAMETERS)])
+        nlp.bed = lambda x_: ca.horzcat(*[bed.depth_at(x_[k], env) for k in range(x_.numel())])
 
     # dynamics: R = 0 at nodes 1..N (node 0 is the steady state), Newmark between nodes
     h, U, r, psi = nlp.h, C[0, :], C[1, :], S[2, :]
