@@ -70,17 +70,18 @@ def moordyn_input(scenario, water_depth: float = 6000.0, dt: float = 0.005) -> s
 
 
 def peer_scenario_data(
-    length_bare: float, elements_bare: int, knots: float, tow: dict | None = None
+    length_bare: float, elements_bare: int, knots: float, tow: dict | None = None, refine: int = 1
 ) -> dict:
     """The paper cable (bare over faired, crossflow drag at the paper's normal coefficients)
-    with the calibrated body as a point mass: a towopt scenario mapping."""
+    with the calibrated body as a point mass: a towopt scenario mapping. `refine` multiplies
+    every section's element count (the fairing has 3 elements unrefined)."""
     sections = []
     if length_bare > 0:
         sections.append(
             {
                 "name": "bare",
                 "length": length_bare,
-                "elements": elements_bare,
+                "elements": elements_bare * refine,
                 "diameter": 0.0411,
                 "mass_per_length": 5.2,
                 "axial_stiffness": 2.625e7,
@@ -92,7 +93,7 @@ def peer_scenario_data(
         {
             "name": "fairing",
             "length": 125.0,
-            "elements": 3,
+            "elements": 3 * refine,
             "diameter": 0.08,
             "mass_per_length": 8.32,
             "axial_stiffness": 2.625e7,
