@@ -17,6 +17,7 @@ import casadi as ca
 import numpy as np
 
 from .frames import Symbolic, smooth_norm
+from .sea import ENVIRONMENT_PARAMETERS, CurrentProfile, Seabed, current_at, penetration_force
 
 ELEMENT_PARAMETERS = (
     "length",  # unstretched element length L0 [m]
@@ -29,7 +30,6 @@ ELEMENT_PARAMETERS = (
     "damping_mass",  # Rayleigh b [1/s], on absolute velocity
     "damping_stiffness",  # Rayleigh c [s], on strain rate
 )
-ENVIRONMENT_PARAMETERS = ("water_density", "gravity", "current_x", "current_y", "current_z")
 
 FLOW_REGULARIZATION = 1e-6
 """delta [m/s] in |v| = sqrt(v.v + delta^2): keeps drag and its Jacobian finite at rest."""
@@ -109,13 +109,17 @@ def element_function(
     compression: str = "none",
     blend: float = 1e-5,
     quadrature: int = 2,
+    current: CurrentProfile | None = None,
+    seabed: Seabed | None = None,
 ) -> ca.Function:
     """The element law as a CasADi Function (SX inside, ready to `map` over elements).
 
     Inputs: X, V, A [6: node 1 then node 2; m, m/s, m/s^2, global], pe [ELEMENT_PARAMETERS],
     env [ENVIRONMENT_PARAMETERS]. Outputs: r [6, N], tension [N], energy [J].
     drag_speed "total" applies Cd to |V|^2 (the paper's printed form), "component" to the
-    squared normal / tangential components.
+    squared normal / tangential components. `current`: a depth profile, evaluated at each
+    quadrature point's depth (None: the uniform current of env, docs/model.md §2.7).
+    `seabed`: the bed's push on each quadrature point that reaches it (§2.8).
     """
     if drag_speed not in ("total", "component"):
         raise ValueError(f"drag_speed must be 'total' or 'component', not {drag_speed!r}")
@@ -123,7 +127,7 @@ def element_function(
     pe = ca.SX.sym("pe", len(ELEMENT_PARAMETERS))
     env = ca.SX.sym("env", len(ENVIRONMENT_PARAMETERS))
     L0, EA, mu, D, Cm, c_n, c_t, b_damp, c_damp = (pe[i] for i in range(pe.numel()))
-    rho, g, current = env[0], env[1], env[2:5]
+    rho, g = env[0], env[1]
 
     x1, x2 = X[:3], X[3:]
     delta = x2 - x1
@@ -154,9 +158,10 @@ def element_function(
     # drag: Gauss-Legendre quadrature of N^T f(zeta) L along the element
     zeta, weight = np.polynomial.legendre.leggauss(quadrature)
     zeta, weight = (zeta + 1) / 2, weight / 2
-    drag_force = ca.SX.zeros(6)
+    drag_force, bed_force = ca.SX.zeros(6), ca.SX.zeros(6)
     for z, w in zip(zeta, weight, strict=True):
-        flow = (1 - z) * V[:3] + z * V[3:] - current  # relative velocity [m/s]
+        water = current_at(current, (1 - z) * X[2] + z * X[5], env)  # at this point's depth
+        flow = (1 - z) * V[:3] + z * V[3:] - water  # relative velocity [m/s]
         vt = ca.dot(t, flow)
         vn_vec = flow - vt * t
         speed = smooth_norm(flow, FLOW_REGULARIZATION)
@@ -167,10 +172,16 @@ def element_function(
         sq_n, sq_t = (speed**2, speed**2) if drag_speed == "total" else (vn**2, vt_abs**2)
         f = -0.5 * rho * D * (cdn * sq_n * vn_vec / vn + cdt * sq_t * (vt / vt_abs) * t)
         drag_force += w * length * ca.vertcat((1 - z) * f, z * f)
+        if seabed is not None:  # per unit length, on the stretched length like drag
+            k, ratio = env[8], env[9]
+            point, speed_q = (1 - z) * X[:3] + z * X[3:], (1 - z) * V[:3] + z * V[3:]
+            c = 2 * ratio * ca.sqrt(k * (mu + Cm * rho * area))  # critical: 2 sqrt(k m)
+            bed = penetration_force(seabed, point, speed_q, env, k, c)
+            bed_force += w * length * ca.vertcat((1 - z) * bed, z * bed)
 
     wet_weight = (mu - rho * area) * g  # [N/m]
     gravity = wet_weight * L0 / 2 * ca.DM([0, 0, 1, 0, 0, 1])
-    r = mass_times(A) + damped + elastic - drag_force - gravity
+    r = mass_times(A) + damped + elastic - drag_force - bed_force - gravity
     return ca.Function(
         "cable_element",
         [X, V, A, pe, env],
