@@ -9,6 +9,7 @@ import pytest
 from towopt import KNOT, build_system, load_scenario
 from towopt.errors import OptimizationError, Status
 from towopt.ocp import (
+    BARRIER_STRATEGIES,
     Corridor,
     DecisionVector,
     DepthChange,
@@ -127,7 +128,9 @@ def test_a_solve_ipopt_does_not_finish_raises_or_returns_its_result(system):
     with pytest.raises(OptimizationError, match="Maximum_Iterations_Exceeded") as caught:
         optimize(system, problem, max_iter=2)
     res = caught.value.result
-    assert res.status is Status.NOT_SOLVED and not res.ok and res.iterations == 2
+    # max_iter for each barrier strategy optimize tries
+    tries = len(BARRIER_STRATEGIES)
+    assert res.status is Status.NOT_SOLVED and not res.ok and res.iterations == 2 * tries
     assert res.ipopt_status == "Maximum_Iterations_Exceeded"
     assert optimize(system, problem, max_iter=2, throw=False).message == res.message
 

@@ -486,6 +486,10 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     return nlp
 
 
+BARRIER_STRATEGIES = ("monotone", "adaptive")
+"""IPOPT's barrier-parameter updates tried in turn by `optimize` (docs/model.md §10.3)."""
+
+
 def optimize(
     system: System,
     problem: Problem,
@@ -495,27 +499,36 @@ def optimize(
     max_iter: int = 300,
     throw: bool = True,
 ) -> OCPResult:
-    """Solve `problem` with IPOPT (docs/model.md §10.3). A solve IPOPT does not report as
-    successful raises OptimizationError carrying the result, or with throw=False returns it
-    (status NOT_SOLVED). p: parameters (default the scenario's)."""
+    """Solve `problem` with IPOPT (docs/model.md §10.3): its default (monotone) barrier
+    update, and once more with the adaptive one when that does not converge (each rescues
+    problems the other does not; the message says which solved it). A solve IPOPT does not
+    report as successful raises OptimizationError carrying the result, or with throw=False
+    returns it (status NOT_SOLVED). p: parameters (default the scenario's)."""
     p = system.parameters if p is None else np.asarray(p, float)
     nlp = transcribe(system, problem, p)
     x = nlp.x
-    options = {
-        "ipopt.print_level": print_level,
-        "print_time": False,
-        "ipopt.mumps_permuting_scaling": 0,
-        "ipopt.mumps_scaling": 0,
-        "ipopt.max_iter": max_iter,
-        "ipopt.tol": 1e-8,
-    }
     nlp_functions: dict = {"x": x.x, "f": nlp.f, "g": ca.vertcat(*nlp.g)}
-    solver = ca.nlpsol("ship_ocp", "ipopt", nlp_functions, options)
-    t0 = time.perf_counter()
-    sol = solver(x0=x.x0, lbx=x.lbx, ubx=x.ubx, lbg=np.array(nlp.lbg), ubg=np.array(nlp.ubg))
-    wall = time.perf_counter() - t0
-    stats = solver.stats()
-    ipopt_status, iterations = str(stats.get("return_status")), int(stats.get("iter_count", 0))
+    wall, iterations = 0.0, 0
+    for strategy in BARRIER_STRATEGIES:
+        options: dict[str, Any] = {
+            "ipopt.print_level": print_level,
+            "print_time": False,
+            "ipopt.mumps_permuting_scaling": 0,
+            "ipopt.mumps_scaling": 0,
+            "ipopt.max_iter": max_iter,
+            "ipopt.tol": 1e-8,
+            "ipopt.mu_strategy": strategy,
+        }
+        solver = ca.nlpsol("ship_ocp", "ipopt", nlp_functions, options)
+        t0 = time.perf_counter()
+        bounds = {"lbx": x.lbx, "ubx": x.ubx, "lbg": np.array(nlp.lbg), "ubg": np.array(nlp.ubg)}
+        sol = solver(x0=x.x0, **bounds)
+        wall += time.perf_counter() - t0
+        stats = solver.stats()
+        iterations += int(stats.get("iter_count", 0))
+        if stats.get("success"):
+            break
+    ipopt_status = str(stats.get("return_status"))
     s = x.unpack(sol["x"])
     pull = ca.Function("tow_point_force", [x.x], [nlp.tow_point_force])
     return OCPResult(
@@ -534,7 +547,7 @@ def optimize(
         final_time=s["T"],
         objective=float(sol["f"]),
         status=Status.SUCCESS if stats.get("success") else Status.NOT_SOLVED,
-        message=f"IPOPT: {ipopt_status} after {iterations} iterations",
+        message=f"IPOPT: {ipopt_status} after {iterations} iterations ({strategy} barrier)",
         ipopt_status=ipopt_status,
         iterations=iterations,
         wall_time=wall,
