@@ -83,10 +83,13 @@ def _section_line(load) -> str:
 
 
 def _cmd_steady(args) -> int:
+    from .results import FIGURE_SUFFIXES, check_output_file
     from .scenario import load_scenario
     from .steady import solve_steady, solve_steady_turn
     from .system import build_system
 
+    if args.plot:
+        check_output_file(args.plot, "--plot", [args.scenario], FIGURE_SUFFIXES)
     scenario = load_scenario(args.scenario)
     system = build_system(scenario)
     velocity = None
@@ -175,10 +178,15 @@ def _built(path):
 def _cmd_run(args) -> int:
     from pathlib import Path
 
+    from .results import NETCDF_SUFFIXES, check_output_file, check_output_folder
     from .simulation import resume, simulate
 
-    scenario, system = _built(args.scenario)
     output = args.output or Path(args.scenario).with_suffix(".nc").name
+    if not args.resume:  # checked before the model is built: a run is never lost to them
+        check_output_file(output, "-o", inputs=[args.scenario], suffixes=NETCDF_SUFFIXES)
+    if args.plot:
+        check_output_folder(args.plot, "--plot")
+    scenario, system = _built(args.scenario)
     common = {
         "duration": args.duration,
         "dt": args.dt,
@@ -231,6 +239,10 @@ def _cmd_plot(args) -> int:
     path = Path(args.results)
     if not path.exists():
         raise InputError(f"{path}: no such results file")
+    if args.out:
+        from .results import check_output_folder
+
+        check_output_folder(args.out, "--out")
     try:
         ds = load_result(path)
     except (OSError, ValueError) as exc:
@@ -253,6 +265,9 @@ def _cmd_sweep(args) -> int:
 
     if args.workers < 1:
         raise InputError(f"--workers = {args.workers}: must be >= 1")
+    from .results import NETCDF_SUFFIXES, check_output_file
+
+    check_output_file(args.output, "-o", inputs=[args.sweep], suffixes=NETCDF_SUFFIXES)
     sweep = load_sweep(args.sweep)
     ds = run_sweep(
         sweep,
@@ -351,7 +366,9 @@ def _cmd_optimize(args) -> int:
 
 def _cmd_codegen(args) -> int:
     from .codegen import build_program, generate_program
+    from .results import check_output_folder
 
+    check_output_folder(args.out, "--out")
     scenario, system = _built(args.scenario)
     out = generate_program(system, args.out)
     print(f"generated C for {scenario.name} in {out}")

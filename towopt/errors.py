@@ -61,6 +61,15 @@ class ScenarioError(InputError):
     """A scenario (or related input file) that cannot be used; the message says why."""
 
 
+class OutputError(InputError):
+    """An output that cannot be written. Checked before any computation where possible;
+    a write that fails after one saves the result elsewhere, and `result` holds it."""
+
+    def __init__(self, message: str, result: object | None = None):
+        super().__init__(message)
+        self.result = result
+
+
 class CompilerError(TowoptError):
     """No C compiler, or a compile that failed."""
 

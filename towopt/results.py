@@ -2,6 +2,7 @@
 
 import json
 import os
+import tempfile
 import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -9,7 +10,7 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
-from .errors import InputError, SimulationError, Solved, Status
+from .errors import InputError, OutputError, SimulationError, Solved, Status
 from .frames import lead_angles
 
 if TYPE_CHECKING:
@@ -212,6 +213,51 @@ class SimulationResult(Solved):
     def write(self, path: str | Path) -> Path:
         """Write NetCDF atomically: a temporary file in the same folder, then renamed."""
         return write_dataset(self.to_dataset(), path)
+
+
+NETCDF_SUFFIXES = (".nc", ".nc4", ".h5")
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".tif", ".tiff", ".webp")
+
+
+def check_output_file(path: str | Path, what: str, inputs=(), suffixes=()) -> Path:
+    """The file an output will go to, checked before anything is computed: not a folder,
+    not one of the `inputs`, with an allowed suffix, in a folder that exists (or can be
+    made) and can be written; OutputError naming the file and the rule otherwise. An
+    existing output file is replaced (as `-o` does everywhere)."""
+    p = Path(path)
+    if p.is_dir():
+        raise OutputError(f"{what} {p}: is a folder; give a file name")
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise OutputError(f"{what} {p}: needs one of the suffixes {', '.join(suffixes)}")
+    for source in inputs:
+        if p.exists() and Path(source).exists() and p.samefile(source):
+            raise OutputError(f"{what} {p}: is an input file; refusing to overwrite it")
+    _check_folder(p.parent, f"{what} {p}")
+    return p
+
+
+def check_output_folder(path: str | Path, what: str) -> Path:
+    """A folder outputs will go to, checked (and made) before anything is computed."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise OutputError(f"{what} {p}: is a file; give a folder")
+    _check_folder(p, f"{what} {p}")
+    return p
+
+
+def _check_folder(folder: Path, what: str) -> None:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise OutputError(f"{what}: cannot write in {folder} ({exc.strerror or exc})") from None
+
+
+def rescue_path(path: str | Path) -> Path:
+    """Where a result goes when its own file cannot be written: the temporary folder."""
+    name = f"towopt-rescued-{Path(path).stem}-{os.getpid()}-{uuid.uuid4().hex[:6]}.nc"
+    return Path(tempfile.gettempdir()) / name
 
 
 def write_dataset(ds: "xr.Dataset", path: str | Path) -> Path:

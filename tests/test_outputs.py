@@ -1,0 +1,69 @@
+"""Outputs (docs/model.md §8.6): every output path is checked before anything is computed,
+an input is never overwritten, and a result whose file cannot be written after the run is
+saved elsewhere, with the message saying where."""
+
+import pytest
+
+from towopt import OutputError, build_system, load_result, simulate
+
+from .conftest import make, run_cli
+
+SCENARIO = "scenarios/paper/cable460_straight.toml"
+
+
+@pytest.fixture
+def nothing_is_built(monkeypatch):
+    """Fail the test if a model gets built: the check must come first."""
+    import towopt.system
+
+    def refuse(*_):
+        raise AssertionError("a model was built before the output path was checked")
+
+    monkeypatch.setattr(towopt.system, "build_system", refuse)
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["run", SCENARIO, "-o", "/proc/no/x.nc"], "cannot write in /proc/no"),
+        (["run", SCENARIO, "-o", "."], "is a folder"),
+        (["run", SCENARIO, "-o", SCENARIO], "needs one of the suffixes .nc"),
+        (["run", SCENARIO, "-o", "x.nc", "--plot", SCENARIO], "is a file; give a folder"),
+        (["steady", SCENARIO, "--plot", "profile.txt"], "needs one of the suffixes .png"),
+        (["steady", SCENARIO, "--plot", "/proc/no/p.png"], "cannot write in /proc/no"),
+        (["codegen", SCENARIO, "--out", SCENARIO], "is a file; give a folder"),
+    ],
+)
+def test_a_bad_output_path_is_refused_before_any_computation(args, message, nothing_is_built):
+    out = run_cli(*args)
+    assert out.returncode == 2 and message in out.stderr, out.stderr
+    assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr  # one line
+
+
+def test_an_input_file_is_never_overwritten(tmp_path, nothing_is_built):
+    copy = tmp_path / "results.nc"
+    copy.write_bytes(b"not a result")
+    sweep = tmp_path / "sweep.nc"
+    sweep.write_bytes(b"x")
+    out = run_cli("sweep", str(sweep), "-o", str(sweep))
+    assert out.returncode == 2 and "is an input file" in out.stderr
+    assert sweep.read_bytes() == b"x"
+
+
+def test_a_result_that_cannot_be_written_after_the_run_is_rescued(tmp_path, monkeypatch):
+    from towopt.results import SimulationResult
+
+    target = tmp_path / "run.nc"
+    write = SimulationResult.write
+
+    def full_disk(self, path):  # the target fails as a full disk would; the rescue works
+        if str(path) == str(target):
+            raise OSError(28, "No space left on device")
+        return write(self, path)
+
+    monkeypatch.setattr(SimulationResult, "write", full_disk)
+    with pytest.raises(OutputError, match="No space left on device") as caught:
+        simulate(build_system(make()), duration=1.0, dt=0.5, output=target, backend="vm")
+    rescued = str(caught.value).split("saved to ")[1]
+    ds = load_result(rescued)
+    assert ds["time"].values[-1] == 1.0 and caught.value.result.complete
