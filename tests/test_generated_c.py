@@ -99,7 +99,8 @@ def test_program_help_and_bad_arguments(program):
     assert steps.returncode == 2 and "whole number of steps" in steps.stderr
 
 
-def test_host_driven_run_through_the_embedding_api_matches_the_built_in_path(program, tmp_path):
+def _host_run(program, tmp_path):
+    """Build HOST against a generated program's library and run it: (worst, depth)."""
     folder = program.parent
     src = tmp_path / "host.c"
     src.write_text(HOST)
@@ -126,4 +127,24 @@ def test_host_driven_run_through_the_embedding_api_matches_the_built_in_path(pro
     run = subprocess.run([str(exe)], capture_output=True, text=True)
     assert run.returncode == 0
     worst, depth = (float(x) for x in run.stdout.split())
+    return worst, depth
+
+
+def test_host_driven_run_through_the_embedding_api_matches_the_built_in_path(program, tmp_path):
+    worst, depth = _host_run(program, tmp_path)
     assert worst < 1e-9 and depth > 100.0  # the host sums time without compensation
+
+
+def test_host_tow_states_are_interpolated_to_generalized_alphas_evaluation_time(tmp_path):
+    # generalized-alpha evaluates the equations at t + (1 - alpha_f) dt; the host gives the
+    # tow state at the step's end and the API interpolates it with the step's start. On a
+    # straight tow at constant speed the tow point moves linearly in time, so the
+    # interpolation is exact and the host-driven run is the built-in one; weighting the
+    # ends the other way round would put the tow point alpha_f dt U off (~1 m here)
+    sc = load_scenario("scenarios/paper/cable460_straight.toml")
+    settings = sc.simulation.model_copy(update={"integrator": "generalized-alpha"})
+    out = tmp_path / "generated"
+    generate_program(build_system(sc.model_copy(update={"simulation": settings})), out)
+    assert "TOWOPT_ALPHA_F 0.4" in (out / "towopt_data.h").read_text()  # rho_inf 0.8
+    worst, depth = _host_run(build_program(out), tmp_path)
+    assert worst < 1e-9 and depth > 100.0
