@@ -106,3 +106,25 @@ def test_bad_sweep_files_are_rejected_clearly(tmp_path, body, message):
     with pytest.raises(ScenarioError, match="bad.toml") as err:
         load_sweep(path)
     assert message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_steady_sweeps_report_the_lead_angles_and_the_utilization(tmp_path):
+    # a sweep over the top section's breaking load: its utilization is the tow point's
+    # end force over the MBL (the top section's peak), so halving the MBL doubles it
+    text = f"""name = "mbl sweep"
+scenario = "{BASE}"
+compute = "steady"
+[parameters]
+"cable.sections.0.breaking_load" = [1.0e5, 2.0e5]
+"""
+    path = tmp_path / "mbl.toml"
+    path.write_text(text)
+    ds = run_sweep(load_sweep(path), tmp_path / "mbl.nc", workers=1)
+    u = ds["max_utilization"].values
+    T = ds["tension_tow_point"].values
+    np.testing.assert_allclose(u, T / np.array([1.0e5, 2.0e5]), rtol=1e-12)
+    assert ds["max_utilization"].attrs["units"] == "1"
+    np.testing.assert_allclose(ds["tow_point_azimuth_deg"].values, 180.0, atol=1e-9)  # astern
+    assert np.all(
+        (ds["tow_point_declination_deg"].values > 0) & (ds["tow_point_declination_deg"].values < 90)
+    )

@@ -33,6 +33,8 @@ STEADY_OUTPUTS = (
     "tension_tow_point",
     "tension_body",
     "tow_point_declination_deg",
+    "tow_point_azimuth_deg",
+    "max_utilization",
     "roll_deg",
     "pitch_deg",
     "yaw_deg",
@@ -44,6 +46,8 @@ UNITS = {
     "tension_tow_point": "N",
     "tension_body": "N",
     "tow_point_declination_deg": "deg",
+    "tow_point_azimuth_deg": "deg",
+    "max_utilization": "1",
     "roll_deg": "deg",
     "pitch_deg": "deg",
     "yaw_deg": "deg",
@@ -269,6 +273,12 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
                 "tension_tow_point": res.tension_tow_point,
                 "tension_body": res.tension_body,
                 "tow_point_declination_deg": res.tow_point_angles[0],
+                "tow_point_azimuth_deg": res.tow_point_angles[1],
+                # peak tension / MBL over the sections that give one; NaN when none does
+                "max_utilization": max(
+                    (u for u in (load.utilization for load in res.loads) if u is not None),
+                    default=None,
+                ),
                 "body_speed_through_water": res.body_speed_through_water,
             }
             out |= dict(
