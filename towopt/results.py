@@ -214,6 +214,19 @@ class SimulationResult(Solved):
         """Write NetCDF atomically: a temporary file in the same folder, then renamed."""
         return write_dataset(self.to_dataset(), path)
 
+    def save(self, path: str | Path) -> Path:
+        """`write`, never losing the result: if `path` cannot be written, the result goes to
+        a rescue file (`rescue_path`) and OutputError says where and carries it."""
+        try:
+            return self.write(path)
+        except OSError as exc:
+            rescued = self.write(rescue_path(path))
+            raise OutputError(
+                f"{path}: cannot write the results ({exc.strerror or exc}); they were saved "
+                f"to {rescued}",
+                self,
+            ) from None
+
 
 NETCDF_SUFFIXES = (".nc", ".nc4", ".h5")
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".tif", ".tiff", ".webp")

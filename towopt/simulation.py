@@ -23,7 +23,7 @@ import numpy as np
 from .body import PITCH_LIMIT
 from .cable import FLOW_REGULARIZATION
 from .compile import SX_CODEGEN_ELEMENTS, compiled, expand_for, find_compiler
-from .errors import InputError, OutputError, SimulationError, Status
+from .errors import InputError, SimulationError, Status
 from .integrators import (
     ACCEPT,
     NEGLIGIBLE_STEP,
@@ -36,7 +36,7 @@ from .integrators import (
     step_function,
 )
 from .loads import plausibility_warnings, section_loads
-from .results import SimulationResult, observe_samples, rescue_path
+from .results import SimulationResult, observe_samples
 from .scenario import Scenario
 from .sea import SEABED_BLEND
 from .steady import MAX_ITERATIONS as STEADY_MAX_ITERATIONS
@@ -248,15 +248,7 @@ class Simulator:
         p = self.p if schedule is None else np.column_stack([schedule(t) for t in times_])
         result = self._result(times_, states, status, message, dt, wall, stats, attrs, p)
         if output is not None:
-            try:
-                result.write(output)
-            except OSError as exc:  # after the run: never lose it
-                rescued = result.write(rescue_path(output))
-                raise OutputError(
-                    f"{output}: cannot write the results ({exc.strerror or exc}); they were "
-                    f"saved to {rescued}",
-                    result,
-                ) from None
+            result.save(output)  # after the run: rescued elsewhere if it cannot be written
         return result.returned(throw)
 
     def _replay(self, x, t, dt, m, max_halvings, stats, schedule=None):
@@ -363,7 +355,7 @@ def resume(
         throw=False,
     )
     merged = saved.followed_by(later)
-    merged.write(path if output is None else output)
+    merged.save(path if output is None else output)
     return merged.returned(throw)
 
 
