@@ -32,8 +32,8 @@ def test_presets_are_the_calibration_of_the_paper_table(study, convention, prese
         assert fit.parameters[f"body.{name}"] == pytest.approx(
             values["coefficients"][name], abs=rounding
         )
-    on_bound = {w.split(" = ")[0] for w in fit.warnings}  # the fit says when it hit a bound
-    assert on_bound == {"component": {"body.volume"}, "total": {"body.CD0"}}[convention]
+    expected = {"component": ["body.volume"], "total": ["body.CD0"]}[convention]
+    assert fit.on_bound == expected and len(fit.warnings) == 1  # the fit says it hit a bound
 
 
 def test_component_convention_reproduces_the_paper_depths_better(study):

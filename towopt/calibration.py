@@ -47,6 +47,7 @@ class CalibrationResult(Solved):
     ipopt_status: str = ""
     objective: float = 0.0
     warnings: list[str] = field(default_factory=list)  # e.g. a parameter on its bound
+    on_bound: list[str] = field(default_factory=list)  # the fitted parameters at a bound
 
     @property
     def depth_residual(self) -> np.ndarray:
@@ -137,11 +138,12 @@ def calibrate(
     corr = cov / np.outer(se, se) if np.all(se > 0) else np.full_like(cov, np.nan)
     ok = bool(stats.get("success"))
     ipopt = str(stats.get("return_status", ""))
-    warnings = []
+    warnings, on_bound = [], []
     for name, value in zip(names, fitted, strict=True):
         low, high = parameters[name][1:]
         for side, bound in (("lower", low), ("upper", high)):
             if abs(value - bound) <= 1e-6 * max(high - low, abs(bound), 1e-12):
+                on_bound.append(name)
                 warnings.append(
                     f"{name} = {value:.6g} is on its {side} bound {bound:g}: the data pull it "
                     "beyond what the bounds allow, and its standard error (which assumes an "
@@ -161,6 +163,7 @@ def calibrate(
         ipopt_status=ipopt,
         objective=float(sol["f"]),
         warnings=warnings,
+        on_bound=on_bound,
     )
     return result.returned(throw)
 
