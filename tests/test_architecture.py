@@ -16,7 +16,7 @@ PACKAGE = Path(towopt.__file__).parent
 
 LAYERS = (
     ("errors", "frames"),  # no towopt imports at all
-    ("sea",),  # the water: current profile
+    ("sea", "waves"),  # the water: current profile; the sea state and ship motion
     ("cable", "scenario"),  # the element law; the file schema
     ("body",),  # the body law (shares the cable's flow regularization)
     ("system", "towpath", "loads"),  # assembly; the tow point's path; load checks

@@ -218,6 +218,19 @@ def _cmd_run(args) -> int:
                 f"  section {load['name']!r}: max tension {load['max_tension']:.0f} N, "
                 f"{load['utilization']:.1%} of MBL"
             )
+    stats = info.get("statistics")
+    if stats is not None and (scenario.ship is not None or args.resume):
+        ratio = stats["heave_ratio"]
+        print(
+            f"  after t = {stats['start']:g} s: tow-point tension mean {stats['tension_mean']:.0f}"
+            f"  std {stats['tension_std']:.0f}  max {stats['tension_max']:.0f}  min "
+            f"{stats['tension_min']:.0f} N; {stats['slack_events']} slack event(s), "
+            f"{stats['snap_events']} snap load(s) above {stats['snap_threshold']:.0f} N"
+        )
+        print(
+            f"  heave std: tow point {stats['tow_point_heave_std']:.3f} m, body "
+            f"{stats['body_heave_std']:.3f} m" + ("" if ratio is None else f" (ratio {ratio:.3f})")
+        )
     print(f"  results: {output}")
     if args.plot:
         from .plotting import plot_run

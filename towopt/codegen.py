@@ -19,7 +19,7 @@ from .errors import CompilerError
 from .integrators import STEP_TOLERANCE, integrator_from, step_function
 from .simulation import steady_start
 from .system import System
-from .towpath import build_tow_path
+from .towpath import scenario_tow_path
 
 TEMPLATES = Path(__file__).parent / "templates"
 
@@ -45,7 +45,7 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
     sc = system.scenario
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    tow_path = tow_path or build_tow_path(sc.tow, Path(sc.source or "."))
+    tow_path = tow_path or scenario_tow_path(sc)
     integrator = integrator or integrator_from(sc.simulation)
     tolerance = STEP_TOLERANCE * system.force_scale()
     q0, v_init, a_init = steady_start(system, tow_path)

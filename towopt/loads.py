@@ -191,3 +191,61 @@ def plausibility_warnings(
                 f"({reach:.1f} m): the cable is stretched past any physical strain"
             )
     return warnings
+
+
+SLACK_FRACTION = 0.01
+"""The cable counts as slack when its least element tension falls to this fraction of the
+mean tow-point tension (the slack blend leaves a slack element a few N, not exactly 0)."""
+SNAP_FACTOR = 2.0
+"""A snap load, by default: a tow-point tension peak above this many times the mean."""
+
+
+def _crossings(mask: np.ndarray) -> int:
+    """How many times a condition turns true (counting a true first sample)."""
+    m = np.asarray(mask, bool)
+    return int(m[0]) + int(np.sum(m[1:] & ~m[:-1])) if m.size else 0
+
+
+def tension_statistics(
+    time,
+    tension_tow_point,
+    element_tension,
+    body_depth,
+    tow_point_depth,
+    *,
+    start: float = 0.0,
+    snap_threshold: float | None = None,
+) -> dict:
+    """Statistics of a run after `start` [s] (docs/model.md §8.7): the tow-point tension's
+    mean, standard deviation, max and min [N]; slack events (the least element tension
+    falling to SLACK_FRACTION of the mean) and snap loads (the tow-point tension crossing
+    up through `snap_threshold` [N], default SNAP_FACTOR x the mean); the body's and the
+    tow point's heave (standard deviation of depth [m], significant = 4 std) and their
+    ratio. Counted on the output samples only: a run sampled coarser than the events
+    misses some."""
+    t = np.asarray(time, float)
+    after = t >= start
+    if np.count_nonzero(after) < 2:
+        raise ValueError(f"statistics from t = {start:g} s: fewer than 2 samples after it")
+    tension = np.asarray(tension_tow_point, float)[after]
+    least = np.min(np.asarray(element_tension, float)[after], axis=-1)
+    mean = float(np.mean(tension))
+    threshold = SNAP_FACTOR * mean if snap_threshold is None else float(snap_threshold)
+    body = np.asarray(body_depth, float)[after]
+    top = np.asarray(tow_point_depth, float)[after]
+    top_std = float(np.std(top))
+    return {
+        "start": float(t[after][0]),
+        "duration": float(t[after][-1] - t[after][0]),
+        "tension_mean": mean,
+        "tension_std": float(np.std(tension)),
+        "tension_max": float(np.max(tension)),
+        "tension_min": float(np.min(tension)),
+        "slack_events": _crossings(least <= SLACK_FRACTION * mean),
+        "snap_threshold": threshold,
+        "snap_events": _crossings(tension > threshold),
+        "body_heave_std": float(np.std(body)),
+        "body_heave_significant": 4 * float(np.std(body)),
+        "tow_point_heave_std": top_std,
+        "heave_ratio": float(np.std(body)) / top_std if top_std > 0 else None,
+    }

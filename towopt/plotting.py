@@ -1,5 +1,6 @@
 """Figures: steady cable profiles, and plan views, time histories and snapshots of runs."""
 
+import json
 from pathlib import Path
 
 import matplotlib
@@ -56,6 +57,32 @@ def plot_profiles(
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     return _save(fig, path)
+
+
+def _spectra_figure(ds, title: str, note: str):
+    """Power spectral densities (Welch, one-sided, per rad/s) after the wave build-up of the
+    tow point's heave, the body's heave and the tow-point tension."""
+    from scipy.signal import welch
+
+    t = ds["time"].values
+    after = t >= float(ds.attrs["statistics_start"])
+    dt = float(np.median(np.diff(t)))
+    series = (
+        ("tow point heave", ds["tow_point_position"].values[after, 2], "m$^2$ s/rad", 1.0),
+        ("body heave", ds["body_depth"].values[after], "m$^2$ s/rad", 1.0),
+        ("tow-point tension", ds["tension_tow_point"].values[after] / 1e3, "kN$^2$ s/rad", 1.0),
+    )
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    n = int(min(np.count_nonzero(after), max(64, np.count_nonzero(after) // 8)))  # 8 segments
+    for ax, (name, x, unit, _) in zip(axes, series, strict=True):
+        f, pxx = welch(x - np.mean(x), fs=1 / dt, nperseg=n)
+        ax.plot(2 * np.pi * f, pxx / (2 * np.pi))
+        ax.set_ylabel(f"{name}\n[{unit}]")
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("frequency [rad/s]")
+    axes[-1].set_xlim(0, min(np.pi / dt, 3.0))
+    axes[0].set_title(f"spectra after t = {t[after][0]:.0f} s {title}{note}")
+    return fig
 
 
 def _dataset(run):
@@ -133,6 +160,8 @@ def plot_run(run, folder: str | Path) -> list[Path]:
     ax.legend()
     ax.set_title("cable shape snapshots")
     paths.append(_save(fig, folder / "cable_snapshots.png"))
+    if "statistics_start" in ds.attrs and "ship" in json.loads(ds.attrs.get("scenario", "{}")):
+        paths.append(_save(_spectra_figure(ds, title, note), folder / "spectra.png"))
     return paths
 
 

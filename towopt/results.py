@@ -12,6 +12,7 @@ import numpy as np
 
 from .errors import InputError, OutputError, SimulationError, Solved, Status
 from .frames import lead_angles
+from .loads import tension_statistics
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -89,6 +90,20 @@ class SimulationResult(Solved):
         course over ground: 180 dead astern) [n, deg] of the cable's pull at the tow point."""
         return lead_angles(self.tow_point_force, self.tow_point_velocity)
 
+    def statistics(self, start: float | None = None, snap_threshold=None) -> dict:
+        """Tension and heave statistics after `start` [s] (default: the end of the wave
+        build-up, `statistics_start`), see `loads.tension_statistics`."""
+        start = self.attrs.get("statistics_start", self.time[0]) if start is None else start
+        return tension_statistics(
+            self.time,
+            self.tension_tow_point,
+            self.element_tension,
+            self.body_depth,
+            self.tow_point[:, 2],
+            start=start,
+            snap_threshold=snap_threshold,
+        )
+
     def to_dataset(self) -> "xr.Dataset":
         """xarray Dataset with coordinates time [s], node, element, xyz, angle."""
         import xarray as xr
@@ -143,7 +158,7 @@ class SimulationResult(Solved):
         """The result a saved file holds (see `to_dataset`)."""
         meta = ("complete", "status", "message", "frame")
         attrs = {k: v for k, v in ds.attrs.items() if k not in meta}
-        for key in ("warnings", "sections"):  # written as JSON
+        for key in ("warnings", "sections", "statistics"):  # written as JSON
             if isinstance(attrs.get(key), str):
                 attrs[key] = json.loads(attrs[key])
         missing = [k for k in ("tow_point_force", "body_force") if k not in ds]
@@ -208,7 +223,11 @@ class SimulationResult(Solved):
             attrs["max_step_residual"] = max(
                 self.attrs["max_step_residual"], later.attrs["max_step_residual"]
             )
-        return SimulationResult(**join, status=later.status, message=later.message, attrs=attrs)
+        whole = SimulationResult(**join, status=later.status, message=later.message, attrs=attrs)
+        if "statistics" in attrs:  # of the whole run, with the first part's start and threshold
+            stats = self.attrs.get("statistics", attrs["statistics"])
+            attrs["statistics"] = whole.statistics(stats["start"], stats["snap_threshold"])
+        return whole
 
     def write(self, path: str | Path) -> Path:
         """Write NetCDF atomically: a temporary file in the same folder, then renamed."""

@@ -105,12 +105,53 @@ class Seabed(_Model):
         return min(self.depth) if isinstance(self.depth, list) else self.depth
 
 
+class Waves(_Model):
+    """The sea state (docs/model.md §5.5): a JONSWAP (`hs` [m], `tp` [s], `gamma` in [1, 7])
+    or Pierson-Moskowitz (`hs`, `tp`) spectrum, a table (`file`: CSV with columns omega
+    [rad/s] and S [m^2 s/rad]), or one regular wave (`height` [m], `period` [s]).
+    `direction_deg`: where the waves travel relative to the ship's bow, measured towards
+    port (180 head seas, 0 following, 90 travelling to port); `spreading`: the exponent s
+    of a cos^(2s) directional spread (0: long-crested); `components` random-phase
+    components drawn with `seed`. The ship's response comes from [ship]."""
+
+    spectrum: Literal["jonswap", "pierson-moskowitz", "table", "regular"]
+    hs: Positive | None = None
+    tp: Positive | None = None
+    gamma: Annotated[float, Strict(), Field(ge=1, le=7)] = 3.3
+    file: str | None = None
+    height: Positive | None = None
+    period: Positive | None = None
+    direction_deg: Finite = 180.0
+    spreading: Annotated[float, Strict(), Field(ge=0, le=100)] = 0.0
+    components: Annotated[int, Field(ge=1, le=5000)] = 200
+    seed: Annotated[int, Field(ge=0)] = 1
+
+    @model_validator(mode="after")
+    def _check(self):
+        needs = {
+            "jonswap": {"hs", "tp"},
+            "pierson-moskowitz": {"hs", "tp"},
+            "table": {"file"},
+            "regular": {"height", "period"},
+        }[self.spectrum]
+        keys = ("hs", "tp", "file", "height", "period")
+        given = {k for k in keys if getattr(self, k) is not None}
+        if given != needs:
+            raise ValueError(
+                f"spectrum {self.spectrum!r} takes {sorted(needs)} (got {sorted(given)})"
+            )
+        if self.spectrum == "regular" and self.spreading:
+            raise ValueError("a regular wave has one direction: leave spreading out")
+        return self
+
+
 class Environment(_Model):
     water_density: Positive = 1025.0  # [kg/m^3]
     gravity: Positive = 9.81  # [m/s^2]
     current: Vector3 = (0.0, 0.0, 0.0)  # [m/s], uniform, global frame
     current_profile: CurrentProfile | None = None  # instead of `current`
     seabed: Seabed | None = None  # none: deep water
+    waves: Waves | None = None  # none: calm sea
 
     @model_validator(mode="after")
     def _check(self):
@@ -381,6 +422,33 @@ Tow = Annotated[
 ]
 
 
+class Ship(_Model):
+    """The ship's wave-frequency motion at the tow point (docs/model.md §5.5): displacement
+    RAOs (`raos`, a CSV file) answering [environment.waves], or a measured record
+    (`motion`, a CSV file: columns time, x, y, z of the tow point with `motion_columns =
+    "offsets"`, or time, surge, sway, heave [m], roll, pitch, yaw [deg] of the RAO origin
+    with "ship"). `tow_point` [m]: the tow point from the RAO origin, in the ship axes of
+    `axes` ("z-up": x forward, y port, z up, OrcaFlex's; "z-down": x forward, y starboard,
+    z down). `rao_phase` ("lag" or "lead") and `rao_rotation_units` ("deg" or "rad" per m
+    of wave amplitude) say how the RAO table reads. The motion builds up over `ramp_time`
+    [s] from the steady tow at t = 0."""
+
+    raos: str | None = None
+    motion: str | None = None
+    motion_columns: Literal["offsets", "ship"] = "ship"
+    axes: Literal["z-up", "z-down"] = "z-up"
+    rao_phase: Literal["lag", "lead"] = "lag"
+    rao_rotation_units: Literal["deg", "rad"] = "deg"
+    tow_point: Vector3 = (0.0, 0.0, 0.0)
+    ramp_time: Positive = 30.0
+
+    @model_validator(mode="after")
+    def _check(self):
+        if (self.raos is None) == (self.motion is None):
+            raise ValueError("give raos (answering [environment.waves]) or a motion record")
+        return self
+
+
 class Simulation(_Model):
     duration: Positive = 600.0  # [s]
     dt: Annotated[float, Strict(), Field(gt=0, le=100, allow_inf_nan=False)] = 0.1  # [s]
@@ -392,6 +460,8 @@ class Simulation(_Model):
     max_halvings: Annotated[int, Field(ge=0, le=10)] = 4  # step retries on failure
     # a step is accepted when |residual| <= accept_factor x the Newton tolerance (docs §7.3)
     accept_factor: Annotated[float, Field(ge=1, le=1e6, allow_inf_nan=False)] = 100.0
+    # run statistics (docs/model.md §8.7): a snap load is a tow-point tension above this [N]
+    snap_threshold: Positive | None = None  # default twice the mean tow-point tension
 
 
 class Scenario(_Model):
@@ -401,11 +471,20 @@ class Scenario(_Model):
     cable: Cable
     body: Body
     tow: Tow
+    ship: Ship | None = None  # none: the tow point follows the track exactly
     simulation: Simulation = Simulation()
     source: str = Field(default="", exclude=True)  # directory of the file it came from
 
     @model_validator(mode="after")
     def _check(self):
+        sea, ship = self.environment.waves, self.ship
+        if sea is not None and (ship is None or ship.raos is None):
+            raise ValueError(
+                "environment.waves: the ship's response is missing: give [ship] raos (a "
+                "displacement RAO table)"
+            )
+        if ship is not None and ship.raos is not None and sea is None:
+            raise ValueError("ship.raos: no [environment.waves] for the RAOs to answer")
         bed = self.environment.seabed
         top = self.tow.position[2] if self.tow.type == "fixed" else 0.0
         if bed is not None and bed.shallowest <= top:

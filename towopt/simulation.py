@@ -43,7 +43,7 @@ from .steady import MAX_ITERATIONS as STEADY_MAX_ITERATIONS
 from .steady import TOLERANCE as STEADY_TOLERANCE
 from .steady import YAW_ANCHOR, SteadySolver, solve_steady
 from .system import RIGID_LINK_STIFFNESS, SX_SOLVER_ELEMENTS, System
-from .towpath import TowPath, build_tow_path
+from .towpath import TowPath, scenario_tow_path
 
 AUTO_COMPILE_STEPS = 5000
 AUTO_COMPILE_ELEMENTS = 2000
@@ -227,7 +227,9 @@ class Simulator:
                     wall = max(wallclock.perf_counter() - start, 1e-9)
                     bar.update(m * dt)
                     done = times[-1] - t0
-                    bar.set_postfix_str(f"wall {wall:.1f} s, {done / wall:.0f}x real time")
+                    bar.set_postfix_str(
+                        f"wall {wall:.1f} s, {done / wall:.0f}x real time", refresh=False
+                    )
         except _StepFailure as fail:
             status = fail.status
             message = fail.reason
@@ -284,6 +286,9 @@ class Simulator:
             when=times,
             **ends,
         )
+        motion = self.tow_path.ship_motion
+        if motion is not None:
+            warnings += list(motion.warnings)
         info = {
             "warnings": warnings,
             "sections": [load.to_dict() for load in loads],
@@ -303,9 +308,15 @@ class Simulator:
             "newton_tolerance": self.tolerance,
             **(attrs or {}),
         }
-        return SimulationResult(
+        result = SimulationResult(
             time=times, q=q, v=v, a=a, status=status, message=message, attrs=info, **derived
         )
+        start = motion.ramp_time if motion is not None else float(times[0])
+        if np.count_nonzero(times >= start) >= 2:
+            info["statistics_start"] = start
+            snap = sc.simulation.snap_threshold
+            info["statistics"] = result.statistics(start, snap)
+        return result
 
 
 def resume(
@@ -502,7 +513,7 @@ def simulate(
     settings = sc.simulation
     duration = settings.duration if duration is None else duration
     dt = settings.dt if dt is None else dt
-    tow_path = tow_path or build_tow_path(sc.tow, Path(sc.source or "."))
+    tow_path = tow_path or scenario_tow_path(sc)
     n_steps = check_run(tow_path, duration, dt, t0)  # before anything is built or compiled
     backend = "compiled" if backend == "c" else backend
     if backend == "auto":

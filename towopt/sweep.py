@@ -84,12 +84,12 @@ class SimulationOutputs(BaseModel):
     def _check(self):
         for spec in self.outputs:
             parts = spec.split(":")
-            ok = (len(parts) == 2 and parts[0] in ("max", "min", "final")) or (
+            ok = (len(parts) == 2 and parts[0] in ("max", "min", "final", "mean", "std")) or (
                 len(parts) == 3 and parts[0] == "at" and _is_float(parts[1])
             )
             if not ok or parts[-1] not in SIM_VARIABLES:
                 raise ValueError(
-                    f"output {spec!r}: use max:|min:|final:|at:T: followed by one "
+                    f"output {spec!r}: use max:|min:|final:|mean:|std:|at:T: followed by one "
                     f"of {', '.join(SIM_VARIABLES)}"
                 )
         return self
@@ -239,7 +239,7 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
     from .integrators import integrator_from
     from .simulation import simulate
     from .steady import solve_steady, solve_steady_turn
-    from .towpath import build_tow_path, start_position, start_velocity
+    from .towpath import scenario_tow_path, start_position, start_velocity
 
     try:
         turn = {**turn, "radius": changes.pop("turn.radius", turn["radius"])}
@@ -293,7 +293,7 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
         initial = (res.q, system.translation_velocity(res.velocity))
         run = simulate(
             system,
-            build_tow_path(sc.tow, Path(base_dir)),
+            scenario_tow_path(sc),
             duration=sim["duration"] or settings.duration,
             dt=sim["dt"] or settings.dt,
             integrator=integrator_from(settings),
@@ -321,6 +321,9 @@ def _summary(run, spec):
         return float(np.min(series))
     if parts[0] == "final":
         return float(series[-1])
+    if parts[0] in ("mean", "std"):  # over the run after the wave build-up
+        after = run.time >= run.attrs.get("statistics_start", run.time[0])
+        return float(getattr(np, parts[0])(np.asarray(series)[after]))
     at = float(parts[1])
     if not run.time[0] <= at <= run.time[-1]:
         raise InputError(

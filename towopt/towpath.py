@@ -17,8 +17,21 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from . import waves
 from .errors import InputError, ScenarioError
 from .frames import KNOT
+
+
+@dataclass(frozen=True)
+class ShipMotion:
+    """The wave-frequency part of a tow path (docs/model.md §5.5): the wave components (None
+    for a measured record), the tow point's complex response per unit amplitude [3, n, ship
+    axes], the build-up time [s] and the findings worth a warning."""
+
+    components: "waves.Components | None"
+    response: np.ndarray | None
+    ramp_time: float
+    warnings: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -42,6 +55,7 @@ class TowPath:
         self.function = function
         self.description = description
         self.end_time = end_time
+        self.ship_motion: ShipMotion | None = None  # the wave-frequency part, if any
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(position [m], velocity [m/s], acceleration [m/s^2]) at time t [s]."""
@@ -215,16 +229,20 @@ def track_path(data: np.ndarray) -> TowPath:
     are refused, never extrapolated."""
     t = ca.SX.sym("t")
     times = data[:, 0] - data[0, 0]
-    splines = [
-        ca.interpolant(
-            f"track_{c}", "bspline", [times.tolist()], data[:, i + 1].tolist(), {"degree": [5]}
-        )
-        for i, c in enumerate("xyz")
-    ]
-    x = ca.vertcat(*(s(t) for s in splines))
+    x = quintic_spline(times, data[:, 1:], "track")(t)
     path = _from_position(x, t, "tow_path", f"recorded track of {len(data)} points")
     path.end_time = float(times[-1])
     return path
+
+
+def quintic_spline(times, values, name: str):
+    """t -> the columns of values [n, m] at t, each a quintic B-spline through the samples
+    at `times` [s] (so its first four derivatives are continuous)."""
+    splines = [
+        ca.interpolant(f"{name}_{i}", "bspline", [list(times)], list(col), {"degree": [5]})
+        for i, col in enumerate(np.asarray(values, float).T)
+    ]
+    return lambda t: ca.vertcat(*(s(t) for s in splines))
 
 
 def sampled_path(times, states) -> TowPath:
@@ -295,3 +313,100 @@ def start_velocity(scenario) -> np.ndarray:
         return build_tow_path(tow, Path(scenario.source or ".")).state(0.0)[1]
     u, psi = tow.speed_knots * KNOT, math.radians(tow.heading_deg)
     return np.array([u * math.cos(psi), u * math.sin(psi), 0.0])
+
+
+def _ramp(x):
+    """The C2 smoothstep 6x^5 - 15x^4 + 10x^3 on [0, 1], 0 before and 1 after."""
+    return ca.if_else(x <= 0, 0, ca.if_else(x >= 1, 1, x**3 * (10 - 15 * x + 6 * x**2)))
+
+
+def with_ship_motion(path: TowPath, displacement, motion: ShipMotion, end_time=None) -> TowPath:
+    """The path plus the ship's wave-frequency motion: displacement(t, track_x) [3, global]
+    is a CasADi expression, built up over motion.ramp_time by the C2 smoothstep so that the
+    path's position, velocity and acceleration at t = 0 are the track's own."""
+    t = ca.SX.sym("t")
+    track_x = path.function(t)[0]
+    x = track_x + _ramp(t / motion.ramp_time) * displacement(t, track_x)
+    ends = [e for e in (path.end_time, end_time) if e is not None]
+    what = "measured motion" if motion.components is None else "waves"
+    out = _from_position(x, t, "tow_path", f"{path.description}, with the ship's {what}")
+    out.end_time = min(ends) if ends else None
+    out.ship_motion = motion
+    return out
+
+
+def ship_heading(scenario) -> float:
+    """The ship's heading at t = 0 [rad, from X towards Y]: its course (a fixed tow: X)."""
+    v = start_velocity(scenario)
+    if scenario.tow.type in ("fixed", "track") and math.hypot(v[0], v[1]) < 1e-9:
+        return 0.0
+    if scenario.tow.type in ("fixed", "track"):
+        return math.atan2(v[1], v[0])
+    return math.radians(scenario.tow.heading_deg)
+
+
+def scenario_tow_path(scenario) -> TowPath:
+    """The tow path of a scenario: its [tow] track, plus the ship's wave-frequency motion
+    when [environment.waves] or a [ship] motion record is given (docs/model.md §5.5)."""
+    base = Path(scenario.source or ".")
+    path = build_tow_path(scenario.tow, base)
+    ship, sea = scenario.ship, scenario.environment.waves
+    if ship is None or (sea is None and ship.motion is None):
+        return path
+    heading = ship_heading(scenario)
+    signs = waves.Z_UP_SIGNS[:3] if ship.axes == "z-up" else np.ones(3)
+    lever = np.asarray(ship.tow_point, float) * signs  # towopt ship axes
+    notes = []
+    if scenario.tow.type in ("turn", "uturn", "legs", "track"):
+        notes.append(
+            "the ship's wave motion is computed in the axes of its initial heading "
+            f"({math.degrees(heading):.0f} deg) with the RAOs of the initial wave direction: "
+            "not re-evaluated as the ship turns"
+        )
+    if ship.motion is not None:
+        file = base / ship.motion
+        record = waves.read_motion(file, ship.motion_columns, ship.axes, ship.tow_point)
+        times = record[:, 0] - record[0, 0]
+        offsets = quintic_spline(times, record[:, 1:], "motion")
+        c, s = math.cos(heading), math.sin(heading)
+        to_global = ca.DM([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+        def recorded(t, _track_x):
+            return ca.mtimes(to_global, offsets(t))
+
+        motion = ShipMotion(None, None, ship.ramp_time, tuple(notes))
+        return with_ship_motion(path, recorded, motion, end_time=float(times[-1]))
+    assert sea is not None and ship.raos is not None
+    g = scenario.environment.gravity
+    bed = scenario.environment.seabed
+    depth = bed.depth if bed is not None and not isinstance(bed.depth, list) else None
+    comps = waves.components(sea, heading, depth, g, base)
+    table = waves.RaoTable(base / ship.raos, ship.axes, ship.rao_phase, ship.rao_rotation_units)
+    relative = np.degrees(heading - comps.direction)  # back to the table's convention
+    response = waves.tow_point_response(table(comps.omega, relative), lever)
+    notes += _sea_state_notes(sea, table, comps, g)
+    motion = ShipMotion(comps, response, ship.ramp_time, tuple(notes))
+
+    def wave_motion(t, track_x):
+        return waves.motion_expression(comps, response, heading, lever, t, track_x)
+
+    return with_ship_motion(path, wave_motion, motion)
+
+
+def _sea_state_notes(sea, table, comps, g) -> list[str]:
+    notes = []
+    if sea.spectrum in ("jonswap", "pierson-moskowitz"):
+        steepness = sea.hs / (g * sea.tp**2 / (2 * math.pi))
+        if steepness > 1 / 15:
+            notes.append(
+                f"sea state Hs {sea.hs:g} m, Tp {sea.tp:g} s: steepness Hs/L_p = "
+                f"{steepness:.3f} above 1/15, where waves break (DNV-RP-C205)"
+            )
+    outside = (comps.omega < table.omega[0]) | (comps.omega > table.omega[-1])
+    share = float(np.sum(comps.amplitude[outside] ** 2) / max(np.sum(comps.amplitude**2), 1e-300))
+    if share > 0.01:
+        notes.append(
+            f"{100 * share:.1f} % of the wave variance lies outside the RAO table's "
+            f"frequencies {table.omega[0]:.3f}-{table.omega[-1]:.3f} rad/s (end values held)"
+        )
+    return notes
