@@ -148,3 +148,21 @@ def test_host_tow_states_are_interpolated_to_generalized_alphas_evaluation_time(
     assert "TOWOPT_ALPHA_F 0.4" in (out / "towopt_data.h").read_text()  # rho_inf 0.8
     worst, depth = _host_run(build_program(out), tmp_path)
     assert worst < 1e-9 and depth > 100.0
+
+
+def test_generated_program_carries_the_ship_motion_in_waves(tmp_path):
+    # the wave-frequency tow-point motion is part of the tow path, so it is in the generated
+    # step and tow functions: the program and the Python backend give the same run
+    sea = load_scenario("scenarios/examples/sea_state.toml")
+    system = build_system(sea)
+    program = build_program(generate_program(system, tmp_path / "sea"))
+    out = tmp_path / "sea.csv"
+    args = [str(program), "--duration", "60", "--every", "2", "--output", str(out)]
+    run = subprocess.run(args, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    c = _read(out)
+    py = simulate(system, duration=60.0, backend="vm")
+    np.testing.assert_allclose(c["time_s"], py.time, atol=1e-9)
+    np.testing.assert_allclose(c["tension_tow_point_N"], py.tension_tow_point, rtol=1e-8)
+    np.testing.assert_allclose(c["body_depth_m"], py.body_depth, rtol=1e-8)
+    assert np.ptp(c["tension_tow_point_N"][py.time > 30]) > 5e3  # the sea is in it

@@ -81,7 +81,9 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
         ],
     )
     t = ca.SX.sym("t")
-    path = ca.Function("towopt_model_tow", [t], tow_path.function(t))
+    # dense: C writes only structural nonzeros, and a structurally zero component (a tow
+    # point that never sways) would shift the others in the caller's tow[9]
+    path = ca.Function("towopt_model_tow", [t], [ca.densify(e) for e in tow_path.function(t)])
 
     cg = ca.CodeGenerator("towopt_model.c", {"with_header": True})
     for f in (step, step_tow, observe, path):
