@@ -24,7 +24,7 @@ from towopt.waves import (
     sampling_error,
 )
 
-from .conftest import scenario_dict
+from .conftest import run_cli, scenario_dict
 
 DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 
@@ -270,3 +270,17 @@ def test_steep_seas_and_turning_tows_are_flagged(tmp_path):
         sea_scenario(tmp_path, steep, {"raos": raos}, tow)
     ).ship_motion.warnings
     assert any("steepness" in n for n in notes) and any("initial heading" in n for n in notes)
+
+
+def test_the_cli_reports_sea_statistics_and_refuses_a_missing_rao_file(tmp_path):
+    out = tmp_path / "sea.nc"
+    sea = "scenarios/examples/sea_state.toml"
+    done = run_cli("run", sea, "-o", str(out), "--duration", "60", "--backend", "vm", "--quiet")
+    assert done.returncode == 0, done.stderr
+    assert "after t = 30 s: tow-point tension mean" in done.stdout
+    assert "heave std: tow point" in done.stdout
+    text = open(sea).read().replace("survey_ship_raos.csv", "nowhere.csv")
+    (tmp_path / "bad.toml").write_text(text)
+    bad = run_cli("run", str(tmp_path / "bad.toml"), "-o", str(tmp_path / "bad.nc"))
+    assert bad.returncode == 2
+    assert bad.stderr.count("\n") == 1 and "nowhere.csv: no such RAO file" in bad.stderr

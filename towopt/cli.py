@@ -186,8 +186,15 @@ def _cmd_run(args) -> int:
         check_output_file(output, "-o", inputs=[args.scenario], suffixes=NETCDF_SUFFIXES)
     if args.plot:
         check_output_folder(args.plot, "--plot")
-    scenario, system = _built(args.scenario)
+    from .scenario import load_scenario
+    from .system import build_system
+    from .towpath import scenario_tow_path
+
+    scenario = load_scenario(args.scenario)
+    tow_path = scenario_tow_path(scenario)  # its files (track, RAOs, motion) read first
+    system = build_system(scenario)
     common = {
+        "tow_path": tow_path,
         "duration": args.duration,
         "dt": args.dt,
         "backend": args.backend,

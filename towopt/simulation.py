@@ -35,7 +35,7 @@ from .integrators import (
     integrator_from,
     step_function,
 )
-from .loads import plausibility_warnings, section_loads
+from .loads import SLACK_FRACTION, SNAP_FACTOR, plausibility_warnings, section_loads
 from .results import SimulationResult, observe_samples
 from .scenario import Scenario
 from .sea import SEABED_BLEND
@@ -44,6 +44,7 @@ from .steady import TOLERANCE as STEADY_TOLERANCE
 from .steady import YAW_ANCHOR, SteadySolver, solve_steady
 from .system import RIGID_LINK_STIFFNESS, SX_SOLVER_ELEMENTS, System
 from .towpath import TowPath, scenario_tow_path
+from .waves import VARIANCE_KEPT
 
 AUTO_COMPILE_STEPS = 5000
 AUTO_COMPILE_ELEMENTS = 2000
@@ -329,10 +330,11 @@ def resume(
     backend: str = "auto",
     progress: bool = False,
     throw: bool = True,
+    tow_path: TowPath | None = None,
 ) -> SimulationResult:
     """Continue an interrupted run saved in `path` (marked incomplete) from its last sample
     to `duration` [s, default the scenario's], with the same step; writes `output` (default
-    `path`) atomically with every sample, old and new."""
+    `path`) atomically with every sample, old and new. tow_path: default the scenario's."""
     import json
 
     from .results import load_result
@@ -357,6 +359,7 @@ def resume(
     initial = (saved.q[-1], saved.v[-1], saved.a[-1])
     later = simulate(
         system,
+        tow_path,
         duration=remaining,
         dt=dt,
         backend=backend,
@@ -418,6 +421,9 @@ def model_settings(scenario: Scenario) -> dict:
         "sx_codegen_elements": SX_CODEGEN_ELEMENTS,
         "auto_compile_steps": AUTO_COMPILE_STEPS,
         "auto_compile_elements": AUTO_COMPILE_ELEMENTS,
+        "wave_variance_kept": VARIANCE_KEPT,
+        "slack_fraction": SLACK_FRACTION,
+        "snap_factor": SNAP_FACTOR,
     }
 
 
