@@ -313,11 +313,13 @@ def load_result(path: str | Path) -> "xr.Dataset":
         return ds.load()
 
 
-def observe_samples(system, time, q, v, a, tow_path, p) -> dict:
+def observe_samples(system, time, q, v, a, tow_function, p) -> dict:
     """Derived outputs at the samples: nodes, tensions, end forces, body position, attitude,
-    velocity; p [n_p] (None: the system's), or one column per sample [n_p, n] (a schedule)."""
+    velocity; tow_function: t -> (x, v, a) of the tow point (a TowPath's function, or its
+    compiled twin); p [n_p] (None: the system's), or one column per sample [n_p, n] (a
+    schedule)."""
     n = len(time)
-    tow = np.vstack([np.array(w) for w in tow_path.function.map(n)(np.reshape(time, (1, n)))])
+    tow = np.vstack([np.array(w) for w in tow_function.map(n)(np.reshape(time, (1, n)))])
     f = system.observe.map(n)
     p = system.parameters if p is None else p
     obs = {k: np.array(w) for k, w in f(q=q.T, v=v.T, a=a.T, tow=tow, p=p).items()}

@@ -116,9 +116,12 @@ class Simulator:
                 sx=expand_for(system),
             )
             chunk = chunk_function(fast, output_every, self.pitch_index)
-            self.chunk = compiled([chunk], "towopt_chunk")[chunk.name()]
+            # the tow path too: the outputs evaluate it at every sample (waves make it long)
+            built = compiled([chunk, tow_path.function], "towopt_chunk")
+            self.chunk, self.tow_function = built[chunk.name()], built[tow_path.function.name()]
         else:
             self.chunk = chunk_function(self.step, output_every, self.pitch_index)
+            self.tow_function = tow_path.function
 
     def initial_state(self, steady_solver: SteadySolver | None = None):
         """(q, v, a) of the steady straight tow at the path's t = 0 state (`steady_start`)."""
@@ -262,7 +265,7 @@ class Simulator:
     def _result(self, times, states, status, message, dt, wall, stats, attrs, p):
         """The result of the samples; p [n_p] or, under a schedule, [n_p, samples]."""
         q, v, a = (np.array([s[i] for s in states]) for i in range(3))
-        derived = observe_samples(self.system, times, q, v, a, self.tow_path, p)
+        derived = observe_samples(self.system, times, q, v, a, self.tow_function, p)
         warnings = []
         if stats.above_tolerance:
             warnings.append(

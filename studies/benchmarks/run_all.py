@@ -1,6 +1,6 @@
 """The benchmark suite, one command: python studies/benchmarks/run_all.py [--quick]
 
-Runs the start-up (import, CLI), steady, simulation (Python VM and compiled backends, scaling 12 -> 1000 elements),
+Runs the start-up (import, CLI), steady, sea (sheared current, 3-hour irregular sea), simulation (Python VM and compiled backends, scaling 12 -> 1000 elements),
 sweep and optimal-control benchmarks and, when MoorDyn is installed (`pip install -e
 ".[peers]"`), the equal-accuracy comparison with it, all in this one run on this machine,
 and writes studies/benchmarks/RESULTS.md from their tables.
@@ -38,6 +38,8 @@ def main():
     parts.append((HERE / "import.md").read_text())
     _load(HERE / "bench_steady.py").main()
     parts.append((HERE / "steady.md").read_text())
+    _load(HERE / "bench_sea.py").main()
+    parts.append((HERE / "sea.md").read_text())
     sys.argv = [sys.argv[0]] + (["--quick"] if quick else [])
     _load(HERE / "bench_simulate.py").main()
     parts.append((HERE / "simulate.md").read_text())

@@ -81,7 +81,9 @@ def main():
         dz = np.abs(sim.body_depth - res.body_depth).max()
         # body tension along the optimizer's trajectory, from the same observation function
         path = sampled_path(res.time, tow_states(res))
-        obs = observe_samples(system, res.time, res.q, res.v, res.a, path, system.parameters)
+        obs = observe_samples(
+            system, res.time, res.q, res.v, res.a, path.function, system.parameters
+        )
         dT = np.abs(sim.tension_body - np.linalg.norm(obs["body_force"], axis=-1)).max()
         lines.append(
             f"| {label} | {problem.intervals} | {res.n_variables} | {res.n_constraints} |"
