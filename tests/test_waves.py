@@ -7,6 +7,7 @@ encounter frequency), measured motion records, run statistics, and bad input.
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -284,3 +285,21 @@ def test_the_cli_reports_sea_statistics_and_refuses_a_missing_rao_file(tmp_path)
     bad = run_cli("run", str(tmp_path / "bad.toml"), "-o", str(tmp_path / "bad.nc"))
     assert bad.returncode == 2
     assert bad.stderr.count("\n") == 1 and "nowhere.csv: no such RAO file" in bad.stderr
+
+
+def test_a_sweep_over_the_wave_height_reports_statistics_that_grow_with_it(tmp_path):
+    # linear in the sea: the tow point's motion scales with Hs, and with it the tension's
+    # and the body's fluctuation (not exactly linear: drag is quadratic, so only the order)
+    sweep = tmp_path / "hs.toml"
+    sweep.write_text(
+        f'scenario = "{Path("scenarios/examples/sea_state.toml").resolve()}"\n'
+        'compute = "simulation"\n[parameters]\n"environment.waves.hs" = [1.0, 3.0]\n'
+        '[simulation]\nduration = 90.0\noutputs = ["std:tension_tow_point", "std:body_depth"]\n'
+    )
+    done = run_cli("sweep", str(sweep), "-o", str(tmp_path / "hs.nc"), "--quiet")
+    assert done.returncode == 0, done.stderr
+    import xarray as xr
+
+    with xr.open_dataset(tmp_path / "hs.nc") as ds:
+        tension, heave = ds["std:tension_tow_point"].values, ds["std:body_depth"].values
+    assert tension[1] > 2 * tension[0] > 0 and heave[1] > 2 * heave[0] > 0
