@@ -9,7 +9,6 @@ centripetal step U^2/R where a straight run meets an arc. A recorded `track` (CS
 X, Y[, Z]) is fitted with a quintic B-spline, so x, v, a are continuous.
 """
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -183,13 +182,7 @@ def fixed_path(position) -> TowPath:
 def read_track(path: Path) -> np.ndarray:
     """A recorded track: CSV with columns time [s], x [m], y [m] and optionally z [m]
     (a header row is allowed). Returns [n, 4] with z = 0 when absent."""
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such track file") from None
-    except UnicodeDecodeError:
-        raise ScenarioError(f"{path}: track file is not UTF-8 text") from None
-    rows = [r for r in csv.reader(text.splitlines()) if r and any(c.strip() for c in r)]
+    rows = waves.csv_rows(path, "track")
     if rows and not _is_number(rows[0][0]):
         rows = rows[1:]
     data = []

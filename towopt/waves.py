@@ -68,9 +68,9 @@ def pierson_moskowitz(omega, hs: float, tp: float) -> np.ndarray:
     return jonswap(omega, hs, tp, 1.0)
 
 
-def read_csv_table(path: Path, what: str) -> tuple[list[str], np.ndarray]:
-    """A CSV file of numbers with one header row, lines starting with '#' skipped:
-    (column names, rows [n, columns]). Errors name the file, the row and the rule."""
+def csv_rows(path: Path, what: str) -> list[list[str]]:
+    """The non-blank rows of a UTF-8 CSV file, lines starting with '#' skipped; a missing
+    or unreadable file is a ScenarioError naming the file and what it was for."""
     try:
         text = path.read_bytes().decode("utf-8")
     except FileNotFoundError:
@@ -78,7 +78,13 @@ def read_csv_table(path: Path, what: str) -> tuple[list[str], np.ndarray]:
     except UnicodeDecodeError:
         raise ScenarioError(f"{path}: {what} file is not UTF-8 text") from None
     lines = [line for line in text.splitlines() if not line.lstrip().startswith("#")]
-    rows = [r for r in csv.reader(lines) if r and any(c.strip() for c in r)]
+    return [r for r in csv.reader(lines) if r and any(c.strip() for c in r)]
+
+
+def read_csv_table(path: Path, what: str) -> tuple[list[str], np.ndarray]:
+    """A CSV file of numbers with one header row, lines starting with '#' skipped:
+    (column names, rows [n, columns]). Errors name the file, the row and the rule."""
+    rows = csv_rows(path, what)
     if not rows:
         raise ScenarioError(f"{path}: the {what} file is empty")
     header = [c.strip() for c in rows[0]]
