@@ -85,6 +85,17 @@ def _spectra_figure(ds, title: str, note: str):
     return fig
 
 
+def _seabed_under(ds, x):
+    """The scenario's seabed depth [m] at global X positions x (a table's rows joined
+    linearly: the drawing, not the model's C1 curve), or None without a seabed."""
+    bed = json.loads(ds.attrs.get("scenario", "{}")).get("environment", {}).get("seabed")
+    if not bed:
+        return None
+    if isinstance(bed["depth"], list):
+        return np.interp(x, bed["x"], bed["depth"])
+    return np.full(np.shape(x), float(bed["depth"]))
+
+
 def _dataset(run):
     return run.to_dataset() if hasattr(run, "to_dataset") else run
 
@@ -116,7 +127,11 @@ def plot_run(run, folder: str | Path) -> list[Path]:
     paths.append(_save(fig, folder / "plan_view.png"))
 
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    axes[0].plot(t, ds["body_depth"].values)
+    axes[0].plot(t, ds["body_depth"].values, label="body")
+    bed = _seabed_under(ds, body[:, 0])
+    if bed is not None:
+        axes[0].plot(t, bed, color="0.4", ls="--", label="seabed under the body")
+        axes[0].legend()
     axes[0].set_ylabel("body depth [m]")
     axes[0].invert_yaxis()
     euler = ds["body_euler"].values
@@ -153,14 +168,20 @@ def plot_run(run, folder: str | Path) -> list[Path]:
     for i in np.linspace(0, len(t) - 1, min(6, len(t))).astype(int):
         rel = nodes[i] - nodes[i, 0]
         ax.plot(np.hypot(rel[:, 0], rel[:, 1]), rel[:, 2], ".-", label=f"t = {t[i]:.0f} s")
+    bed = _seabed_under(ds, nodes[-1, :, 0])
+    if bed is not None and np.ptp(bed) == 0:
+        ax.axhline(bed[0] - nodes[-1, 0, 2], color="k", ls="--", label="seabed")
+    elif bed is not None:  # a bathymetry profile, under the last snapshot's nodes
+        rel = nodes[-1] - nodes[-1, 0]
+        ax.plot(np.hypot(rel[:, 0], rel[:, 1]), bed - nodes[-1, 0, 2], "k--", label="seabed")
     ax.set_xlabel("horizontal distance from the tow point [m]")
     ax.set_ylabel("depth [m]")
     ax.invert_yaxis()
     ax.grid(True, alpha=0.3)
     ax.legend()
-    ax.set_title("cable shape snapshots")
+    ax.set_title(f"cable shape snapshots {title}{note}")
     paths.append(_save(fig, folder / "cable_snapshots.png"))
-    if "statistics_start" in ds.attrs and "ship" in json.loads(ds.attrs.get("scenario", "{}")):
+    if "statistics_start" in ds.attrs and json.loads(ds.attrs.get("scenario", "{}")).get("ship"):
         paths.append(_save(_spectra_figure(ds, title, note), folder / "spectra.png"))
     return paths
 
