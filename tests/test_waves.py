@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from towopt import build_system, parse_scenario, simulate
+from towopt import build_system, load_scenario, parse_scenario, simulate
 from towopt.errors import ScenarioError
 from towopt.loads import tension_statistics
 from towopt.towpath import scenario_tow_path
@@ -303,3 +303,11 @@ def test_a_sweep_over_the_wave_height_reports_statistics_that_grow_with_it(tmp_p
     with xr.open_dataset(tmp_path / "hs.nc") as ds:
         tension, heave = ds["std:tension_tow_point"].values, ds["std:body_depth"].values
     assert tension[1] > 2 * tension[0] > 0 and heave[1] > 2 * heave[0] > 0
+
+
+def test_optimal_control_says_it_plans_in_the_calm_sea():
+    from towopt.ocp import calm_sea_warnings
+
+    sea = load_scenario("scenarios/examples/sea_state.toml")
+    assert "calm mean sea" in calm_sea_warnings(sea)[0]
+    assert calm_sea_warnings(parse_scenario(scenario_dict())) == []

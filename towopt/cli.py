@@ -372,6 +372,7 @@ def _cmd_optimize(args) -> int:
         "body_depth": res.body_depth.tolist(),
         "tension_tow_point": res.tension_tow_point.tolist(),
         "cable_length": res.cable_length.tolist(),
+        "warnings": res.warnings,
     }
     if args.json:
         print(json.dumps(summary, allow_nan=False))
@@ -381,6 +382,7 @@ def _cmd_optimize(args) -> int:
             f"({res.iterations} IPOPT iterations, {res.wall_time:.1f} s, {res.n_variables} "
             f"variables); re-simulated body depth within {dz:.2e} m"
         )
+    _warn(res.warnings, False)
     return 0
 
 

@@ -345,6 +345,7 @@ class OCPResult(Solved):
     wall_time: float  # [s], IPOPT alone
     n_variables: int
     n_constraints: int
+    warnings: list[str] = field(default_factory=list)
 
 
 class ProblemFile(BaseModel):
@@ -553,7 +554,18 @@ def optimize(
         wall_time=wall,
         n_variables=x.size,
         n_constraints=len(nlp.lbg),
+        warnings=calm_sea_warnings(system.scenario),
     ).returned(throw)
+
+
+def calm_sea_warnings(scenario) -> list[str]:
+    """The optimal-control problem plans the mean manoeuvre: no ship motion in waves."""
+    if scenario.ship is None:
+        return []
+    return [
+        "optimal control plans in the calm mean sea: the scenario's ship motion in waves "
+        "([environment.waves], [ship]) is not in the problem (docs/model.md §10.3)"
+    ]
 
 
 def _warm_start(system, problem, steady: SteadyResult, U0, p):
