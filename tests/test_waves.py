@@ -311,3 +311,60 @@ def test_optimal_control_says_it_plans_in_the_calm_sea():
     sea = load_scenario("scenarios/examples/sea_state.toml")
     assert "calm mean sea" in calm_sea_warnings(sea)[0]
     assert calm_sea_warnings(parse_scenario(scenario_dict())) == []
+
+
+def test_the_linear_frequency_response_matches_a_small_regular_wave_run(tmp_path):
+    # A small regular head sea through a heave RAO of 1 moves the tow point by a = 0.1 m at
+    # the encounter frequency w_e = w + w^2 U / g. The run's body heave and tow-point tension
+    # at w_e (least squares over the last 200 s, after a 60 s build-up) equal the linear
+    # frequency response times the tow point's amplitude, within the linearization's error:
+    # the drag is linearized about the tow speed U, and the first neglected term is of
+    # relative order eps = w_e a / U (0.03 here), the tolerance. The integrator's error,
+    # (w_e dt)^2 / 12 = 2e-3, is inside it.
+    from towopt.linear import frequency_response
+
+    raos = rao_csv(tmp_path / "raos.csv", heave=(1.0, 0.0))
+    T, a, knots = 6.0, 0.1, 10.0
+    sc = sea_scenario(
+        tmp_path,
+        {"spectrum": "regular", "height": 2 * a, "period": T},
+        {"raos": raos, "ramp_time": 60.0},
+        {"type": "straight", "speed_knots": knots},
+    )
+    system = build_system(sc)
+    w, U = 2 * np.pi / T, knots * 0.514444
+    we = w + w**2 / 9.81 * U
+    eps = we * a / U
+    assert (we * 0.1) ** 2 / 12 < eps / 10
+    run = simulate(system, duration=400.0, dt=0.1, output_every=1, backend="vm")
+    keep = run.time > 200.0
+    basis = np.column_stack(
+        [np.ones(keep.sum()), np.cos(we * run.time[keep]), np.sin(we * run.time[keep])]
+    )
+
+    def phasor(y):
+        c = np.linalg.lstsq(basis, y[keep], rcond=None)[0]
+        return c[1] - 1j * c[2]
+
+    top = phasor(run.tow_point[:, 2])
+    assert abs(top) == pytest.approx(a, rel=1e-6)
+    fr = frequency_response(system, [we])
+    for measured, linear in (
+        (phasor(run.body_depth), fr.body_heave[0, 2]),
+        (phasor(run.tension_tow_point), fr.tension[0, 2]),
+    ):
+        assert abs(measured / top - linear) <= eps * abs(linear)
+
+
+def test_a_slow_vertical_motion_carries_the_whole_tow_with_it():
+    # without a seabed nothing in the model depends on absolute depth (uniform current,
+    # gravity and buoyancy): a quasi-static vertical tow-point displacement translates the
+    # whole system, so the body heave transfer tends to 1 and the tension's to 0 as w -> 0;
+    # the drag makes it lag by w tau, tau ~ 60 s here (the tow's slowest relaxation)
+    from towopt.linear import frequency_response
+
+    fr = frequency_response(build_system(parse_scenario(scenario_dict())), [1e-6, 1e-5])
+    np.testing.assert_allclose(fr.body_heave[:, 2], 1.0, atol=1e-3)
+    lag = -fr.body_heave[:, 2].imag / fr.omega
+    assert lag[0] == pytest.approx(lag[1], rel=1e-2) and 10 < lag[0] < 1000
+    assert np.all(np.abs(fr.tension[:, 2]) < 1e-3 * 46987)

@@ -33,6 +33,10 @@ _HOMES = {
     "DesignResult": "sizing",
     "linearize": "linear",
     "LinearModel": "linear",
+    "frequency_response": "linear",
+    "sea_state_response": "linear",
+    "FrequencyResponse": "linear",
+    "scenario_tow_path": "towpath",
     "calibrate": "calibration",
     "Observation": "calibration",
     "CalibrationResult": "calibration",
@@ -103,7 +107,13 @@ if TYPE_CHECKING:  # the same names, for type checkers and editors
     )
     from .frames import KNOT
     from .integrators import GeneralizedAlpha, Newmark
-    from .linear import LinearModel, linearize
+    from .linear import (
+        FrequencyResponse,
+        LinearModel,
+        frequency_response,
+        linearize,
+        sea_state_response,
+    )
     from .ocp import (
         Corridor,
         DepthChange,
@@ -124,4 +134,4 @@ if TYPE_CHECKING:  # the same names, for type checkers and editors
     from .steady import SteadyResult, SteadySolver, solve_steady, solve_steady_turn
     from .sweep import load_sweep, run_sweep
     from .system import Layout, System, build_system, structure_key
-    from .towpath import TowPath, build_tow_path
+    from .towpath import TowPath, build_tow_path, scenario_tow_path

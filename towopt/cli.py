@@ -111,13 +111,30 @@ def _cmd_steady(args) -> int:
         res = solve_steady_turn(system, args.turn_radius, args.turn, velocity, throw=False)
     else:
         res = solve_steady(system, velocity, throw=False)
+    sea = None
+    if res.ok and args.turn_radius is None and scenario.environment.waves is not None:
+        from .linear import sea_state_response
+        from .towpath import scenario_tow_path
+
+        motion = scenario_tow_path(scenario).ship_motion
+        sea = sea_state_response(system, motion, res.velocity)
+        sea.pop("response")
     if args.json:
         from .simulation import model_settings
 
         data = res.to_dict() | {"model_settings": model_settings(scenario)}
+        if sea is not None:
+            data["sea_state_linear"] = sea
         print(json.dumps(data, allow_nan=False))
     elif res.ok:
         print(_steady_table(res, scenario))
+        if sea is not None:
+            print(
+                "  in the sea state (linear, frequency domain; `towopt run` for the full "
+                f"response): std of tow-point heave {sea['tow_point_heave_std']:.3f} m, body "
+                f"heave {sea['body_heave_std']:.3f} m, tow-point tension "
+                f"{sea['tension_std']:.0f} N"
+            )
     res.raise_if_failed()
     _warn(res.warnings, args.strict)
     if args.plot:

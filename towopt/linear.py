@@ -90,3 +90,106 @@ def linearize(system: System, velocity=None, *, p: np.ndarray | None = None) -> 
     B[2 * n, 1] = 1.0
     names = [f"q[{i}]" for i in range(n)] + [f"qdot[{i}]" for i in range(n)] + ["ship_heading"]
     return LinearModel(A, B, names, z_eq, u_eq, steady, f)
+
+
+@dataclass
+class FrequencyResponse:
+    """The linear response of the steady tow to a harmonic motion of the tow point
+    (docs/model.md §10.2): per unit tow-point displacement along global X, Y, Z (complex
+    amplitudes, response = Re(H X e^{i w t})) at the frequencies `omega` [rad/s], of the
+    body's depth [m/m] and of the tow-point tension |tow_point_force| [N/m]."""
+
+    omega: np.ndarray  # [n] rad/s
+    body_heave: np.ndarray  # [n, 3] complex, m/m
+    tension: np.ndarray  # [n, 3] complex, N/m
+    steady: SteadyResult
+
+    def variance(self, omega, displacement) -> tuple[float, float]:
+        """(body-heave variance [m^2], tension variance [N^2]) of a sum of harmonics of the
+        tow point: Re(displacement_i e^{i omega_i t}), displacement [n, 3] complex [m], by
+        superposition (each frequency interpolated linearly on this response's grid)."""
+        w = np.abs(np.asarray(omega, float))
+        d = np.asarray(displacement, complex)
+        d = np.where((np.asarray(omega) < 0)[:, None], np.conj(d), d)  # cos is even
+
+        def at(h):
+            return np.column_stack(
+                [
+                    np.interp(w, self.omega, h[:, j].real)
+                    + 1j * np.interp(w, self.omega, h[:, j].imag)
+                    for j in range(3)
+                ]
+            )
+
+        heave = np.sum(at(self.body_heave) * d, axis=1)
+        tension = np.sum(at(self.tension) * d, axis=1)
+        return float(np.sum(np.abs(heave) ** 2) / 2), float(np.sum(np.abs(tension) ** 2) / 2)
+
+
+def frequency_response(
+    system: System, omega, velocity=None, *, p: np.ndarray | None = None
+) -> FrequencyResponse:
+    """The steady straight tow's linear response to a harmonic tow-point displacement
+    (docs/model.md §10.2): R(q, v, a, tow) linearized about the steady state (the cable
+    translating rigidly with the tow point, which R does not see: the current varies with
+    depth at most), (K + i w C - w^2 M) Q = -(K_t + i w C_t - w^2 M_t) X, with K, C, M the
+    Jacobians of R in q, v, a and K_t, C_t, M_t those in the tow point's position, velocity
+    and acceleration; outputs through the Jacobians of `System.observe`. Drag is linearized
+    about the steady flow: valid for motions small against the tow's own speed."""
+    steady = solve_steady(system, velocity, p=p)
+    p = system.parameters if p is None else np.asarray(p, float)
+    n = system.nq
+    q, v, a = (ca.MX.sym(s, n) for s in "qva")
+    tow, P = ca.MX.sym("tow", 9), ca.MX.sym("p", p.size)
+    R = system.residual(q, v, a, tow, P)
+    obs = system.observe(q=q, v=v, a=a, tow=tow, p=P)
+    depth = obs["body_position"][2]
+    tension = ca.norm_2(obs["tow_point_force"])
+    parts = ca.Function(
+        "frequency_parts",
+        [q, v, a, tow, P],
+        [ca.jacobian(e, x) for e in (R, depth, tension) for x in (q, v, a, tow)],
+    )
+    v_s = system.translation_velocity(steady.velocity)
+    tow_s = np.concatenate([steady.tow_point, steady.velocity, np.zeros(3)])
+    J = [np.array(m) for m in parts(steady.q, v_s, np.zeros(n), tow_s, p)]
+    omega = np.atleast_1d(np.asarray(omega, float))
+    heave, pull = np.zeros((len(omega), 3), complex), np.zeros((len(omega), 3), complex)
+    for i, w in enumerate(omega):
+        s = np.array([1.0, 1j * w, -(w**2)])  # d/dt of a harmonic: position, rate, acceleration
+
+        def state(Jq, Jv, Ja, s=s):
+            return s[0] * Jq + s[1] * Jv + s[2] * Ja
+
+        def tow_part(Jt, s=s):
+            return s[0] * Jt[:, :3] + s[1] * Jt[:, 3:6] + s[2] * Jt[:, 6:9]
+
+        Q = -np.linalg.solve(state(*J[0:3]), tow_part(J[3]))  # [n, 3]
+        heave[i] = state(*J[4:7]) @ Q + tow_part(J[7])
+        pull[i] = state(*J[8:11]) @ Q + tow_part(J[11])
+    return FrequencyResponse(
+        omega, heave.reshape(len(omega), 3), pull.reshape(len(omega), 3), steady
+    )
+
+
+def sea_state_response(system: System, motion, velocity=None, *, p=None, points: int = 400) -> dict:
+    """Linear (frequency-domain) statistics of the steady straight tow in the scenario's
+    waves (docs/model.md §10.2): the standard deviations of the tow point's heave [m], the
+    body's depth [m] and the tow-point tension [N], superposing the response to each wave
+    component at its encounter frequency (`ShipMotion.harmonics`) on a grid of `points`
+    frequencies. A screening estimate: exact for small motions, while the time domain keeps
+    the drag's nonlinearity, slack and snap. velocity [m/s]: default the scenario's."""
+    steady = solve_steady(system, velocity, p=p)
+    omega, displacement = motion.harmonics(steady.velocity)
+    top = float(np.sqrt(np.sum(np.abs(displacement[:, 2]) ** 2) / 2))
+    w = np.abs(omega)
+    grid = np.linspace(max(w.min() * 0.9, 1e-3), w.max() * 1.1, points)
+    response = frequency_response(system, grid, steady.velocity, p=p)
+    heave, tension = response.variance(omega, displacement)
+    return {
+        "tow_point_heave_std": top,
+        "body_heave_std": float(np.sqrt(heave)),
+        "tension_std": float(np.sqrt(tension)),
+        "heave_ratio": float(np.sqrt(heave)) / top if top > 0 else None,
+        "response": response,
+    }

@@ -31,6 +31,20 @@ class ShipMotion:
     response: np.ndarray | None
     ramp_time: float
     warnings: tuple[str, ...]
+    heading: float = 0.0  # [rad] of the ship's axes
+
+    def harmonics(self, velocity) -> tuple[np.ndarray, np.ndarray]:
+        """(encounter frequencies [n, rad/s], complex tow-point displacements [n, 3, m,
+        global]) of the wave motion met on a straight course at `velocity` [m/s]: each
+        component's phase at the moving RAO origin advances at omega - k n.V (docs/model.md
+        §5.5); the displacements' phases are left out (they do not change a variance)."""
+        comps = self.components
+        assert comps is not None and self.response is not None
+        c, s = math.cos(self.heading), math.sin(self.heading)
+        to_global = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        n = np.column_stack([np.cos(comps.direction), np.sin(comps.direction)])
+        omega = comps.omega - comps.wavenumber * (n @ np.asarray(velocity, float)[:2])
+        return omega, (to_global @ (self.response * comps.amplitude)).T
 
 
 @dataclass(frozen=True)
@@ -367,7 +381,7 @@ def scenario_tow_path(scenario) -> TowPath:
         def recorded(t, _track_x):
             return ca.mtimes(to_global, offsets(t))
 
-        motion = ShipMotion(None, None, ship.ramp_time, tuple(notes))
+        motion = ShipMotion(None, None, ship.ramp_time, tuple(notes), heading)
         return with_ship_motion(path, recorded, motion, end_time=float(times[-1]))
     assert sea is not None and ship.raos is not None
     g = scenario.environment.gravity
@@ -378,7 +392,7 @@ def scenario_tow_path(scenario) -> TowPath:
     relative = np.degrees(heading - comps.direction)  # back to the table's convention
     response = waves.tow_point_response(table(comps.omega, relative), lever)
     notes += _sea_state_notes(sea, table, comps, g)
-    motion = ShipMotion(comps, response, ship.ramp_time, tuple(notes))
+    motion = ShipMotion(comps, response, ship.ramp_time, tuple(notes), heading)
 
     def wave_motion(t, track_x):
         return waves.motion_expression(comps, response, heading, lever, t, track_x)
