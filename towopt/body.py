@@ -29,7 +29,10 @@ RIGID_PARAMETERS = (
     + ("reference_area", "reference_length")
     + COEFFICIENTS
 )
-POINT_PARAMETERS = ("mass", "volume", "drag_area", "added_mass")
+POINT_PARAMETERS = ("mass", "volume", "drag_area", "added_mass", "lift_area")
+"""A point mass's numbers (docs/model.md §3.6, §4.1): mass [kg], displaced volume [m^3],
+drag area Cd A [m^2], added mass [kg], and lift area CL A [m^2] of a depressor's downforce
+(negative: upward)."""
 PITCH_LIMIT = math.radians(85.0)
 """The Euler-angle body is singular at |pitch| = 90 deg: runs stop, and the optimal control
 bounds roll and pitch, before this."""
@@ -140,10 +143,13 @@ def rigid_body_function(
 def point_body_function(
     current: CurrentProfile | None = None, seabed: Seabed | None = None
 ) -> ca.Function:
-    """Point-mass body at the cable end: residual [3, N] from (x, v, a, pb, env).
+    """A point mass (the body at the cable's end, or an attachment in the line): residual
+    [3, N] from (x, v, a, pb, env) (docs/model.md §3.6).
 
-    m a + ma (a - 0) - (m - rho V) g ez + 1/2 rho CdA |v - Vc| (v - Vc) - F_bed, Vc the
-    current at the body's depth, F_bed the seabed's push.
+    (m + ma) a - (m - rho V) g ez + 1/2 rho CdA |u| u - 1/2 rho CLA |u_h|^2 ez - F_bed, with
+    u = v - Vc the velocity through the water (Vc the current at its depth), u_h its
+    horizontal part (the downforce of a depressor, lift area CLA), F_bed the seabed's push
+    (stiffness env[10], clearance env[11]).
     """
     x, v, a = (ca.SX.sym(n, 3) for n in "xva")
     pb = ca.SX.sym("pb", len(POINT_PARAMETERS))
@@ -153,8 +159,9 @@ def point_body_function(
     rel = v - current_at(current, x[2], env)
     drag = -0.5 * rho * k["drag_area"] * smooth_norm(rel, FLOW_REGULARIZATION) * rel
     weight = (k["mass"] - rho * k["volume"]) * g * ca.DM([0, 0, 1])
+    lift = 0.5 * rho * k["lift_area"] * (rel[0] ** 2 + rel[1] ** 2) * ca.DM([0, 0, 1])
     stiffness, mass = env[10], k["mass"] + k["added_mass"]
     damping = 2 * env[9] * ca.sqrt(stiffness * mass)  # of critical, its vertical mode
     bed = penetration_force(seabed, x, v, env, stiffness, damping, env[11])
-    r = (k["mass"] + k["added_mass"]) * a - weight - drag - bed
+    r = (k["mass"] + k["added_mass"]) * a - weight - drag - lift - bed
     return ca.Function("point_body", [x, v, a, pb, env], [r], ["x", "v", "a", "pb", "env"], ["r"])

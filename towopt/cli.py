@@ -63,6 +63,11 @@ def _steady_table(res, scenario) -> str:
         "(180 astern)",
         f"  tension at body      {res.tension_body:10.1f} N   (end force)",
         *(_section_line(load) for load in res.loads),
+        *(
+            f"  attachment {a['name']!r:10s} at {a['position']:g} m: depth {a['depth']:.2f} m, "
+            f"element tension above {a['tension_above']:.1f} N, below {a['tension_below']:.1f} N"
+            for a in _attachments(res, scenario)
+        ),
         f"  Newton iterations    {res.iterations:10d}   |residual| {res.residual:.2e} N",
         "",
         "  element  element tension [N]   top node x, y, z [m]",
@@ -71,6 +76,22 @@ def _steady_table(res, scenario) -> str:
         x = res.nodes[e]
         lines.append(f"  {e:7d}  {t:19.1f}   {x[0]:9.2f} {x[1]:9.2f} {x[2]:9.2f}")
     return "\n".join(lines)
+
+
+def _attachments(res, scenario) -> list[dict]:
+    """Each attachment's node depth [m] and the element tensions either side [N]."""
+    cable = scenario.cable
+    return [
+        {
+            "name": att.name,
+            "position": att.position,
+            "node": j,
+            "depth": float(res.nodes[j, 2]),
+            "tension_above": float(res.element_tension[j - 1]),
+            "tension_below": float(res.element_tension[j]),
+        }
+        for att, j in zip(cable.attachments, cable.attachment_nodes(), strict=True)
+    ]
 
 
 def _section_line(load) -> str:
@@ -123,6 +144,8 @@ def _cmd_steady(args) -> int:
         from .simulation import model_settings
 
         data = res.to_dict() | {"model_settings": model_settings(scenario)}
+        if res.ok and scenario.cable.attachments:
+            data["attachments"] = _attachments(res, scenario)
         if sea is not None:
             data["sea_state_linear"] = sea
         print(json.dumps(data, allow_nan=False))

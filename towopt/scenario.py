@@ -207,6 +207,24 @@ class Section(_Model):
     breaking_load: Positive | None = None  # minimum breaking load MBL [N]; checked, not modelled
 
 
+class Attachment(_Model):
+    """A point load in the line (docs/model.md §4.1): a clump weight, a float or a depressor
+    at the node at `position` [m] of unstretched arc length from the tow point (a section
+    joint or any node strictly inside the cable). `mass` [kg], displaced `volume` [m^3],
+    `drag_area` Cd A [m^2], `added_mass` [kg], `lift_area` CL A [m^2] (a depressor's
+    downforce on the horizontal flow; negative lifts), `contact_stiffness` [N/m] on the
+    seabed (default its wet weight over 3 cm)."""
+
+    name: str = "attachment"
+    position: Positive
+    mass: NonNegative = 0.0
+    volume: NonNegative = 0.0
+    drag_area: NonNegative = 0.0
+    added_mass: NonNegative = 0.0
+    lift_area: Finite = 0.0
+    contact_stiffness: Positive | None = None
+
+
 class Damping(_Model):
     mass: NonNegative = 0.0  # Rayleigh b [1/s]: acts on absolute velocity, so default 0
     stiffness: NonNegative = 0.0  # Rayleigh c [s]: damps strain rate only
@@ -219,13 +237,45 @@ class Cable(_Model):
     quadrature: Annotated[int, Field(ge=1, le=6)] = 2  # Gauss points per element (drag)
     damping: Damping = Damping()
     sections: Annotated[list[Section], Field(min_length=1)]
+    attachments: list[Attachment] = []
 
     @model_validator(mode="after")
     def _check(self):
         n = sum(s.elements for s in self.sections)
         if n > MAX_ELEMENTS:
             raise ValueError(f"{n} elements in all: at most {MAX_ELEMENTS} are allowed")
+        nodes = self.node_positions()
+        for k, att in enumerate(self.attachments):
+            where = f"attachments.{k}.position = {att.position:g}"
+            if att.position >= self.length:
+                raise ValueError(
+                    f"{where}: beyond the cable's inner nodes (length {self.length:g} m); a "
+                    "load at the end is the [body]"
+                )
+            i = min(range(len(nodes)), key=lambda j: abs(nodes[j] - att.position))
+            if abs(nodes[i] - att.position) > 1e-6 * max(self.length, 1.0):
+                near = sorted(nodes, key=lambda x: abs(x - att.position))[:2]
+                raise ValueError(
+                    f"{where}: not at a node; the nearest are at {min(near):g} and "
+                    f"{max(near):g} m (a section's nodes are at its start + k length/elements)"
+                )
         return self
+
+    def node_positions(self) -> list[float]:
+        """Unstretched arc length of every node from the tow point [m]."""
+        out, start = [0.0], 0.0
+        for s in self.sections:
+            out += [start + s.length * (k + 1) / s.elements for k in range(s.elements)]
+            start += s.length
+        return out
+
+    def attachment_nodes(self) -> list[int]:
+        """The node index of each attachment (node 0 is the tow point)."""
+        nodes = self.node_positions()
+        return [
+            min(range(len(nodes)), key=lambda j, a=a: abs(nodes[j] - a.position))
+            for a in self.attachments
+        ]
 
     @property
     def length(self) -> float:
@@ -326,6 +376,7 @@ class PointBody(_Model):
     volume: NonNegative = 0.0  # displaced [m^3]
     drag_area: NonNegative = 0.0  # Cd * A [m^2]
     added_mass: NonNegative = 0.0  # [kg]
+    lift_area: Finite = 0.0  # CL * A [m^2]: a depressor's downforce (negative: lift)
 
 
 class FreeEnd(_Model):

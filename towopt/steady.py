@@ -343,6 +343,8 @@ def _march(solver: SteadySolver, x0, velocity, p, body_depth: float) -> np.ndarr
     blend = 2 * sc.cable.slack_blend if sc.cable.compression == "none" else 0.0
     V = np.tile(velocity, 2)
     spans, lower = [], np.array([0.0, 0.0, body_depth])
+    attached = {j: k for k, j in enumerate(sc.cable.attachment_nodes())}
+    node = system.layout.n_elements  # the lower node of the next element up
     for s in reversed(range(len(sc.cable.sections))):
         n = sc.cable.sections[s].elements
         pe = np.array(section_parameters(P, s, n)).ravel()
@@ -358,6 +360,10 @@ def _march(solver: SteadySolver, x0, velocity, p, body_depth: float) -> np.ndarr
             spans.append(L0 * (1 + np.linalg.norm(mid) / EA) * t)
             lower = lower + spans[-1]
             F = F - G
+            node -= 1
+            if node in attached:  # the cable above also holds the attachment
+                flow = np.asarray(velocity, float) - system.current(p, float(lower[2]))
+                F = F - system.attachment_force(attached[node], flow, p)
     top_down = np.array(spans[::-1])  # element vectors from the top, pointing up the cable
     return x0 + np.vstack([np.zeros(3), -np.cumsum(top_down, axis=0)])
 

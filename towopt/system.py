@@ -326,6 +326,20 @@ class System:
         )
         return load
 
+    def attachment_force(self, k: int, flow: npt.ArrayLike, p: np.ndarray | None = None):
+        """The steady force [N, global] on attachment k moving through the water at `flow`
+        [m/s]: wet weight, drag and downforce (docs/model.md §4.1), what the cable above it
+        must hold in addition (the steady initial guess marches it up)."""
+        P, here = self.view(p), f"cable.attachments.{k}"
+        rho, g = P["environment.water_density"], P["environment.gravity"]
+        u = np.asarray(flow, float)
+        down = np.array([0.0, 0.0, 1.0])
+        weight = (P[f"{here}.mass"] - rho * P[f"{here}.volume"]) * g * down
+        drag = -0.5 * rho * P[f"{here}.drag_area"] * np.linalg.norm(u) * u
+        lift = 0.5 * rho * P[f"{here}.lift_area"] * (u[0] ** 2 + u[1] ** 2) * down
+        force: np.ndarray = weight + drag + lift
+        return force
+
 
 def _parameter_entries(sc: Scenario) -> list[tuple[str, str | None, float]]:
     """(name in p, scenario path it comes from or None, value) for every entry of p."""
@@ -354,6 +368,13 @@ def _parameter_entries(sc: Scenario) -> list[tuple[str, str | None, float]]:
         out += [
             (f"{here}.{f}", q, v) for f, q, v in zip(SECTION_FIELDS, paths, values, strict=True)
         ]
+    for k, att in enumerate(sc.cable.attachments):
+        here = f"cable.attachments.{k}"
+        out += [(f"{here}.{f}", f"{here}.{f}", getattr(att, f)) for f in POINT_PARAMETERS]
+        wet = (att.mass - env.water_density * att.volume) * env.gravity
+        stiffness = att.contact_stiffness or max(abs(wet), 1.0) / 0.03  # 3 cm at rest
+        path = f"{here}.contact_stiffness" if att.contact_stiffness else None
+        out.append((f"{here}.contact_stiffness", path, stiffness))
     damping = sc.cable.damping
     out.append(("cable.damping.mass", "cable.damping.mass", damping.mass))
     out.append(("cable.damping.stiffness", "cable.damping.stiffness", damping.stiffness))
@@ -573,6 +594,15 @@ def build_system(scenario: Scenario) -> System:
         f_link, link_body = _rigid_link(X[:, N], qb, pb, ea)
         cable_rows = ca.horzcat(cable_rows[:, :-1], cable_rows[:, -1] + f_link)
         body_res = body_res + link_body
+    if cab.attachments:
+        point = point_body_function(water, bed)
+        loads = [ca.MX.zeros(3, 1)] * n_free
+        for k, j in enumerate(cab.attachment_nodes()):
+            here = f"cable.attachments.{k}"
+            pa = ca.vertcat(*(P[f"{here}.{n}"] for n in POINT_PARAMETERS))
+            env_k = ca.vertcat(env[:10], P[f"{here}.contact_stiffness"], 0)  # clearance 0
+            loads[j - 1] = loads[j - 1] + point(X[:, j], V[:, j], A[:, j], pa, env_k)
+        cable_rows = cable_rows + ca.horzcat(*loads)
     residual = ca.vertcat(ca.vec(cable_rows), body_res)
 
     if layout.is_rigid:
