@@ -3,7 +3,16 @@
 import numpy as np
 import pytest
 
-from towopt import KNOT, DesignError, build_system, design, linearize, load_scenario, solve_steady
+from towopt import (
+    KNOT,
+    DesignError,
+    build_system,
+    design,
+    linearize,
+    load_scenario,
+    parse_scenario,
+    solve_steady,
+)
 
 from .test_against_string_frequencies import CM, EA, MU, RHO, STRAIN, D, L, taut
 
@@ -32,6 +41,30 @@ def test_designed_speed_and_layback_targets(system):
     assert depth == pytest.approx(250.0, abs=DESIGN_TOLERANCE)
     lay = design(system, 300.0, target="layback", solve_for="length", speed=10 * KNOT)
     assert lay.steady.layback == pytest.approx(300.0, abs=DESIGN_TOLERANCE)
+
+
+def test_a_tension_target_gives_the_length_a_hanging_line_needs():
+    # a constant-tension winch in steady state: a line hanging from a fixed tow point with a
+    # point mass pulls with the wet weight of the mass plus w L, so the length for a pull T
+    # is (T - W) / w; design meets T within its 0.1 N tolerance, i.e. L within 0.1 N / w
+    line = {
+        "length": 100.0,
+        "elements": 10,
+        "diameter": 0.03,
+        "mass_per_length": 2.0,
+        "axial_stiffness": 1e7,
+        "drag": {"law": "crossflow", "normal": 1.2, "tangential": 0.01},
+    }
+    data = {
+        "cable": {"sections": [line]},
+        "body": {"type": "point", "mass": 300.0},
+        "tow": {"type": "fixed"},
+    }
+    hanging = build_system(parse_scenario(data))
+    w = (2.0 - 1025.0 * np.pi * 0.03**2 / 4) * 9.81
+    result = design(hanging, 8000.0, target="tension", solve_for="length")
+    assert result.steady.tension_tow_point == pytest.approx(8000.0, abs=0.1)
+    assert result.value == pytest.approx((8000.0 - 300.0 * 9.81) / w, abs=0.1 / w)
 
 
 def test_unreachable_target_and_tension_bound_are_reported(system):

@@ -356,10 +356,18 @@ def _cmd_design(args) -> int:
 
     scenario, system = _built(args.scenario)
     speed = None if args.speed_knots is None else args.speed_knots * KNOT
+    given = {
+        "depth": args.target_depth,
+        "layback": args.target_layback,
+        "tension": args.target_tension,
+    }
+    targets = [(k, v) for k, v in given.items() if v is not None]
+    if len(targets) != 1:
+        raise InputError("give one of --target-depth, --target-layback, --target-tension")
     result = design(
         system,
-        args.target_depth,
-        "depth",
+        targets[0][1],
+        targets[0][0],
         solve_for=args.solve_for,
         speed=speed,
         max_tension=args.max_tension,
@@ -372,11 +380,20 @@ def _cmd_design(args) -> int:
         data[result.variable] = result.value
         print(json.dumps(data, allow_nan=False))
     else:
-        unit = (
-            "m (bare-section length, element count kept)" if result.variable == "length" else "m/s"
-        )
+        target, value = targets[0]
+        got = {"depth": res.depth, "layback": res.layback, "tension": res.tension_tow_point}
+        if result.variable == "length":
+            top = scenario.cable.sections[0]
+            total = scenario.cable.length - top.length + result.value
+            what = (
+                f"section {top.name!r} length = {result.value:.3f} m (its {top.elements} "
+                f"elements kept; the whole cable {total:.3f} m)"
+            )
+        else:
+            what = f"tow speed = {result.value:.3f} m/s ({result.value / KNOT:.2f} kn)"
+        unit = "N" if target == "tension" else "m"
         print(
-            f"{result.variable} = {result.value:.3f} {unit} puts the body at {res.depth:.2f} m "
+            f"{what} meets {target} {value:g} {unit}: {got[target]:.2f} {unit} "
             f"({result.evaluations} steady solves)"
         )
         print(_steady_table(res, scenario))
@@ -485,9 +502,17 @@ def parser() -> argparse.ArgumentParser:
     )
     rn.add_argument("--strict", action="store_true", help=STRICT_HELP)
     rn.set_defaults(run=_cmd_run)
-    de = sub.add_parser("design", help="cable length or speed for a target body depth")
+    de = sub.add_parser(
+        "design", help="cable length or speed for a target body depth, layback or tension"
+    )
     de.add_argument("scenario", help="scenario TOML file")
-    de.add_argument("--target-depth", type=_positive("--target-depth"), required=True, help="[m]")
+    de.add_argument("--target-depth", type=_positive("--target-depth"), help="body depth [m]")
+    de.add_argument("--target-layback", type=_positive("--target-layback"), help="[m]")
+    de.add_argument(
+        "--target-tension",
+        type=_positive("--target-tension"),
+        help="tension at the tow point [N]: the length a constant-tension winch pays out",
+    )
     de.add_argument(
         "--solve-for",
         choices=["length", "speed"],

@@ -2,7 +2,8 @@
 
 The design variable is one entry of the parameter vector (the length of a cable section,
 with its element count fixed and its element length scaled) or the tow speed; the target is
-the body depth or the layback. Steady solves of the one built model, warm-started from the
+the body depth, the layback, or the tension at the tow point (a winch in tension mode: the
+length paid out for a target pull). Steady solves of the one built model, warm-started from the
 previous solve, bracket the target between the design bounds, then Brent's method on the
 steady map finds it. The tension limit and the safety factor against breaking load are
 checked on the solution. A target outside what
@@ -35,7 +36,15 @@ class DesignResult(Solved):
     evaluations: int
 
 
+TARGETS = {"depth": "m", "layback": "m", "tension": "N"}
+"""Design targets and their units: body depth, layback, the tow point's end-force tension."""
+TOLERANCES = {"m": 1e-3, "N": 0.1}
+"""Default tolerance on the target, by unit."""
+
+
 def _measure(res: SteadyResult, target: str) -> float:
+    if target == "tension":
+        return res.tension_tow_point
     return res.depth if target == "depth" else res.layback
 
 
@@ -50,27 +59,31 @@ def design(
     bounds: tuple[float, float] | None = None,
     max_tension: float | None = None,
     safety_factor: float | None = None,
-    tolerance: float = 1e-3,
+    tolerance: float | None = None,
     throw: bool = True,
 ) -> DesignResult:
     """Find the section length [m] (solve_for "length", at tow `speed` [m/s]) or the tow
-        speed [m/s] (solve_for "speed") that puts the body at `target_value` (depth or layback
-        [m]). bounds: of the design variable (default 1 m to 5x the section length, or 0.2 to
-        20 m/s); max_tension [N]: on the largest tension in the cable (end forces included:
-        the tow point's in a normal tow); safety_factor [-]: the least MBL / max tension of
+        speed [m/s] (solve_for "speed") that meets `target_value`: the body's depth or
+        layback [m], or the tension at the tow point [N] (TARGETS), within `tolerance`
+        (default TOLERANCES by unit). bounds: of the design variable (default 1 m to 5x
+        the section length, or 0.2 to 20 m/s); max_tension [N]: on the largest tension in
+        the cable (end forces included: the tow point's in a normal tow); safety_factor
+        [-]: the least MBL / max tension of
         the sections that give a breaking load. An unreachable target (status UNREACHABLE,
     the message gives the reachable range) or a violated limit (LIMIT_EXCEEDED) raises
     DesignError carrying the result, or with throw=False returns it."""
     from scipy.optimize import brentq  # here, not at the top: scipy is slow to import
 
-    if target not in ("depth", "layback"):
-        raise InputError(f"target must be 'depth' or 'layback', not {target!r}")
+    if target not in TARGETS:
+        raise InputError(f"target must be one of {', '.join(TARGETS)}, not {target!r}")
+    tunit = TARGETS[target]
+    tolerance = TOLERANCES[tunit] if tolerance is None else tolerance
     if solve_for not in ("length", "speed"):
         raise InputError(f"solve_for must be 'length' or 'speed', not {solve_for!r}")
     if solve_for == "speed" and speed is not None:
         raise InputError("a tow speed was given while solving for the speed: give one or the other")
     if not math.isfinite(target_value) or target_value <= 0:
-        raise InputError(f"target {target} = {target_value}: must be a number > 0 [m]")
+        raise InputError(f"target {target} = {target_value}: must be a number > 0 [{tunit}]")
     sc = system.scenario
     if safety_factor is not None:
         if not (math.isfinite(safety_factor) and safety_factor > 0):
@@ -128,9 +141,9 @@ def design(
         ends = [solve(lo), solve(hi)]
         values = [_measure(r, target) for r in ends]
         if not min(values) <= target_value <= max(values):
-            reach = f"reachable {min(values):.2f} to {max(values):.2f} m"
+            reach = f"reachable {min(values):.2f} to {max(values):.2f} {tunit}"
             message = (
-                f"target {target} {target_value:.2f} m is unreachable with "
+                f"target {target} {target_value:.2f} {tunit} is unreachable with "
                 f"{solve_for} in [{lo:g}, {hi:g}] {unit}: {reach}"
             )
             best = int(np.argmin([abs(v - target_value) for v in values]))
@@ -142,7 +155,7 @@ def design(
         message = f"steady solve failed at {solve_for} = {fail.x:.3f}: {fail.res.message}"
         return outcome(fail.res.status, message, fail.x, fail.res)
     if abs(_measure(res, target) - target_value) > tolerance:
-        message = f"could not meet {target} {target_value} m within {tolerance} m"
+        message = f"could not meet {target} {target_value} {tunit} within {tolerance} {tunit}"
         return outcome(Status.NOT_SOLVED, message, x, res)
     meets = f"{solve_for} = {x:.3f} {unit} meets the target, but"
     peak = max(res.loads, key=lambda load: load.max_tension)
