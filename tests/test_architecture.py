@@ -19,7 +19,7 @@ LAYERS = (
     ("sea", "waves"),  # the water: current profile; the sea state and ship motion
     ("cable", "scenario"),  # the element law; the file schema
     ("body",),  # the body law (shares the cable's flow regularization)
-    ("system", "towpath", "loads"),  # assembly; the tow point's path; load checks
+    ("system", "towpath", "loads", "winch"),  # assembly; the tow path; load checks; the winch
     ("integrators", "steady", "compile"),  # solvers on the assembled model; the C cache
     ("results",),
     ("simulation",),

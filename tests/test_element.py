@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 from towopt.cable import ELEMENT_PARAMETERS, DragLaw, element_function
 from towopt.sea import ENVIRONMENT_PARAMETERS
 
-PE = np.array([40.0, 2.6e7, 5.2, 0.04, 1.0, 1.8, 1.8, 0.0, 0.0])
+PE = np.array([40.0, 2.6e7, 5.2, 0.04, 1.0, 1.8, 1.8, 0.0, 0.0, 0.0, 0.0])
 ENV = np.array([1025.0, 9.81, 0.0, 0.0, 0.0, 1.0] + [0.0] * 6)  # ENVIRONMENT_PARAMETERS
 STILL = np.zeros(len(ENVIRONMENT_PARAMETERS))  # no water, no gravity, no seabed
 ZERO = np.zeros(6)

@@ -29,6 +29,8 @@ ELEMENT_PARAMETERS = (
     "drag_tangential",  # D0 (bare, fairing), Ct (crossflow) or table scale [-]
     "damping_mass",  # Rayleigh b [1/s], on absolute velocity
     "damping_stiffness",  # Rayleigh c [s], on strain rate
+    "feed_start",  # the material's speed along the element past node 1, unstretched [m/s]
+    "feed_end",  # ... past node 2 (both 0 except in a section a winch pays out, §7.5)
 )
 
 FLOW_REGULARIZATION = 1e-6
@@ -126,7 +128,7 @@ def element_function(
     X, V, A = (ca.SX.sym(n, 6) for n in "XVA")
     pe = ca.SX.sym("pe", len(ELEMENT_PARAMETERS))
     env = ca.SX.sym("env", len(ENVIRONMENT_PARAMETERS))
-    L0, EA, mu, D, Cm, c_n, c_t, b_damp, c_damp = (pe[i] for i in range(pe.numel()))
+    L0, EA, mu, D, Cm, c_n, c_t, b_damp, c_damp, f1, f2 = (pe[i] for i in range(pe.numel()))
     rho, g = env[0], env[1]
 
     x1, x2 = X[:3], X[3:]
@@ -152,7 +154,10 @@ def element_function(
             m_struct * w2 + m_added * (w2 - t * ca.dot(t, w2)),
         )
 
-    strain_rate_force = slope / L0 * ca.dot(t, V[:3] - V[3:]) * ca.vertcat(t, -t)  # K V
+    # the material's velocity is the nodes' plus its feed along t (a winch paying out, §7.5)
+    feed = (1 + strain) * t
+    stretch_rate = ca.dot(t, V[:3] - V[3:]) + (f1 - f2) * (1 + strain)  # [m/s], of material
+    strain_rate_force = slope / L0 * stretch_rate * ca.vertcat(t, -t)  # K V
     damped = b_damp * mass_times(V) + c_damp * strain_rate_force
 
     # drag: Gauss-Legendre quadrature of N^T f(zeta) L along the element
@@ -161,7 +166,8 @@ def element_function(
     drag_force, bed_force = ca.SX.zeros(6), ca.SX.zeros(6)
     for z, w in zip(zeta, weight, strict=True):
         water = current_at(current, (1 - z) * X[2] + z * X[5], env)  # at this point's depth
-        flow = (1 - z) * V[:3] + z * V[3:] - water  # relative velocity [m/s]
+        material = (1 - z) * V[:3] + z * V[3:] + ((1 - z) * f1 + z * f2) * feed
+        flow = material - water  # relative velocity [m/s]
         vt = ca.dot(t, flow)
         vn_vec = flow - vt * t
         speed = smooth_norm(flow, FLOW_REGULARIZATION)

@@ -215,6 +215,15 @@ def _built(path):
     return scenario, build_system(scenario)
 
 
+def _range_line(label: str, series, unit: str, fmt: str) -> str:
+    """One summary line: a series' start, least and largest value."""
+    values = (series[0], series.min(), series.max())
+    return (
+        f"  {label:20s} start {values[0]:9{fmt}}  min {values[1]:9{fmt}}  "
+        f"max {values[2]:9{fmt}}  {unit}"
+    )
+
+
 def _cmd_run(args) -> int:
     from pathlib import Path
 
@@ -256,9 +265,11 @@ def _cmd_run(args) -> int:
         f"{scenario.name}: {result.time[-1]:.1f} s simulated in {info['wall_time']:.2f} s "
         f"({info['backend']}, {info['steps']} steps)"
     )
-    print(f"  body depth           start {d[0]:9.2f}  min {d.min():9.2f}  max {d.max():9.2f}  m")
-    print(f"  tension at tow point start {tt[0]:9.0f}  min {tt.min():9.0f}  max {tt.max():9.0f}  N")
-    print(f"  tension at body      start {tb[0]:9.0f}  min {tb.min():9.0f}  max {tb.max():9.0f}  N")
+    print(_range_line("body depth", d, "m", ".2f"))
+    print(_range_line("tension at tow point", tt, "N", ".0f"))
+    print(_range_line("tension at body", tb, "N", ".0f"))
+    if result.cable_length.max() > result.cable_length.min():  # a winch
+        print(_range_line("cable length", result.cable_length, "m", ".2f"))
     for load in info.get("sections", []):
         if load["breaking_load"] is not None:
             print(

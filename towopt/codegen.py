@@ -106,6 +106,7 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
         f"#define TOWOPT_PITCH_INDEX {pitch_index}\n",
         f"#define TOWOPT_PITCH_LIMIT_RAD {PITCH_LIMIT!r}\n",
         f"#define TOWOPT_ALPHA_F {integrator.coefficients[1]!r}\n",
+        f"#define TOWOPT_ALPHA_M {integrator.coefficients[0]!r}\n",
         f"#define TOWOPT_TOW_IW {tow_iw}\n#define TOWOPT_TOW_W {tow_w}\n",
         _array("TOWOPT_Q0", q0),
         _array("TOWOPT_V0", v_init),

@@ -89,7 +89,11 @@ def step_residual(
     """The equation one step solves: g(a1, params) = R at the step's collocation point, a
     function of the unknown end acceleration a1 (SX). params = [q0; v0; a0; t0; dt; p] with
     the tow point from `tow_path(t)`, or, with tow_path None, [q0; v0; a0; tow; dt; p] with
-    the tow point state tow = (x, v, a) [9] at t0 + (1 - alpha_f) dt given by the caller.
+    the tow point state tow = (x, v, a) [9] given by the caller. The tow point is averaged
+    as the nodes are (docs/model.md §7.1): its position and velocity with alpha_f, its
+    acceleration with alpha_m, between the step's ends (at the time t0 + (1 - alpha_f) dt
+    instead, the cable would sit alpha_f (1 - alpha_f) dt^2 / 2 x the tow point's
+    acceleration off its end, a spurious strain in the stiff top element).
     sx False keeps the MX map graph: slower in the VM, but compact C for large models."""
     am, af, beta, gamma = integrator.coefficients
     F, S = system.symbolic_residual(sx=sx)
@@ -100,7 +104,9 @@ def step_residual(
         when = tow = S.sym("tow", 9)
     else:
         when = S.sym("t0")
-        tow = ca.vertcat(*tow_path(when + (1 - af) * dt))
+        start, end = ca.vertcat(*tow_path(when)), ca.vertcat(*tow_path(when + dt))
+        weight = ca.DM([af] * 6 + [am] * 3)  # position, velocity: alpha_f; acceleration
+        tow = (1 - weight) * end + weight * start
     q1, v1 = newmark_update(q0, v0, a0, a1, dt, beta, gamma)
     R = F((1 - af) * q1 + af * q0, (1 - af) * v1 + af * v0, (1 - am) * a1 + am * a0, tow, p)
     return ca.Function("step_residual", [a1, ca.vertcat(q0, v0, a0, when, dt, p)], [R])

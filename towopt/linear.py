@@ -58,9 +58,8 @@ def linearize(system: System, velocity=None, *, p: np.ndarray | None = None) -> 
     U, r = u[0], u[1]
     v0 = ca.vertcat(U * ca.cos(psi), U * ca.sin(psi), 0)
     a0 = ca.vertcat(-U * r * ca.sin(psi), U * r * ca.cos(psi), 0)
-    translating = lay.position_mask  # Euler angles do not translate
-    V = ca.DM(translating) * ca.repmat(v0, n // 3, 1)
-    A0 = ca.DM(translating) * ca.repmat(a0, n // 3, 1)
+    E = ca.DM(lay.translation_matrix())  # positions translate; angles, winch length do not
+    V, A0 = E @ v0, E @ a0
     R = F(q_rel, w + V, a_rel + A0, ca.vertcat(0, 0, 0, v0, a0), p)
     # z_dot = [w; a_rel(z, u); r] with R(z, u, a_rel) = 0. At the equilibrium R = 0, so
     # d a_rel = -M^-1 (dR/dz dz + dR/du du): only Jacobians of R are needed.
@@ -76,7 +75,7 @@ def linearize(system: System, velocity=None, *, p: np.ndarray | None = None) -> 
         ["z_dot"],
     )
     x0 = steady.tow_point
-    q_eq = steady.q - translating * np.tile(x0, n // 3)
+    q_eq = steady.q - lay.translated(x0)
     speed = float(np.linalg.norm(steady.velocity))
     heading = float(np.arctan2(steady.velocity[1], steady.velocity[0])) if speed > 0 else 0.0
     z_eq = np.concatenate([q_eq, np.zeros(n), [heading]])

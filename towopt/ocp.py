@@ -445,9 +445,11 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     c, s = ca.cos(psi), ca.sin(psi)
     zero = ca.MX.zeros(1, N + 1)
     tow = ca.vertcat(S[0, :], S[1, :], zero, U * c, U * s, zero, W[0, :], W[1, :], zero)
-    P = ca.vertcat(
-        ca.repmat(ca.DM(p[:i_len]), 1, N + 1), L[0, :], ca.repmat(ca.DM(p[i_len + 1 :]), 1, N + 1)
-    )
+    # the winch as in runs (docs/model.md §7.5): the top section's length and payout rate
+    i_rate = system.parameter_index("cable.payout_rate")
+    rows = [ca.repmat(ca.DM([value]), 1, N + 1) for value in p]
+    rows[i_len], rows[i_rate] = L[0, :], L[1, :]
+    P = ca.vertcat(*rows)
     nlp.subject_to(system.residual_sx.map(N + 1)(Q, V, A, tow, P)[:, 1:])
     observed = system.observe.map(N + 1)(Q, V, A, tow, P)
     nlp.tow_point_force = observed[OBSERVED.index("tow_point_force")]
@@ -638,10 +640,12 @@ def resimulate(system: System, result: OCPResult, *, p: np.ndarray | None = None
     schedule = None
     if np.ptp(result.cable_length) > 0:  # the winch: the top section's length in time
         i_len = system.parameter_index("cable.sections.0.length")
+        i_rate = system.parameter_index("cable.payout_rate")
 
         def schedule(t):
             pt = sim.p.copy()
             pt[i_len] = np.interp(t, result.time, result.cable_length)
+            pt[i_rate] = np.interp(t, result.time, result.payout_rate)
             return pt
 
     dt = result.final_time / (len(result.time) - 1)

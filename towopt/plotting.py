@@ -85,6 +85,24 @@ def _spectra_figure(ds, title: str, note: str):
     return fig
 
 
+def _winch_figure(ds, title: str, note: str):
+    """The cable's length and payout rate against time, with the body's depth."""
+    t, length = ds["time"].values, ds["cable_length"].values
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    axes[0].plot(t, length)
+    axes[0].set_ylabel("cable length [m]")
+    axes[1].plot(t, np.gradient(length, t))
+    axes[1].set_ylabel("payout rate [m/s]")
+    axes[2].plot(t, ds["body_depth"].values)
+    axes[2].set_ylabel("body depth [m]")
+    axes[2].invert_yaxis()
+    axes[2].set_xlabel("time [s]")
+    for a in axes:
+        a.grid(True, alpha=0.3)
+    axes[0].set_title(f"winch {title}{note}")
+    return fig
+
+
 def _seabed_under(ds, x):
     """The scenario's seabed depth [m] at global X positions x (a table's rows joined
     linearly: the drawing, not the model's C1 curve), or None without a seabed."""
@@ -181,6 +199,8 @@ def plot_run(run, folder: str | Path) -> list[Path]:
     ax.legend()
     ax.set_title(f"cable shape snapshots {title}{note}")
     paths.append(_save(fig, folder / "cable_snapshots.png"))
+    if "cable_length" in ds and np.ptp(ds["cable_length"].values) > 0:  # a winch ran
+        paths.append(_save(_winch_figure(ds, title, note), folder / "winch.png"))
     if "statistics_start" in ds.attrs and json.loads(ds.attrs.get("scenario", "{}")).get("ship"):
         paths.append(_save(_spectra_figure(ds, title, note), folder / "spectra.png"))
     return paths

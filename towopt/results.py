@@ -32,6 +32,7 @@ UNITS = {
     "node_position": "m",
     "tow_point_position": "m",
     "tow_point_velocity": "m/s",
+    "cable_length": "m",
     "state_q": "m, rad",
     "state_v": "m/s, rad/s",
     "state_a": "m/s^2, rad/s^2",
@@ -61,6 +62,7 @@ class SimulationResult(Solved):
     body_velocity: np.ndarray  # [n, 3] m/s
     tow_point: np.ndarray  # [n, 3] m
     tow_point_velocity: np.ndarray  # [n, 3] m/s
+    cable_length: np.ndarray  # [n] m, unstretched, tow point to body (a winch changes it)
     status: Status = Status.SUCCESS
     message: str = ""
     attrs: dict = field(default_factory=dict)
@@ -125,6 +127,7 @@ class SimulationResult(Solved):
                 "node_position": (("time", "node", "xyz"), self.nodes),
                 "tow_point_position": (("time", "xyz"), self.tow_point),
                 "tow_point_velocity": (("time", "xyz"), self.tow_point_velocity),
+                "cable_length": (("time",), self.cable_length),
                 "state_q": (("time", "q"), self.q),
                 "state_v": (("time", "q"), self.v),
                 "state_a": (("time", "q"), self.a),
@@ -161,7 +164,7 @@ class SimulationResult(Solved):
         for key in ("warnings", "sections", "statistics"):  # written as JSON
             if isinstance(attrs.get(key), str):
                 attrs[key] = json.loads(attrs[key])
-        missing = [k for k in ("tow_point_force", "body_force") if k not in ds]
+        missing = [k for k in ("tow_point_force", "body_force", "cable_length") if k not in ds]
         if missing:
             raise InputError(
                 f"results file lacks {', '.join(missing)} (written by an earlier towopt): "
@@ -183,6 +186,7 @@ class SimulationResult(Solved):
             body_velocity=ds["body_velocity"].values,
             tow_point=ds["tow_point_position"].values,
             tow_point_velocity=ds["tow_point_velocity"].values,
+            cable_length=ds["cable_length"].values,
             status=status,
             message=str(ds.attrs.get("message", "")),
             attrs=attrs,
@@ -205,6 +209,7 @@ class SimulationResult(Solved):
             "body_velocity",
             "tow_point",
             "tow_point_velocity",
+            "cable_length",
         ):
             join[name] = np.concatenate([getattr(self, name), getattr(later, name)[1:]])
         attrs = {**self.attrs, **later.attrs, "resumed_at": float(self.time[-1])}
@@ -320,8 +325,13 @@ def observe_samples(system, time, q, v, a, tow_function, p) -> dict:
     schedule)."""
     n = len(time)
     tow = np.vstack([np.array(w) for w in tow_function.map(n)(np.reshape(time, (1, n)))])
+    p = system.parameters if p is None else np.asarray(p, float)
+    sections = range(len(system.scenario.cable.sections))
+    rows = [system.parameter_index(f"cable.sections.{s}.length") for s in sections]
+    length = np.broadcast_to(np.sum(p[rows], axis=0), (n,))
+    if system.layout.winch:  # a tension winch: the length is a coordinate
+        length = np.asarray(q)[:, system.layout.winch_index]
     f = system.observe.map(n)
-    p = system.parameters if p is None else p
     obs = {k: np.array(w) for k, w in f(q=q.T, v=v.T, a=a.T, tow=tow, p=p).items()}
     lay = system.layout
     nodes = obs["nodes"].reshape(3, lay.n_elements + 1, n, order="F").transpose(2, 1, 0)
@@ -336,4 +346,5 @@ def observe_samples(system, time, q, v, a, tow_function, p) -> dict:
         "body_velocity": body_v,
         "tow_point": tow[:3].T,
         "tow_point_velocity": tow[3:6].T,
+        "cable_length": np.array(length, float),
     }

@@ -500,6 +500,40 @@ class Ship(_Model):
         return self
 
 
+class Winch(_Model):
+    """The winch on the top section (docs/model.md §7.5). `mode = "length"`: `commands`,
+    rows (time [s], length [m] of the whole cable, tow point to body), each moving the
+    winch from where it is to that length at up to `max_rate` [m/s] with up to
+    `max_acceleration` [m/s^2] (trapezoidal speed), finishing before the next command.
+    `mode = "tension"`: the winch pays out as the tension at the tow point exceeds
+    `target_tension` [N], at max_rate tanh(excess / (band x target)), hauling in below it,
+    its drive reaching a rate at up to about max_acceleration; solved with the cable (the
+    law: docs/model.md §7.5), and a steady tow is at the target. The
+    whole cable stays within `min_length` and `max_length` [m] (the cable on the drum;
+    defaults: the sections below the top plus 1 m per top element, and no limit)."""
+
+    mode: Literal["length", "tension"]
+    commands: list[Annotated[tuple[NonNegative, Positive], Strict(False)]] = []
+    target_tension: Positive | None = None
+    band: Annotated[float, Strict(), Field(gt=0, le=1)] = 0.1  # [-] of target_tension
+    max_rate: Positive = 1.0
+    max_acceleration: Positive = 0.5
+    min_length: Positive | None = None
+    max_length: Positive | None = None
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.mode == "length":
+            if not self.commands or self.target_tension is not None:
+                raise ValueError("mode 'length' takes commands [[time, length], ...], no target")
+            times = [c[0] for c in self.commands]
+            if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+                raise ValueError(f"commands: times {times} must increase strictly")
+        elif self.target_tension is None or self.commands:
+            raise ValueError("mode 'tension' takes target_tension [N], no commands")
+        return self
+
+
 class Simulation(_Model):
     duration: Positive = 600.0  # [s]
     dt: Annotated[float, Strict(), Field(gt=0, le=100, allow_inf_nan=False)] = 0.1  # [s]
@@ -523,8 +557,30 @@ class Scenario(_Model):
     body: Body
     tow: Tow
     ship: Ship | None = None  # none: the tow point follows the track exactly
+    winch: Winch | None = None  # none: the cable's length is fixed
     simulation: Simulation = Simulation()
     source: str = Field(default="", exclude=True)  # directory of the file it came from
+
+    def _check_winch(self, winch: "Winch") -> None:
+        least, most = winch_limits(self)
+        below = self.cable.length - self.cable.sections[0].length
+        if least <= below:
+            raise ValueError(
+                f"winch.min_length = {least:g}: must leave the top section some cable (the "
+                f"sections below it are {below:g} m)"
+            )
+        if not least <= self.cable.length <= most:
+            raise ValueError(
+                f"winch: the cable's {self.cable.length:g} m is outside min_length {least:g} "
+                f"to max_length {most:g} m"
+            )
+        for k, (t, length) in enumerate(winch.commands):
+            if not least <= length <= most:
+                what = "beyond the cable on the drum" if length > most else "too short"
+                raise ValueError(
+                    f"winch.commands.{k} = [{t:g}, {length:g}]: {what} (the winch keeps the "
+                    f"cable within {least:g} to {most:g} m)"
+                )
 
     @model_validator(mode="after")
     def _check(self):
@@ -536,6 +592,8 @@ class Scenario(_Model):
             )
         if ship is not None and ship.raos is not None and sea is None:
             raise ValueError("ship.raos: no [environment.waves] for the RAOs to answer")
+        if self.winch is not None:
+            self._check_winch(self.winch)
         bed = self.environment.seabed
         top = self.tow.position[2] if self.tow.type == "fixed" else 0.0
         if bed is not None and bed.shallowest <= top:
@@ -544,6 +602,17 @@ class Scenario(_Model):
                 f"tow point (depth {top:g} m)"
             )
         return self
+
+
+def winch_limits(scenario: "Scenario") -> tuple[float, float]:
+    """(least, most) whole-cable length [m] the winch may reach (docs/model.md §7.5)."""
+    cable, winch = scenario.cable, scenario.winch
+    below = cable.length - cable.sections[0].length
+    least = below + 1.0 * cable.sections[0].elements
+    if winch is not None and winch.min_length is not None:
+        least = winch.min_length
+    most = winch.max_length if winch is not None and winch.max_length else math.inf
+    return least, most
 
 
 def _describe(err: ErrorDetails) -> str:

@@ -37,7 +37,7 @@ from .integrators import (
 )
 from .loads import SLACK_FRACTION, SNAP_FACTOR, plausibility_warnings, section_loads
 from .results import SimulationResult, observe_samples
-from .scenario import Scenario
+from .scenario import Scenario, winch_limits
 from .sea import SEABED_BLEND
 from .steady import MAX_ITERATIONS as STEADY_MAX_ITERATIONS
 from .steady import TOLERANCE as STEADY_TOLERANCE
@@ -45,6 +45,7 @@ from .steady import YAW_ANCHOR, SteadySolver, solve_steady
 from .system import RIGID_LINK_STIFFNESS, SX_SOLVER_ELEMENTS, System
 from .towpath import TowPath, scenario_tow_path
 from .waves import VARIANCE_KEPT
+from .winch import winch_schedule
 
 AUTO_COMPILE_STEPS = 5000
 AUTO_COMPILE_ELEMENTS = 2000
@@ -160,6 +161,8 @@ class Simulator:
         if np.all(np.isfinite(q1)) and np.isfinite(r[0]) and r[0] <= self.accept:
             self._check_pitch(t + dt, q1)
             stats.accepted(r[:1], self.tolerance)
+            if schedule is not None:
+                self.last_p = p  # the parameters of the last accepted step, for its sample
             return q1, v1, a1
         if halvings <= 0:
             reason = (
@@ -202,6 +205,7 @@ class Simulator:
             if len(x) == 2:
                 x = (*x, self.consistent_acceleration(*x, t0))
         times, states = [t0], [x]
+        samples_p = [] if schedule is None else [schedule(t0)]
         stats, message, status = _Stats(), "", Status.SUCCESS
         start = wallclock.perf_counter()
         bar = _progress(duration, progress)
@@ -227,6 +231,8 @@ class Simulator:
                 stats.steps += m
                 times.append(t0 + step_i * dt)
                 states.append(x)
+                if schedule is not None:
+                    samples_p.append(self.last_p)
                 if bar is not None:
                     wall = max(wallclock.perf_counter() - start, 1e-9)
                     bar.update(m * dt)
@@ -251,7 +257,7 @@ class Simulator:
                 bar.close()
         wall = wallclock.perf_counter() - start
         times_ = np.array(times)
-        p = self.p if schedule is None else np.column_stack([schedule(t) for t in times_])
+        p = self.p if schedule is None else np.column_stack(samples_p)
         result = self._result(times_, states, status, message, dt, wall, stats, attrs, p)
         if output is not None:
             result.save(output)  # after the run: rescued elsewhere if it cannot be written
@@ -293,6 +299,14 @@ class Simulator:
         motion = self.tow_path.ship_motion
         if motion is not None:
             warnings += list(motion.warnings)
+        if sc.winch is not None:  # a tension winch's length is free: did it stay on the drum?
+            least, most = winch_limits(sc)
+            length = derived["cable_length"]
+            if np.any(length > most) or np.any(length < least):
+                warnings.append(
+                    f"the winch's cable length went from {length.min():.1f} to {length.max():.1f}"
+                    f" m, outside its limits {least:g} to {most:g} m (min_length, max_length)"
+                )
         info = {
             "warnings": warnings,
             "sections": [load.to_dict() for load in loads],
@@ -543,6 +557,8 @@ def simulate(
         "scenario_name": sc.name,
         "model_settings": model_settings(sc),
     }
+    if schedule is None and sc.winch is not None:
+        schedule = winch_schedule(system, sim.p)
     halvings = settings.max_halvings if max_halvings is None else max_halvings
     return sim.run(
         duration,

@@ -193,7 +193,7 @@ class SteadySolver:
         L0s = [L / n for L, n in zip(lengths, lay.section_elements, strict=True)]
         step = np.full(lay.nq, max(2.0 * min(L0s), sum(lengths) / 12))
         if lay.is_rigid:
-            step[-3:] = 1.0  # [rad]
+            step[lay.body_slice.stop - 3 : lay.body_slice.stop] = 1.0  # [rad]
         return step
 
 
@@ -347,7 +347,7 @@ def _march(solver: SteadySolver, x0, velocity, p, body_depth: float) -> np.ndarr
     node = system.layout.n_elements  # the lower node of the next element up
     for s in reversed(range(len(sc.cable.sections))):
         n = sc.cable.sections[s].elements
-        pe = np.array(section_parameters(P, s, n)).ravel()
+        pe = np.array(section_parameters(P, s, n))[:, 0]  # a steady tow: no payout
         L0, EA = pe[0], pe[1]
         for _ in range(n):
             t = F / np.linalg.norm(F) if np.linalg.norm(F) > 0 else -ez
@@ -436,6 +436,22 @@ def solve_steady(
     solver = solver or SteadySolver(system)
     sc = system.scenario
     p = system.parameters if p is None else np.asarray(p, float)
+    if system.layout.winch and guess is None and system.view(p)["winch.active"] != 0:
+        # a tension winch: first the tow at the scenario's length, then the winch lets the
+        # length go to where the tension meets its target (docs/model.md §7.5)
+        held = system.with_parameters({"winch.active": 0.0}, p=p)
+        first = solve_steady(
+            system,
+            velocity,
+            p=held,
+            solver=solver,
+            tow_point=tow_point,
+            turn_rate=turn_rate,
+            throw=throw,
+        )
+        if not first.ok:
+            return first
+        guess = first.q
     U = np.asarray(start_velocity(sc) if velocity is None else velocity, float)
     x0 = np.asarray(start_position(sc) if tow_point is None else tow_point, float)
     tol = TOLERANCE * system.force_scale(p)

@@ -56,6 +56,7 @@ class Layout:
     n_free_nodes: int  # cable nodes in q
     end: str  # "pinned", "rigid-link", "point", "free" or "fixed"
     section_elements: tuple[int, ...]
+    winch: bool = False  # a tension-controlled winch: the cable's length is the last entry
 
     @property
     def n_body(self) -> int:
@@ -63,11 +64,18 @@ class Layout:
 
     @property
     def nq(self) -> int:
-        return 3 * self.n_free_nodes + self.n_body
+        return 3 * self.n_free_nodes + self.n_body + int(self.winch)
 
     @property
     def body_slice(self) -> slice:
-        return slice(3 * self.n_free_nodes, self.nq)
+        start = 3 * self.n_free_nodes
+        return slice(start, start + self.n_body)
+
+    @property
+    def winch_index(self) -> int | None:
+        """Index in q of the whole cable's unstretched length [m] a tension winch controls
+        (its rate is the same entry of v), or None."""
+        return self.nq - 1 if self.winch else None
 
     @property
     def is_rigid(self) -> bool:
@@ -99,7 +107,8 @@ class Layout:
     @property
     def euler_indices(self) -> tuple[int, int, int] | None:
         """Indices in q of roll, pitch, yaw of a rigid body (None otherwise)."""
-        return (self.nq - 3, self.nq - 2, self.nq - 1) if self.is_rigid else None
+        end = self.body_slice.stop
+        return (end - 3, end - 2, end - 1) if self.is_rigid else None
 
     @property
     def pitch_index(self) -> int | None:
@@ -114,8 +123,21 @@ class Layout:
         """1 for the coordinates of q that are global positions [m], 0 for angles [rad]."""
         mask = np.ones(self.nq)
         if self.is_rigid:
-            mask[-3:] = 0.0
+            mask[self.body_slice.stop - 3 : self.body_slice.stop] = 0.0
+        if self.winch:
+            mask[-1] = 0.0
         return mask
+
+    def translation_matrix(self) -> np.ndarray:
+        """E [nq, 3]: E u moves every position row by u [3] (angles and the winch's length
+        stay), e.g. the generalized velocity of the system translating at u."""
+        triples = (self.nq - int(self.winch)) // 3
+        E = np.vstack([np.tile(np.eye(3), (triples, 1)), np.zeros((int(self.winch), 3))])
+        return self.position_mask[:, None] * E
+
+    def translated(self, vector: npt.ArrayLike) -> np.ndarray:
+        """The generalized vector of every position row moved by `vector` [3]."""
+        return self.translation_matrix() @ np.asarray(vector, np.float64)
 
     def body_velocity(self, v: np.ndarray) -> np.ndarray:
         """The body's velocity [m/s, global] (CG, or end node; zero when anchored) from
@@ -267,12 +289,13 @@ class System:
         if lay.is_rigid:  # after the CG velocity: Euler rates (0, 0, turn rate), constant
             v = ca.vertcat(v, turn_rate * ez)
             a = ca.vertcat(a, 0 * ez)
+        if lay.winch:  # a steady winch neither pays out nor hauls in
+            v, a = ca.vertcat(v, 0), ca.vertcat(a, 0)
         return v, a
 
     def translation_velocity(self, velocity: npt.ArrayLike) -> np.ndarray:
         """Generalized velocity v of the whole system translating at `velocity` [m/s]."""
-        lay = self.layout  # every position row moves with it, the Euler angles do not
-        return lay.position_mask * np.tile(np.asarray(velocity, np.float64), lay.nq // 3)
+        return self.layout.translated(velocity)  # positions move with it, angles do not
 
     def place(
         self,
@@ -288,9 +311,26 @@ class System:
         lay = self.layout
         nodes = np.asarray(nodes, float)
         q = nodes[1 : 1 + lay.n_free_nodes].ravel()
+        P = self.view(p)
+        q = self._place_body(q, nodes, up, heading, P)
+        if lay.winch:  # the winch holds the scenario's length to begin with
+            q = np.concatenate([q, [self.cable_length(p)]])
+        return q
+
+    def cable_length(self, p: np.ndarray | None = None) -> float:
+        """The whole cable's unstretched length [m] from the parameters (a tension winch's
+        length is a coordinate instead: q[layout.winch_index])."""
+        P = self.view(p)
+        return float(
+            sum(P[f"cable.sections.{s}.length"] for s in range(len(self.layout.section_elements)))
+        )
+
+    def _place_body(self, q, nodes, up, heading, P) -> np.ndarray:
+        """q of the cable nodes followed by a rigid body's coordinates (level at `heading`
+        under the cable end, see `place`)."""
+        lay = self.layout
         if not lay.is_rigid:
             return q
-        P = self.view(p)
         rt = np.array([P[f"body.tow_point_{c}"] for c in "xyz"])
         if lay.end == "pinned":
             T = np.array(ca.DM(global_to_body(ca.DM([0, 0, heading]))))
@@ -376,6 +416,18 @@ def _parameter_entries(sc: Scenario) -> list[tuple[str, str | None, float]]:
         path = f"{here}.contact_stiffness" if att.contact_stiffness else None
         out.append((f"{here}.contact_stiffness", path, stiffness))
     damping = sc.cable.damping
+    # the top section's payout rate [m/s]: 0 but while a winch runs (docs/model.md §7.5)
+    out.append(("cable.payout_rate", None, 0.0))
+    winch = sc.winch
+    if winch is not None and winch.mode == "tension":
+        out += [
+            ("winch.target_tension", "winch.target_tension", winch.target_tension),
+            ("winch.max_rate", "winch.max_rate", winch.max_rate),
+            ("winch.band", "winch.band", winch.band),
+            ("winch.drive_time", None, winch.max_rate / winch.max_acceleration),
+            ("winch.active", None, 1.0),
+            ("winch.hold_length", None, sc.cable.length),
+        ]
     out.append(("cable.damping.mass", "cable.damping.mass", damping.mass))
     out.append(("cable.damping.stiffness", "cable.damping.stiffness", damping.stiffness))
     body = sc.body
@@ -504,14 +556,20 @@ def section_element(scenario: Scenario, s: int) -> ca.Function:
 
 
 def section_parameters(P: Mapping[str, Symbolic], s: int, n: int) -> Symbolic:
-    """Element parameter column (ELEMENT_PARAMETERS) of section s with n elements, from a
-    mapping of parameter names to values (numbers or symbols)."""
-    return ca.vertcat(
+    """Element parameters (ELEMENT_PARAMETERS) of section s with n elements, one column per
+    element, from a mapping of parameter names to values (numbers or symbols). The top
+    section's material feeds past its nodes when a winch pays it out at `cable.payout_rate`
+    [m/s]: at the section's node k, (1 - k/n) x the rate (docs/model.md §7.5)."""
+    fixed = ca.vertcat(
         P[f"cable.sections.{s}.length"] / n,
         *(P[f"cable.sections.{s}.{f}"] for f in SECTION_FIELDS),
         P["cable.damping.mass"],
         P["cable.damping.stiffness"],
     )
+    rate = P["cable.payout_rate"] if s == 0 else 0.0
+    fraction = np.arange(n + 1) / n
+    feed = ca.vertcat(ca.DM(1 - fraction[:-1]).T, ca.DM(1 - fraction[1:]).T) * rate
+    return ca.vertcat(ca.repmat(fixed, 1, n), feed)
 
 
 def _rigid_link(
@@ -529,6 +587,18 @@ def _rigid_link(
     return force_on_body, body
 
 
+def _winch_row(P, tension, length, rate, acceleration):
+    """The tension winch's equation (docs/model.md §7.5), in N: its drive follows the
+    commanded payout rate max_rate tanh((T - target) / (band target)) with the time constant
+    tau = max_rate / max_acceleration, tau dr/dt + r = command. With `winch.active` 0 it
+    holds the length `winch.hold_length` instead (a steady solve's first stage)."""
+    target, top, band = P["winch.target_tension"], P["winch.max_rate"], P["winch.band"]
+    command = top * ca.tanh((tension - target) / (band * target))
+    drive = target / top * (P["winch.drive_time"] * acceleration + rate - command)
+    hold = target / P["winch.hold_length"] * (length - P["winch.hold_length"])
+    return P["winch.active"] * drive + (1 - P["winch.active"]) * hold
+
+
 def build_system(scenario: Scenario) -> System:
     """Assemble the scenario's model into CasADi Functions (one element Function, mapped)."""
     sc = scenario
@@ -537,7 +607,8 @@ def build_system(scenario: Scenario) -> System:
     N = sum(n_sec)
     end = sc.body.coupling if sc.body.type == "rigid" else sc.body.type
     n_free = N - 1 if end in ("pinned", "fixed") else N
-    layout = Layout(N, n_free, end, tuple(n_sec))
+    tension_winch = sc.winch is not None and sc.winch.mode == "tension"
+    layout = Layout(N, n_free, end, tuple(n_sec), tension_winch)
     names, values = scenario_parameters(sc)
     p = ca.MX.sym("p", len(names))
     P = {n: p[i] for i, n in enumerate(names)}
@@ -546,6 +617,10 @@ def build_system(scenario: Scenario) -> System:
 
     q, v, a = (ca.MX.sym(s, layout.nq) for s in "qva")
     tow = ca.MX.sym("tow", 9)
+    if tension_winch:  # the top section's length and payout rate are the winch's state
+        w = layout.winch_index
+        below = sum(P[f"cable.sections.{s}.length"] for s in range(1, len(n_sec)))
+        P = {**P, "cable.sections.0.length": q[w] - below, "cable.payout_rate": v[w]}
     free = [ca.reshape(w[: 3 * n_free], 3, n_free) for w in (q, v, a)]
     body_res = ca.MX.zeros(layout.n_body)
     if end == "pinned":
@@ -604,6 +679,10 @@ def build_system(scenario: Scenario) -> System:
             loads[j - 1] = loads[j - 1] + point(X[:, j], V[:, j], A[:, j], pa, env_k)
         cable_rows = cable_rows + ca.horzcat(*loads)
     residual = ca.vertcat(ca.vec(cable_rows), body_res)
+    if tension_winch:
+        residual = ca.vertcat(
+            residual, _winch_row(P, ca.norm_2(node_force[:, 0]), q[w], v[w], a[w])
+        )
 
     if layout.is_rigid:
         body_position, body_euler = q[layout.body_slice][:3], q[layout.body_slice][3:]

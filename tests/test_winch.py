@@ -1,0 +1,161 @@
+"""The winch in runs (docs/model.md §7.5): payout and haul-in under a length schedule, the
+cable's mass through payout, a constant-tension winch, bad winch input.
+
+Independent references: the steady tow of the final cable length (a separate solve of a
+separately built model), the cable's inertia summed from the assembled equations against
+its mass per length times its length, and the tension band the control law states.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from towopt import build_system, parse_scenario, simulate, solve_steady
+from towopt.errors import ScenarioError
+from towopt.winch import LengthSchedule
+
+from .conftest import BARE, FAIRING
+
+KNOTS = 5.0
+
+
+def paper(bare_length, **extra):
+    """The paper's cable (bare section `bare_length` [m], 9 elements, over the 125 m faired
+    section) and body, towed straight at 5 kn."""
+    data = {
+        "cable": {"sections": [{**BARE, "length": bare_length}, FAIRING]},
+        "body": {"type": "rigid", "preset": "paper"},
+        "tow": {"type": "straight", "speed_knots": KNOTS},
+        "simulation": {"dt": 0.2, "output_every": 5},
+        **extra,
+    }
+    return parse_scenario(data, "winch.toml")
+
+
+def steady_of(total_length):
+    return solve_steady(build_system(paper(total_length - 125.0)))
+
+
+@pytest.mark.parametrize(
+    "commands, final",
+    [([[10.0, 460.0]], 460.0), ([[10.0, 460.0], [300.0, 200.0]], 200.0)],
+    ids=["payout", "payout then haul-in"],
+)
+def test_paying_out_and_hauling_in_end_in_the_steady_tow_of_the_final_length(commands, final):
+    # from the steady tow of 200 m of cable, the winch pays out to 460 m at 1 m/s (and
+    # hauls back in); after settling the run is the steady tow of the final length: depth
+    # within 0.5 m, tension within 0.5 % (the issue's bounds; the settling transient
+    # decays with the tow's slowest time constant, ~60 s, well inside the 900 s run)
+    winch = {"mode": "length", "commands": commands, "max_rate": 1.0, "max_acceleration": 0.5}
+    run = simulate(build_system(paper(75.0, winch=winch)), duration=900.0)
+    assert run.ok, run.message
+    assert run.cable_length[0] == 200.0 and run.cable_length[-1] == pytest.approx(final)
+    assert np.max(run.cable_length) == pytest.approx(460.0)
+    ref = steady_of(final)
+    assert run.body_depth[-1] == pytest.approx(ref.depth, abs=0.5)
+    assert run.tension_tow_point[-1] == pytest.approx(ref.tension_tow_point, rel=5e-3)
+    assert abs(ref.depth - steady_of(200.0 if final == 460.0 else 460.0).depth) > 50
+
+
+def test_the_cable_mass_in_the_water_and_on_the_drum_is_conserved_through_payout():
+    # the cable's inertia, summed from the assembled equations under a uniform unit
+    # acceleration along X (no added mass: Cm = 0; at rest, so no drag; elastic forces are
+    # internal and cancel), is its mass in the water; with the drum's (mu x the cable not
+    # paid out) the total stays the same to round-off at every sample of a payout
+    bare, fairing = (
+        {**BARE, "added_mass_coefficient": 0.0},
+        {**FAIRING, "added_mass_coefficient": 0.0},
+    )
+    data = {
+        "cable": {"sections": [{**bare, "length": 75.0}, fairing]},
+        "body": {"type": "point", "mass": 1000.0, "volume": 0.3, "drag_area": 1.0},
+        "tow": {"type": "straight", "speed_knots": KNOTS},
+        "winch": {"mode": "length", "commands": [[5.0, 300.0]], "max_rate": 2.0},
+    }
+    system = build_system(parse_scenario(data))
+    run = simulate(system, duration=160.0, dt=0.2, output_every=25)
+    i_len = system.parameter_index("cable.sections.0.length")
+    drum = 400.0  # [m] of bare cable on the drum at the start, beyond the 75 m paid out
+    totals = []
+    for k in range(len(run.time)):
+        p = system.parameters.copy()
+        p[i_len] = run.cable_length[k] - 125.0
+        e_x = system.translation_velocity([1.0, 0.0, 0.0])
+        tow = np.concatenate([run.tow_point[k], np.zeros(3), [1.0, 0.0, 0.0]])
+        rows = np.array(system.residual(run.q[k], 0 * e_x, e_x, tow, p)).ravel()
+        obs = system.observe(q=run.q[k], v=0 * e_x, a=e_x, tow=tow, p=p)
+        inertia = rows[0::3].sum() - float(obs["tow_point_force"][0]) - 1000.0
+        on_drum = BARE["mass_per_length"] * (drum - (run.cable_length[k] - 200.0))
+        totals.append(inertia + on_drum)
+        in_water = BARE["mass_per_length"] * (run.cable_length[k] - 125.0) + 8.32 * 125.0
+        assert inertia == pytest.approx(in_water, rel=1e-9)
+    assert np.ptp(run.cable_length) > 50.0  # it did pay out
+    np.testing.assert_allclose(totals, totals[0], rtol=1e-12)
+
+
+def test_a_constant_tension_winch_holds_its_band_while_the_ship_speeds_up():
+    # a drag-dominated tow (a light point body with a large drag area) speeding up from 4 to
+    # 6 kn: at a fixed length its pull rises ~40 %. The tension winch's law pays out at
+    # max_rate tanh(e / (band T*)), e = T - T*: while it needs less than tanh(1) = 76 % of
+    # its rate, the error stays below band x T* (10 %); its steady state is the target.
+    body = {"type": "point", "mass": 500.0, "volume": 0.3, "drag_area": 4.0}
+    speed_up = {
+        "type": "legs",
+        "speed_knots": 4.0,
+        "legs": [{"type": "straight", "length": 100.0}],
+        "speed_changes": [{"time": 30.0, "speed_knots": 6.0}],
+    }
+    fixed = {"cable": {"sections": [BARE, FAIRING]}, "body": body, "tow": speed_up}
+    target = 1.05 * solve_steady(build_system(parse_scenario(fixed))).tension_tow_point
+    winch = {"mode": "tension", "target_tension": target, "max_rate": 2.0, "band": 0.1}
+    tension = build_system(parse_scenario({**fixed, "winch": winch}))
+    steady = solve_steady(tension)
+    assert steady.tension_tow_point == pytest.approx(target, rel=1e-9)
+    assert steady.q[tension.layout.winch_index] > 460.0  # more cable for a 5 % higher pull
+    run = simulate(tension, duration=240.0, dt=0.2, output_every=5)
+    rate = np.gradient(run.cable_length, run.time)
+    assert np.max(np.abs(rate)) < 2.0 * math.tanh(1.0)
+    assert np.max(np.abs(run.tension_tow_point / target - 1)) < 0.1
+    held = simulate(build_system(parse_scenario(fixed)), duration=240.0, dt=0.2, output_every=5)
+    assert np.max(held.tension_tow_point) > 1.3 * target  # without the winch: far outside
+    assert run.cable_length[-1] > run.cable_length[0] + 50.0  # it rendered cable
+
+
+def test_a_move_follows_its_rate_and_acceleration_limits():
+    law = LengthSchedule([(10.0, 300.0)], 200.0, max_rate=1.0, max_acceleration=0.5)
+    t = np.linspace(0, 200, 20001)
+    length, rate = np.array([law(x) for x in t]).T
+    assert length[0] == 200.0 and length[-1] == pytest.approx(300.0, abs=1e-12)
+    assert np.max(rate) == pytest.approx(1.0) and np.all(
+        np.abs(np.diff(rate)) <= 0.5 * 0.01 + 1e-12
+    )
+    # the rate is the length's derivative: a central difference across a jump of the
+    # acceleration a errs by at most a h / 4 (h = 0.01 s)
+    np.testing.assert_allclose(np.gradient(length, t), rate, atol=0.5 * 0.01 / 4 + 1e-9)
+    assert law(10.0 + 100 / 1.0 + 1.0 / 0.5)[0] == pytest.approx(300.0)  # D/v + v/a
+
+
+@pytest.mark.parametrize(
+    "winch, message",
+    [
+        ({"mode": "length", "commands": [[10.0, 300.0], [5.0, 400.0]]}, "must increase strictly"),
+        (
+            {"mode": "length", "commands": [[0.0, 900.0]], "max_length": 800.0},
+            "beyond the cable on the drum",
+        ),
+        ({"mode": "length", "commands": [[0.0, 100.0]]}, "too short"),
+        ({"mode": "length", "commands": [[0.0, -5.0]]}, "winch.commands.0.1"),
+        ({"mode": "tension"}, "takes target_tension"),
+        ({"mode": "length", "commands": [[0.0, 300.0]], "max_rate": -1.0}, "winch.max_rate"),
+    ],
+)
+def test_bad_winch_input_names_the_field_and_the_rule(winch, message):
+    with pytest.raises(ScenarioError, match=message):
+        paper(335.0, winch=winch)
+
+
+def test_a_schedule_faster_than_the_winch_is_refused_before_the_run():
+    winch = {"mode": "length", "commands": [[0.0, 300.0], [20.0, 460.0]], "max_rate": 1.0}
+    with pytest.raises(ScenarioError, match="takes 102.0 s .* past the next command at 20 s"):
+        simulate(build_system(paper(75.0, winch=winch)), duration=60.0)
