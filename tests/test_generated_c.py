@@ -166,3 +166,20 @@ def test_generated_program_carries_the_ship_motion_in_waves(tmp_path):
     np.testing.assert_allclose(c["tension_tow_point_N"], py.tension_tow_point, rtol=1e-8)
     np.testing.assert_allclose(c["body_depth_m"], py.body_depth, rtol=1e-8)
     assert np.ptp(c["tension_tow_point_N"][py.time > 30]) > 5e3  # the sea is in it
+
+
+def test_generated_program_carries_a_winch_schedule(tmp_path):
+    # the length winch's schedule is a closed-form path of the parameters, like the tow
+    # path: in the generated step and outputs, the program's run is the Python run
+    payout = load_scenario("scenarios/examples/payout.toml")
+    system = build_system(payout)
+    program = build_program(generate_program(system, tmp_path / "payout"))
+    out = tmp_path / "payout.csv"
+    args = [str(program), "--duration", "120", "--output", str(out)]
+    run = subprocess.run(args, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    c = _read(out)
+    py = simulate(system, duration=120.0, backend="vm")
+    assert py.cable_length[-1] > py.cable_length[0] + 50.0  # it paid out
+    np.testing.assert_allclose(c["body_depth_m"], py.body_depth, rtol=1e-8)
+    np.testing.assert_allclose(c["tension_tow_point_N"], py.tension_tow_point, rtol=1e-8)

@@ -20,6 +20,7 @@ from .integrators import STEP_TOLERANCE, integrator_from, step_function
 from .simulation import steady_start
 from .system import System
 from .towpath import scenario_tow_path
+from .winch import parameter_path
 
 TEMPLATES = Path(__file__).parent / "templates"
 
@@ -51,8 +52,18 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
     q0, v_init, a_init = steady_start(system, tow_path)
 
     sx = expand_for(system)
+    winch = parameter_path(system)  # a length winch: in the built-in path's step only
     step, step_tow = (
-        step_function(system, path, integrator, tolerance, method="fast_newton", sx=sx, name=name)
+        step_function(
+            system,
+            path,
+            integrator,
+            tolerance,
+            method="fast_newton",
+            sx=sx,
+            name=name,
+            parameter_path=winch if path is not None else None,
+        )
         for path, name in (
             (tow_path.function, "towopt_model_step"),
             (None, "towopt_model_step_tow"),
@@ -60,13 +71,15 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
     )
     q, v, a = (ca.MX.sym(s, system.nq) for s in "qva")
     tow, p = ca.MX.sym("tow", 9), ca.MX.sym("p", system.parameters.size)
-    obs = system.observe(q=q, v=v, a=a, tow=tow, p=p)
+    t_now = ca.MX.sym("t")
+    p_now = p if winch is None else winch(t_now, p)
+    obs = system.observe(q=q, v=v, a=a, tow=tow, p=p_now)
     f_tow, f_body = obs["tow_point_force"], obs["body_force"]
     declination = ca.atan2(f_tow[2], ca.hypot(f_tow[0], f_tow[1]))
     bearing = ca.atan2(f_tow[1], f_tow[0]) - ca.atan2(tow[4], tow[3])  # from the course
     observe = ca.Function(  # the order of TOWOPT_N_OUTPUTS in towopt_api.h
         "towopt_model_observe",
-        [q, v, a, tow, p],
+        [q, v, a, tow, p, t_now],
         [
             ca.vertcat(
                 obs["body_position"],

@@ -84,7 +84,11 @@ def newmark_update(
 
 
 def step_residual(
-    system: System, tow_path: ca.Function | None, integrator: Integrator, sx: bool = True
+    system: System,
+    tow_path: ca.Function | None,
+    integrator: Integrator,
+    sx: bool = True,
+    parameter_path: ca.Function | None = None,
 ) -> ca.Function:
     """The equation one step solves: g(a1, params) = R at the step's collocation point, a
     function of the unknown end acceleration a1 (SX). params = [q0; v0; a0; t0; dt; p] with
@@ -94,12 +98,15 @@ def step_residual(
     acceleration with alpha_m, between the step's ends (at the time t0 + (1 - alpha_f) dt
     instead, the cable would sit alpha_f (1 - alpha_f) dt^2 / 2 x the tow point's
     acceleration off its end, a spurious strain in the stiff top element).
-    sx False keeps the MX map graph: slower in the VM, but compact C for large models."""
+    sx False keeps the MX map graph: slower in the VM, but compact C for large models.
+    parameter_path: (t, p) -> p, parameters prescribed in time (a winch's length), taken at
+    the step's end; it needs the time, so only with a tow_path."""
     am, af, beta, gamma = integrator.coefficients
     F, S = system.symbolic_residual(sx=sx)
     n, n_p = system.nq, system.parameters.size
     q0, v0, a0, a1 = (S.sym(s, n) for s in ("q0", "v0", "a0", "a1"))
     dt, p = S.sym("dt"), S.sym("p", n_p)
+    p_step = p
     if tow_path is None:
         when = tow = S.sym("tow", 9)
     else:
@@ -107,8 +114,10 @@ def step_residual(
         start, end = ca.vertcat(*tow_path(when)), ca.vertcat(*tow_path(when + dt))
         weight = ca.DM([af] * 6 + [am] * 3)  # position, velocity: alpha_f; acceleration
         tow = (1 - weight) * end + weight * start
+        if parameter_path is not None:
+            p_step = parameter_path(when + dt, p)
     q1, v1 = newmark_update(q0, v0, a0, a1, dt, beta, gamma)
-    R = F((1 - af) * q1 + af * q0, (1 - af) * v1 + af * v0, (1 - am) * a1 + am * a0, tow, p)
+    R = F((1 - af) * q1 + af * q0, (1 - af) * v1 + af * v0, (1 - am) * a1 + am * a0, tow, p_step)
     return ca.Function("step_residual", [a1, ca.vertcat(q0, v0, a0, when, dt, p)], [R])
 
 
@@ -137,12 +146,14 @@ def step_function(
     method: str = "newton",
     name: str = "step",
     sx: bool = True,
+    parameter_path: ca.Function | None = None,
 ) -> ca.Function:
     """One step: (q0, v0, a0, t0, dt, p) -> (q1, v1, a1, residual), residual = |R|_inf [N] at
     the returned state; with tow_path None the fourth input is the tow state [9] instead of
-    t0 (see step_residual). Newton failures are not raised: the caller checks the residual."""
+    t0; parameter_path: p prescribed in time (see step_residual). Newton failures are not
+    raised: the caller checks the residual."""
     am, af, beta, gamma = integrator.coefficients
-    g = step_residual(system, tow_path, integrator, sx)
+    g = step_residual(system, tow_path, integrator, sx, parameter_path)
     newton = newton_solver(g, tolerance, method, max_iter)
     n, n_p = system.nq, system.parameters.size
     M = [ca.MX.sym(s, n) for s in ("q0", "v0", "a0")]

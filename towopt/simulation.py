@@ -45,7 +45,7 @@ from .steady import YAW_ANCHOR, SteadySolver, solve_steady
 from .system import RIGID_LINK_STIFFNESS, SX_SOLVER_ELEMENTS, System
 from .towpath import TowPath, scenario_tow_path
 from .waves import VARIANCE_KEPT
-from .winch import winch_schedule
+from .winch import parameter_path
 
 AUTO_COMPILE_STEPS = 5000
 AUTO_COMPILE_ELEMENTS = 2000
@@ -92,6 +92,7 @@ class Simulator:
         p: np.ndarray | None = None,
         backend: str = "vm",
         accept_factor: float = ACCEPT,
+        parameter_path: ca.Function | None = None,
     ):
         if not (isinstance(output_every, int) and output_every >= 1):
             raise InputError(f"output_every = {output_every!r}: must be a whole number >= 1")
@@ -105,7 +106,10 @@ class Simulator:
         self.accept_factor = accept_factor
         self.accept = accept_factor * self.tolerance  # [N], see integrators.ACCEPT
         self.output_every = output_every
-        self.step = step_function(system, tow_path.function, integrator, self.tolerance)
+        self.parameter_path = parameter_path  # (t, p) -> p: a winch's length in time
+        self.step = step_function(
+            system, tow_path.function, integrator, self.tolerance, parameter_path=parameter_path
+        )
         self.pitch_index = system.layout.pitch_index
         if backend == "compiled":
             fast = step_function(
@@ -115,6 +119,7 @@ class Simulator:
                 self.tolerance,
                 method="fast_newton",
                 sx=expand_for(system),
+                parameter_path=parameter_path,
             )
             chunk = chunk_function(fast, output_every, self.pitch_index)
             # the tow path too: the outputs evaluate it at every sample (waves make it long)
@@ -258,6 +263,8 @@ class Simulator:
         wall = wallclock.perf_counter() - start
         times_ = np.array(times)
         p = self.p if schedule is None else np.column_stack(samples_p)
+        if self.parameter_path is not None:  # each sample's own prescribed parameters
+            p = np.array(self.parameter_path.map(len(times_))(times_.reshape(1, -1), p))
         result = self._result(times_, states, status, message, dt, wall, stats, attrs, p)
         if output is not None:
             result.save(output)  # after the run: rescued elsewhere if it cannot be written
@@ -551,14 +558,13 @@ def simulate(
         p=p,
         backend=backend,
         accept_factor=settings.accept_factor if accept_factor is None else accept_factor,
+        parameter_path=None if schedule is not None else parameter_path(system, p),
     )
     attrs = {
         "scenario": sc.model_dump(mode="json"),
         "scenario_name": sc.name,
         "model_settings": model_settings(sc),
     }
-    if schedule is None and sc.winch is not None:
-        schedule = winch_schedule(system, sim.p)
     halvings = settings.max_halvings if max_halvings is None else max_halvings
     return sim.run(
         duration,

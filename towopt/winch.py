@@ -1,15 +1,17 @@
 """The winch on the top section during a run (docs/model.md §7.5): what it pays out when.
 
-A length-controlled winch is a schedule of the top section's length and payout rate for
-the time stepper: the parameters `cable.sections.0.length` and `cable.payout_rate` of each
-step, following commanded lengths with trapezoidal speed profiles (rate and acceleration
-limits). A tension-controlled winch is part of the model instead (`system.build_system`:
-the cable's length is a coordinate with the winch's drive equation), solved implicitly with
-the cable in every step.
+A length-controlled winch is a prescribed path of the top section's length and payout
+rate: (t, p) -> p, setting the parameters `cable.sections.0.length` and `cable.payout_rate`
+of each step from commanded lengths with trapezoidal speed profiles (rate and acceleration
+limits), in closed form like the tow path, so compiled runs and generated C carry it. A
+tension-controlled winch is part of the model instead (`system.build_system`: the cable's
+length is a coordinate with the winch's drive equation), solved implicitly with the cable
+in every step.
 """
 
 import math
 
+import casadi as ca
 import numpy as np
 
 from .errors import ScenarioError
@@ -26,10 +28,13 @@ class LengthSchedule:
     """The whole cable's length [m] and payout rate [m/s] in time from the winch's commands
     (time [s], length [m]): each move starts at its command's time from the length the
     previous one reached, accelerates at `max_acceleration`, runs at up to `max_rate`, and
-    stops before the next command (ScenarioError otherwise)."""
+    stops before the next command (ScenarioError otherwise). `function`: t -> (length,
+    rate) as closed-form CasADi expressions (so a run can compile it, and generated C
+    carries it); calling the schedule evaluates it."""
 
     def __init__(self, commands, length0: float, max_rate: float, max_acceleration: float):
-        self.moves = []  # (start time, start length, signed distance, duration, cruise time)
+        t = ca.SX.sym("t")
+        length, rate = ca.SX(length0), ca.SX(0.0)
         level = length0
         for k, (t0, target) in enumerate(commands):
             distance = target - level
@@ -41,58 +46,58 @@ class LengthSchedule:
                     f"{max_acceleration:g} m/s^2, past the next command at "
                     f"{commands[k + 1][0]:g} s"
                 )
-            self.moves.append((t0, level, distance, duration, cruise))
+            gone, speed = _trapezoid(t - t0, abs(distance), duration, cruise, max_acceleration)
+            sign = math.copysign(1.0, distance)
+            length = ca.if_else(t >= t0, level + sign * gone, length)
+            rate = ca.if_else(t >= t0, sign * speed, rate)
             level = target
-        self.accel, self.length0 = max_acceleration, length0
+        self.function = ca.Function("winch_length", [t], [length, rate], ["t"], ["length", "rate"])
 
     def __call__(self, t: float) -> tuple[float, float]:
-        length, rate = self.length0, 0.0
-        for t0, start, distance, duration, cruise in self.moves:
-            if t < t0:
-                break
-            sign, tau = math.copysign(1.0, distance), min(t - t0, duration)
-            ramp = (duration - cruise) / 2  # the acceleration and deceleration phases
-            top = self.accel * ramp  # the peak rate
-            if tau <= ramp:
-                gone, rate = self.accel * tau**2 / 2, self.accel * tau
-            elif tau <= ramp + cruise:
-                gone, rate = top * ramp / 2 + top * (tau - ramp), top
-            else:
-                left = duration - tau
-                gone, rate = abs(distance) - self.accel * left**2 / 2, self.accel * left
-            length, rate = start + sign * gone, sign * rate
-        return length, rate
+        length, rate = self.function(t)
+        return float(length), float(rate)
 
 
-class WinchSchedule:
-    """t -> p for the simulator: the system's parameters with the top section's length and
-    payout rate from the winch (`accept` passes on accepted states to a controller)."""
+def _trapezoid(tau, distance: float, duration: float, cruise: float, accel: float):
+    """(distance gone [m], speed [m/s]) at time tau [s] into a trapezoidal move (held at its
+    end after `duration`)."""
+    ramp = (duration - cruise) / 2  # the acceleration and the deceleration phase
+    top = accel * ramp  # the peak speed
+    tau = ca.fmin(ca.fmax(tau, 0), duration)
+    left = duration - tau
+    gone = ca.if_else(
+        tau <= ramp,
+        accel * tau**2 / 2,
+        ca.if_else(
+            tau <= ramp + cruise,
+            top * ramp / 2 + top * (tau - ramp),
+            distance - accel * left**2 / 2,
+        ),
+    )
+    speed = ca.if_else(
+        tau <= ramp, accel * tau, ca.if_else(tau <= ramp + cruise, top, accel * left)
+    )
+    return gone, speed
 
-    def __init__(self, system, winch, p: np.ndarray):
-        self.system, self.winch, self.p = system, winch, np.asarray(p, float)
-        self.i_length = system.parameter_index("cable.sections.0.length")
-        self.i_rate = system.parameter_index("cable.payout_rate")
-        self.below = float(np.sum(self._section_lengths(self.p))) - self.p[self.i_length]
 
-    def _section_lengths(self, p):
-        n = len(self.system.scenario.cable.sections)
-        return [p[self.system.parameter_index(f"cable.sections.{s}.length")] for s in range(n)]
-
-    def __call__(self, t: float) -> np.ndarray:
-        length, rate = self.winch(t)
-        p = self.p.copy()
-        p[self.i_length], p[self.i_rate] = length - self.below, rate
-        return p
-
-
-def winch_schedule(system, p: np.ndarray | None = None) -> WinchSchedule | None:
-    """The parameter schedule of a scenario's length-controlled [winch] (None without one,
-    or for a tension winch: its length is a coordinate of the model, docs/model.md §7.5)."""
+def parameter_path(system, p: np.ndarray | None = None) -> ca.Function | None:
+    """(t, p) -> p of a scenario's length-controlled [winch]: the parameters with the top
+    section's length and the payout rate of the schedule at t (None without such a winch;
+    a tension winch's length is a coordinate of the model, docs/model.md §7.5)."""
     spec = system.scenario.winch
     if spec is None or spec.mode != "length":
         return None
-    p = system.parameters if p is None else np.asarray(p, float)
     law = LengthSchedule(
         spec.commands, system.scenario.cable.length, spec.max_rate, spec.max_acceleration
     )
-    return WinchSchedule(system, law, p)
+    t, P = ca.SX.sym("t"), ca.SX.sym("p", system.parameters.size)
+    i_length = system.parameter_index("cable.sections.0.length")
+    i_rate = system.parameter_index("cable.payout_rate")
+    below = sum(
+        P[system.parameter_index(f"cable.sections.{s}.length")]
+        for s in range(1, len(system.scenario.cable.sections))
+    )
+    length, rate = law.function(t)
+    rows = [P[i] for i in range(P.numel())]
+    rows[i_length], rows[i_rate] = length - below, rate
+    return ca.Function("parameter_path", [t, P], [ca.vertcat(*rows)], ["t", "p"], ["p_t"])

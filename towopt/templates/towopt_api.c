@@ -169,6 +169,7 @@ void towopt_outputs(const towopt_sim *s, double out[TOWOPT_N_OUTPUTS]) {
   s->arg[2] = s->a;
   s->arg[3] = s->tow;
   s->arg[4] = TOWOPT_P;
+  s->arg[5] = &s->t; /* parameters prescribed in time (a winch's length) are taken at t */
   s->res[0] = out;
   towopt_model_observe(s->arg, s->res, s->iw, s->w, 0);
 }
