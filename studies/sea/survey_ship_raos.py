@@ -38,7 +38,8 @@ def raos(period: float, direction_deg: float) -> dict[str, complex]:
     k = omega**2 / G
     b = math.radians(direction_deg)
     hull = math.exp(-k * DRAUGHT) * abs(
-        np.sinc(k * LENGTH * math.cos(b) / (2 * math.pi)) * np.sinc(k * BEAM * math.sin(b) / (2 * math.pi))
+        np.sinc(k * LENGTH * math.cos(b) / (2 * math.pi))
+        * np.sinc(k * BEAM * math.sin(b) / (2 * math.pi))
     )
     lag90 = -1j  # cos(omega t - 90 deg) = Re(-i exp(i omega t))
 
@@ -59,7 +60,9 @@ def raos(period: float, direction_deg: float) -> dict[str, complex]:
 
 def main():
     dofs = ("surge", "sway", "heave", "roll", "pitch", "yaw")
-    header = ["direction_deg", "period_s"] + [f"{d}_{p}" for d in dofs for p in ("amp", "phase_deg")]
+    header = ["direction_deg", "period_s"] + [
+        f"{d}_{p}" for d in dofs for p in ("amp", "phase_deg")
+    ]
     lines = [
         "# ILLUSTRATIVE survey-ship RAOs written by studies/sea/survey_ship_raos.py (not real data)",
         ",".join(header),
