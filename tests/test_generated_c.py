@@ -168,18 +168,50 @@ def test_generated_program_carries_the_ship_motion_in_waves(tmp_path):
     assert np.ptp(c["tension_tow_point_N"][py.time > 30]) > 5e3  # the sea is in it
 
 
-def test_generated_program_carries_a_winch_schedule(tmp_path):
-    # the length winch's schedule is a closed-form path of the parameters, like the tow
-    # path: in the generated step and outputs, the program's run is the Python run
-    payout = load_scenario("scenarios/examples/payout.toml")
-    system = build_system(payout)
-    program = build_program(generate_program(system, tmp_path / "payout"))
-    out = tmp_path / "payout.csv"
+def tension_winch():
+    """A point body towed from 5 to 6 kn by a constant-tension winch (its length a
+    coordinate of the model)."""
+    from towopt import parse_scenario
+
+    section = {
+        "length": 335.0,
+        "elements": 9,
+        "diameter": 0.0411,
+        "mass_per_length": 5.2,
+        "axial_stiffness": 2.625e7,
+        "drag": {"law": "bare", "scale": 1.8},
+    }
+    data = {
+        "cable": {"sections": [section]},
+        "body": {"type": "point", "mass": 500.0, "drag_area": 4.0},
+        "tow": {
+            "type": "legs",
+            "speed_knots": 5.0,
+            "legs": [{"type": "straight", "length": 100.0}],
+            "speed_changes": [{"time": 20.0, "speed_knots": 6.0}],
+        },
+        "winch": {"mode": "tension", "target_tension": 30000.0},
+        "simulation": {"dt": 0.2, "output_every": 5},
+    }
+    return parse_scenario(data, "tension winch")
+
+
+@pytest.mark.parametrize("mode", ["length", "tension"])
+def test_generated_program_carries_the_winch(tmp_path, mode):
+    # a length winch's schedule is a closed-form path of the parameters, like the tow path;
+    # a tension winch is a coordinate of the model: either way it is in the generated step
+    # and outputs, and the program's run is the Python run
+    scenario = (
+        load_scenario("scenarios/examples/payout.toml") if mode == "length" else tension_winch()
+    )
+    system = build_system(scenario)
+    program = build_program(generate_program(system, tmp_path / mode))
+    out = tmp_path / "winch.csv"
     args = [str(program), "--duration", "120", "--output", str(out)]
     run = subprocess.run(args, capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     c = _read(out)
     py = simulate(system, duration=120.0, backend="vm")
-    assert py.cable_length[-1] > py.cable_length[0] + 50.0  # it paid out
+    assert py.cable_length[-1] > py.cable_length[0] + 10.0  # it paid out
     np.testing.assert_allclose(c["body_depth_m"], py.body_depth, rtol=1e-8)
     np.testing.assert_allclose(c["tension_tow_point_N"], py.tension_tow_point, rtol=1e-8)

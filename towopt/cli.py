@@ -64,6 +64,14 @@ def _steady_table(res, scenario) -> str:
         f"  tension at body      {res.tension_body:10.1f} N   (end force)",
         *(_section_line(load) for load in res.loads),
         *(
+            [
+                f"  tension winch        cable length {res.q[-1]:.2f} m for its target "
+                f"{scenario.winch.target_tension:.0f} N"
+            ]
+            if scenario.winch is not None and scenario.winch.mode == "tension"
+            else []
+        ),
+        *(
             f"  attachment {a['name']!r:10s} at {a['position']:g} m: depth {a['depth']:.2f} m, "
             f"element tension above {a['tension_above']:.1f} N, below {a['tension_below']:.1f} N"
             for a in _attachments(res, scenario)
