@@ -47,6 +47,8 @@ from scipy.optimize import brentq
 from towopt import Newmark, build_system, parse_scenario, simulate
 from towopt.towpath import scenario_tow_path
 
+from .test_waves import rao_csv
+
 L, MU, EA, N = 100.0, 4.0, 5.0e5, 10  # [m], [kg/m], [N], elements
 MASS, ADDED_MASS, VOLUME = 300.0, 100.0, 0.1  # point body [kg], [kg], [m^3]
 M = MASS + ADDED_MASS  # = mu L: the cable's mass matters as much as the body's
@@ -55,8 +57,6 @@ U0 = 0.02  # [m] heave amplitude (wave height 0.04 m)
 STEPS_PER_PERIOD, OUTPUT_EVERY = 256, 8
 SPEED = np.sqrt(EA / MU)  # axial wave speed [m/s]
 MARGIN = 3.0
-
-DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 
 
 def transfer(omega):
@@ -125,22 +125,6 @@ def discrete_transfer(omega, dt):
     return np.linalg.solve(lhs, rhs)[-1]
 
 
-def rao_csv(path):
-    """Heave RAO 1, phase 0 (z-up axes), everything else 0, for all wave directions."""
-    header = ["direction_deg", "period_s"] + [
-        f"{d}_{p}" for d in DOFS for p in ("amp", "phase_deg")
-    ]
-    rows = [",".join(header)]
-    for direction in (0, 90, 180, 270):
-        for period in (1.0, 5.0, 20.0):
-            cells = [str(direction), str(period)]
-            for d in DOFS:
-                cells += ["1.0", "0.0"] if d == "heave" else ["0.0", "0.0"]
-            rows.append(",".join(cells))
-    path.write_text("\n".join(rows) + "\n")
-    return path.name
-
-
 def hanging_cable(tmp_path, period, ramp_time):
     data = {
         "name": "heaved vertical cable",
@@ -173,7 +157,7 @@ def hanging_cable(tmp_path, period, ramp_time):
             "added_mass": ADDED_MASS,
         },
         "tow": {"type": "fixed", "position": [0.0, 0.0, 0.0]},
-        "ship": {"raos": rao_csv(tmp_path / "heave.csv"), "ramp_time": ramp_time},
+        "ship": {"raos": rao_csv(tmp_path / "heave.csv", heave=(1.0, 0.0)), "ramp_time": ramp_time},
     }
     return parse_scenario(data, "heave.toml", str(tmp_path))
 

@@ -39,9 +39,10 @@ from towopt import Newmark, build_system, load_scenario, parse_scenario, simulat
 from towopt.compile import find_compiler
 from towopt.towpath import scenario_tow_path
 
+from .test_waves import rao_csv
+
 STEPS_PER_PERIOD = 10
 WAVE_DT = 0.1  # [s], both tests (module docstring)
-DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 EXAMPLE = Path(__file__).parents[1] / "scenarios" / "examples" / "sea_state.toml"
 
 # --- 1. energy balance -------------------------------------------------------------------
@@ -59,24 +60,6 @@ MASS_MATRIX = sum(
 ) + np.diag([0.0] * ELEMENTS + [MASS + ADDED_MASS])
 NODE_WEIGHT = np.r_[0.0, np.full(ELEMENTS, WET * L0)] + np.r_[np.full(ELEMENTS, WET * L0), 0.0]
 NODE_WEIGHT = NODE_WEIGHT / 2 + np.r_[np.zeros(ELEMENTS), (MASS - RHO * VOLUME) * G]
-
-
-def rao_csv(path, **dofs):
-    """Constant RAOs {dof: (amplitude, phase lag [deg])} (z-up axes, deg/m for rotations),
-    periods 1 to 40 s, so that the whole wave band lies inside the table."""
-    header = ["direction_deg", "period_s"] + [
-        f"{d}_{p}" for d in DOFS for p in ("amp", "phase_deg")
-    ]
-    rows = [",".join(header)]
-    for direction in (0, 90, 180, 270):
-        for period in (1, 2, 5, 10, 20, 40):
-            cells = [str(direction), str(period)]
-            for d in DOFS:
-                amp, phase = dofs.get(d, (0.0, 0.0))
-                cells += [str(amp), str(phase)]
-            rows.append(",".join(cells))
-    path.write_text("\n".join(rows) + "\n")
-    return path.name
 
 
 def heaved_cable(tmp_path):
@@ -97,7 +80,13 @@ def heaved_cable(tmp_path):
         "added_mass_coefficient": 0.0,
         "drag": {"law": "crossflow", "normal": 0.0, "tangential": 0.0},
     }
-    raos = rao_csv(tmp_path / "raos.csv", heave=(1.0, 0.0), pitch=(1.0, 90.0), roll=(1.0, 30.0))
+    raos = rao_csv(
+        tmp_path / "raos.csv",
+        periods=(1, 2, 5, 10, 20, 40),  # the whole wave band inside the table
+        heave=(1.0, 0.0),
+        pitch=(1.0, 90.0),
+        roll=(1.0, 30.0),
+    )
     waves = {"spectrum": "jonswap", "hs": 2.0, "tp": 8.0, "gamma": 3.3}
     data = {
         "name": "cable heaved by an irregular sea, no dissipation",
