@@ -114,6 +114,11 @@ def _seabed_under(ds, x):
     return np.full(np.shape(x), float(bed["depth"]))
 
 
+def _wrapped(degrees):
+    """Angles [deg] wrapped to (-180, 180]."""
+    return 180.0 - np.mod(180.0 - np.asarray(degrees, float), 360.0)
+
+
 def _dataset(run):
     return run.to_dataset() if hasattr(run, "to_dataset") else run
 
@@ -168,17 +173,16 @@ def plot_run(run, folder: str | Path) -> list[Path]:
     paths.append(_save(fig, folder / "time_histories.png"))
 
     fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(t, np.unwrap(np.radians(euler[:, 2])) * 180 / np.pi, label="body yaw")
-    heading = np.degrees(
-        np.unwrap(
-            np.arctan2(ds["tow_point_velocity"].values[:, 1], ds["tow_point_velocity"].values[:, 0])
-        )
-    )
-    ax.plot(t, heading, "--", label="ship heading")
+    velocity = ds["tow_point_velocity"].values
+    heading = np.degrees(np.arctan2(velocity[:, 1], velocity[:, 0]))
+    for angle, style, label in ((euler[:, 2], "-", "body yaw"), (heading, "--", "ship course")):
+        ax.plot(t, _wrapped(angle), style, label=label)
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("[deg]")
+    ax.set_ylabel("angle from X towards starboard [deg]")
+    ax.set_ylim(-185, 185)
     ax.grid(True, alpha=0.3)
     ax.legend()
+    ax.set_title(f"body yaw and ship course {title}{note}")
     paths.append(_save(fig, folder / "yaw.png"))
 
     fig, ax = plt.subplots(figsize=(7, 5))
