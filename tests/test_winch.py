@@ -159,3 +159,21 @@ def test_a_schedule_faster_than_the_winch_is_refused_before_the_run():
     winch = {"mode": "length", "commands": [[0.0, 300.0], [20.0, 460.0]], "max_rate": 1.0}
     with pytest.raises(ScenarioError, match="takes 102.0 s .* past the next command at 20 s"):
         simulate(build_system(paper(75.0, winch=winch)), duration=60.0)
+
+
+def test_generalized_alpha_takes_the_winch_length_where_it_takes_the_nodes():
+    # the top section's rest length is averaged between the step's ends like the nodes; taken
+    # at the step's end instead it would lead them by alpha_f dl/dt dt, a strain error of
+    # EA alpha_f dl/dt dt / l_top (~11 kN here at 1 m/s). The two second-order integrators
+    # then agree to O((dt / tau)^2) of the tension, tau = max_rate / max_acceleration = 5 s
+    # the shortest time scale the winch imposes: (0.2 / 5)^2 x 47 kN = 75 N
+    from towopt import GeneralizedAlpha, Newmark, load_scenario
+
+    system = build_system(load_scenario("scenarios/examples/payout.toml"))
+    runs = [
+        simulate(system, duration=300.0, integrator=i, backend="vm")
+        for i in (Newmark(), GeneralizedAlpha(0.8))
+    ]
+    paying = (runs[0].time > 20) & (runs[0].time < 290)
+    difference = runs[1].tension_tow_point - runs[0].tension_tow_point
+    assert np.max(np.abs(difference[paying])) < (0.2 / 5) ** 2 * 47e3

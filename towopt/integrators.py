@@ -99,8 +99,10 @@ def step_residual(
     instead, the cable would sit alpha_f (1 - alpha_f) dt^2 / 2 x the tow point's
     acceleration off its end, a spurious strain in the stiff top element).
     sx False keeps the MX map graph: slower in the VM, but compact C for large models.
-    parameter_path: (t, p) -> p, parameters prescribed in time (a winch's length), taken at
-    the step's end; it needs the time, so only with a tow_path."""
+    parameter_path: (t, p) -> p, parameters prescribed in time (a winch's length), averaged
+    between the step's ends with alpha_f like the positions (at the end instead, the top
+    section's rest length would lead its alpha-averaged nodes by alpha_f dl/dt dt, a
+    spurious strain); it needs the time, so only with a tow_path."""
     am, af, beta, gamma = integrator.coefficients
     F, S = system.symbolic_residual(sx=sx)
     n, n_p = system.nq, system.parameters.size
@@ -114,8 +116,8 @@ def step_residual(
         start, end = ca.vertcat(*tow_path(when)), ca.vertcat(*tow_path(when + dt))
         weight = ca.DM([af] * 6 + [am] * 3)  # position, velocity: alpha_f; acceleration
         tow = (1 - weight) * end + weight * start
-        if parameter_path is not None:
-            p_step = parameter_path(when + dt, p)
+        if parameter_path is not None:  # averaged with alpha_f, as the nodes' positions
+            p_step = (1 - af) * parameter_path(when + dt, p) + af * parameter_path(when, p)
     q1, v1 = newmark_update(q0, v0, a0, a1, dt, beta, gamma)
     R = F((1 - af) * q1 + af * q0, (1 - af) * v1 + af * v0, (1 - am) * a1 + am * a0, tow, p_step)
     return ca.Function("step_residual", [a1, ca.vertcat(q0, v0, a0, when, dt, p)], [R])
