@@ -121,3 +121,22 @@ def test_bad_attachments_are_refused_naming_the_field(attachment, message):
     }
     with pytest.raises(ScenarioError, match=message.replace("(", r"\(").replace(")", r"\)")):
         parse_scenario(data, "two.toml")
+
+
+def test_an_inline_depressor_adds_its_downforce_to_the_line_above():
+    # a dragless line (and body) towed at U hangs straight down; a depressor at 40 m adds
+    # its wet weight plus the downforce 1/2 rho CLA U^2 to the tension above it, exactly
+    U = 3.0
+    line = {**LINE, "drag": {"law": "crossflow", "normal": 0.0, "tangential": 0.0}}
+    depressor = {"position": 40.0, "mass": 300.0, "volume": 0.04, "lift_area": 0.6}
+    data = {
+        "cable": {"sections": [line], "attachments": [depressor]},
+        "body": {"type": "point", "mass": 300.0, "volume": 0.02},
+        "tow": {"type": "straight", "speed_knots": U / 0.514444},
+    }
+    res = solve_steady(build_system(parse_scenario(data)))
+    w = (2.0 - RHO * np.pi * 0.03**2 / 4) * G
+    step = res.element_tension[3] - res.element_tension[4]
+    load = (300.0 - RHO * 0.04) * G + 0.5 * RHO * 0.6 * U**2
+    assert step == pytest.approx(load + 10.0 * w, rel=1e-9)
+    np.testing.assert_allclose(res.nodes[:, 0] - res.nodes[0, 0], 0.0, atol=1e-6)

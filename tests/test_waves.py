@@ -368,3 +368,47 @@ def test_a_slow_vertical_motion_carries_the_whole_tow_with_it():
     lag = -fr.body_heave[:, 2].imag / fr.omega
     assert lag[0] == pytest.approx(lag[1], rel=1e-2) and 10 < lag[0] < 1000
     assert np.all(np.abs(fr.tension[:, 2]) < 1e-3 * 46987)
+
+
+def test_generalized_alpha_takes_the_tow_point_where_it_takes_the_nodes():
+    # the sea-state example at its own dt 0.1 s: generalized-alpha's tension std agrees with
+    # a Newmark run at dt/4 to the schemes' shared second-order error, (w_T dt)^2 / 12 =
+    # 2.3 % at the top of the tension band (w_T = 5.27 rad/s, tests/test_wave_energy.py).
+    # With the tow point taken at t0 + (1 - alpha_f) dt instead of averaged like the nodes,
+    # the top element's strain error alpha_f (1 - alpha_f) dt^2 / 2 x the tow point's
+    # acceleration put +10 % on it.
+    from towopt import GeneralizedAlpha, Newmark
+
+    system = build_system(load_scenario("scenarios/examples/sea_state.toml"))
+    runs = [
+        simulate(system, duration=300.0, dt=dt, output_every=every, integrator=i, backend="vm")
+        for dt, every, i in ((0.1, 2, GeneralizedAlpha(0.8)), (0.025, 8, Newmark()))
+    ]
+    std = [r.attrs["statistics"]["tension_std"] for r in runs]
+    assert std[0] == pytest.approx(std[1], rel=(5.27 * 0.1) ** 2 / 12)
+
+
+def test_sway_and_roll_follow_the_ship_axes_at_any_heading(tmp_path):
+    # OrcaFlex axes: sway is positive to port and roll positive starboard down. A ship
+    # heading 30 deg (a straight tow at rest) in a regular beam sea: a sway RAO of 1 moves
+    # the tow point (at the RAO origin) by eta to port, i.e. R(30 deg) (0, -eta, 0) in the
+    # global frame (Y starboard); a roll RAO of 1 deg/m with the tow point 5 m to starboard
+    # lowers it by 5 theta (Z down), theta = (pi/180) eta at the origin 5 m to port of it.
+    w = 2 * np.pi / 10.0
+    k = w**2 / 9.81
+    t = np.linspace(25.0, 80.0, 40)
+    beam = regular(direction=90.0)  # travelling towards port
+    tow = {"type": "straight", "speed_knots": 0.0, "heading_deg": 30.0}
+    c, s = np.cos(np.radians(30.0)), np.sin(np.radians(30.0))
+    eta = np.cos(w * t)  # at the tow point: no lever arm
+    path = heave_path(tmp_path, beam, tow, sway=(1.0, 0.0))
+    np.testing.assert_allclose(
+        path.sample(t)[:, :2], np.column_stack([s * eta, -c * eta]), atol=1e-12
+    )
+    raos = rao_csv(tmp_path / "roll.csv", roll=(1.0, 0.0))
+    ship = {"raos": raos, "ramp_time": 20.0, "tow_point": [0.0, -5.0, 0.0]}  # 5 m starboard
+    x = scenario_tow_path(sea_scenario(tmp_path, beam, ship, tow)).sample(t)
+    # the origin sits 5 m to port of the tow point: the wave (towards port) reaches it 5 m
+    # later, a phase of -5 k
+    theta = np.pi / 180 * np.cos(w * t - 5 * k)
+    np.testing.assert_allclose(x[:, 2], 5 * theta, atol=1e-12)

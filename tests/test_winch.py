@@ -177,3 +177,46 @@ def test_generalized_alpha_takes_the_winch_length_where_it_takes_the_nodes():
     paying = (runs[0].time > 20) & (runs[0].time < 290)
     difference = runs[1].tension_tow_point - runs[0].tension_tow_point
     assert np.max(np.abs(difference[paying])) < (0.2 / 5) ** 2 * 47e3
+
+
+def test_paid_out_cable_meets_the_water_at_the_payout_rate():
+    # lowering a dragless body on a vertical line from a fixed tow point in still water at a
+    # constant rate r: every bit of the line's material moves down at r (the nodes, at fixed
+    # fractions of the line, move slower near the top; the feed makes up the difference), so
+    # the tangential drag is uniform, 1/2 rho D Ct r^2 per metre, and the tow point holds
+    # the wet weight less that drag on the whole line (at the cruise rate, no acceleration).
+    # Without the feed the drag would fall linearly to zero at the top: half of it.
+    r, ct, D, mu = 1.0, 0.5, 0.03, 2.0
+    line = {
+        "length": 50.0,
+        "elements": 10,
+        "diameter": D,
+        "mass_per_length": mu,
+        "axial_stiffness": 1e8,
+        "added_mass_coefficient": 0.0,
+        "drag": {"law": "crossflow", "normal": 1.2, "tangential": ct},
+    }
+    data = {
+        "cable": {"sections": [line]},
+        "body": {"type": "point", "mass": 500.0},
+        "tow": {"type": "fixed"},
+        "winch": {
+            "mode": "length",
+            "commands": [[1.0, 150.0]],
+            "max_rate": r,
+            "max_acceleration": 0.5,
+        },
+    }
+    system = build_system(parse_scenario(data))
+    run = simulate(system, duration=80.0, dt=0.1, output_every=10, backend="vm")
+    w = (mu - 1025.0 * np.pi * D**2 / 4) * 9.81
+    cruise = (run.time > 30.0) & (run.time < 80.0)  # at the full rate, past the start
+    length = run.cable_length[cruise]
+    drag = 0.5 * 1025.0 * D * ct * r**2 * length
+    expected = w * length + 500 * 9.81 - drag
+    pull = run.tow_point_force[cruise, 2]  # the cable pulls the tow point down (+Z)
+    # the start of the payout leaves the line's axial mode ringing by a few newtons: the
+    # mean over the window removes it; the feed's drag is told apart by its 5 % margin from
+    # the no-feed half-drag (50 % away)
+    assert abs(np.mean(pull - expected)) < 0.05 * np.mean(drag)
+    assert abs(np.mean(pull - (expected + drag / 2))) > 0.4 * np.mean(drag)
