@@ -412,3 +412,53 @@ def test_sway_and_roll_follow_the_ship_axes_at_any_heading(tmp_path):
     # later, a phase of -5 k
     theta = np.pi / 180 * np.cos(w * t - 5 * k)
     np.testing.assert_allclose(x[:, 2], 5 * theta, atol=1e-12)
+
+
+def test_finite_depth_dispersion_and_a_table_spectrum():
+    # omega^2 = g k tanh(k h): the Newton solution satisfies it, tends to deep water (k =
+    # omega^2 / g) when k h is large and to the shallow-water celerity sqrt(g h) when small
+    from towopt.waves import wavenumber
+
+    w = np.array([0.005, 0.3, 1.0, 3.0])
+    k = wavenumber(w, 50.0, 9.81)
+    np.testing.assert_allclose(9.81 * k * np.tanh(k * 50.0), w**2, rtol=1e-12)
+    # shallow: c = sqrt(g h) (1 - (k h)^2 / 6 + ...), k h = 0.011 here
+    assert w[0] / k[0] == pytest.approx(np.sqrt(9.81 * 50.0), rel=(0.0113**2) / 6 * 1.1)
+    assert k[-1] == pytest.approx(w[-1] ** 2 / 9.81, rel=1e-12)  # deep
+    np.testing.assert_allclose(wavenumber(w, None, 9.81), w**2 / 9.81)
+
+
+def test_a_table_spectrum_is_linear_between_rows_and_zero_outside(tmp_path):
+    # a triangle S(omega) peaking at 2 m^2 s/rad at 0.8 rad/s over 0.4-1.2 rad/s has the
+    # variance of its area, 0.8 m^2: the components hold it, up to the band's 0.1 % tails
+    from towopt.waves import TableSpectrum
+
+    (tmp_path / "s.csv").write_text("omega,S\n0.4,0\n0.8,2\n1.2,0\n")
+    table = TableSpectrum(tmp_path / "s.csv")
+    np.testing.assert_allclose(table([0.2, 0.6, 0.8, 1.0, 1.5]), [0, 1, 2, 1, 0])
+    waves = {"spectrum": "table", "file": "s.csv", "components": 100}
+    comps = heave_path(tmp_path, waves).ship_motion.components
+    assert comps.variance == pytest.approx(0.999 * 0.8, rel=1e-4)
+    assert 0.4 <= comps.omega.min() and comps.omega.max() <= 1.2
+
+
+def test_raos_are_interpolated_between_directions_and_frequencies(tmp_path):
+    # heave RAO amplitude 1 at direction 0, 0 at 90 (and back to 1 at 180, 0 at 270), phase
+    # 0: at 45 deg the complex value is halfway, 0.5; between periods likewise
+    from towopt.waves import RaoTable
+
+    header = ["direction_deg", "period_s"] + [
+        f"{d}_{p}" for d in DOFS for p in ("amp", "phase_deg")
+    ]
+    rows = [",".join(header)]
+    for h in (0, 90, 180, 270):
+        for T, amp in ((5.0, 1.0), (10.0, 0.0)):
+            heave = amp * (h % 180 == 0)
+            rows.append(
+                ",".join([str(h), str(T)] + ["0", "0"] * 2 + [str(heave), "0"] + ["0", "0"] * 3)
+            )
+    (tmp_path / "r.csv").write_text("\n".join(rows))
+    table = RaoTable(tmp_path / "r.csv", "z-up", "lag", "deg")
+    w5, w10 = 2 * np.pi / 5, 2 * np.pi / 10
+    heave = table([w5, w5, (w5 + w10) / 2, w5], [0.0, 45.0, 0.0, 315.0])[2]
+    np.testing.assert_allclose(heave, -np.array([1.0, 0.5, 0.5, 0.5]), atol=1e-12)  # z-up -> down
