@@ -207,11 +207,11 @@ def _crossings(mask: np.ndarray) -> int:
 
 
 def tension_statistics(
-    time,
-    tension_tow_point,
-    element_tension,
-    body_depth,
-    tow_point_depth,
+    time: np.ndarray,
+    tension_tow_point: np.ndarray,
+    element_tension: np.ndarray,
+    body_depth: np.ndarray,
+    tow_point_depth: np.ndarray,
     *,
     start: float = 0.0,
     snap_threshold: float | None = None,

@@ -447,7 +447,7 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     tow = ca.vertcat(S[0, :], S[1, :], zero, U * c, U * s, zero, W[0, :], W[1, :], zero)
     # the winch as in runs (docs/model.md §7.5): the top section's length and payout rate
     i_rate = system.parameter_index("cable.payout_rate")
-    rows = [ca.repmat(ca.DM([value]), 1, N + 1) for value in p]
+    rows: list[Any] = [ca.repmat(ca.DM([value]), 1, N + 1) for value in p]
     rows[i_len], rows[i_rate] = L[0, :], L[1, :]
     P = ca.vertcat(*rows)
     nlp.subject_to(system.residual_sx.map(N + 1)(Q, V, A, tow, P)[:, 1:])

@@ -73,7 +73,8 @@ def _spectra_figure(ds, title: str, note: str):
         ("tow-point tension", ds["tension_tow_point"].values[after] / 1e3, "kN$^2$ s/rad", 1.0),
     )
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    n = int(min(np.count_nonzero(after), max(64, np.count_nonzero(after) // 8)))  # 8 segments
+    kept = int(np.count_nonzero(after))
+    n = min(kept, max(64, kept // 8))  # 8 segments
     for ax, (name, x, unit, _) in zip(axes, series, strict=True):
         f, pxx = welch(x - np.mean(x), fs=1 / dt, nperseg=n)
         ax.plot(2 * np.pi * f, pxx / (2 * np.pi))

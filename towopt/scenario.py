@@ -225,6 +225,11 @@ class Attachment(_Model):
     contact_stiffness: Positive | None = None
 
 
+def _nearest(values: list[float], x: float) -> int:
+    """The index of the value nearest to x."""
+    return min(range(len(values)), key=lambda j: abs(values[j] - x))
+
+
 class Damping(_Model):
     mass: NonNegative = 0.0  # Rayleigh b [1/s]: acts on absolute velocity, so default 0
     stiffness: NonNegative = 0.0  # Rayleigh c [s]: damps strain rate only
@@ -252,7 +257,7 @@ class Cable(_Model):
                     f"{where}: beyond the cable's inner nodes (length {self.length:g} m); a "
                     "load at the end is the [body]"
                 )
-            i = min(range(len(nodes)), key=lambda j: abs(nodes[j] - att.position))
+            i = _nearest(nodes, att.position)
             if abs(nodes[i] - att.position) > 1e-6 * max(self.length, 1.0):
                 near = sorted(nodes, key=lambda x: abs(x - att.position))[:2]
                 raise ValueError(
@@ -272,10 +277,7 @@ class Cable(_Model):
     def attachment_nodes(self) -> list[int]:
         """The node index of each attachment (node 0 is the tow point)."""
         nodes = self.node_positions()
-        return [
-            min(range(len(nodes)), key=lambda j, a=a: abs(nodes[j] - a.position))
-            for a in self.attachments
-        ]
+        return [_nearest(nodes, a.position) for a in self.attachments]
 
     @property
     def length(self) -> float:

@@ -325,12 +325,14 @@ class System:
             sum(P[f"cable.sections.{s}.length"] for s in range(len(self.layout.section_elements)))
         )
 
-    def _place_body(self, q, nodes, up, heading, P) -> np.ndarray:
+    def _place_body(
+        self, q: np.ndarray, nodes: np.ndarray, up: npt.ArrayLike, heading: float, P: Mapping
+    ) -> np.ndarray:
         """q of the cable nodes followed by a rigid body's coordinates (level at `heading`
         under the cable end, see `place`)."""
         lay = self.layout
         if not lay.is_rigid:
-            return q
+            return np.asarray(q, float)
         rt = np.array([P[f"body.tow_point_{c}"] for c in "xyz"])
         if lay.end == "pinned":
             T = np.array(ca.DM(global_to_body(ca.DM([0, 0, heading]))))
@@ -366,7 +368,9 @@ class System:
         )
         return load
 
-    def attachment_force(self, k: int, flow: npt.ArrayLike, p: np.ndarray | None = None):
+    def attachment_force(
+        self, k: int, flow: npt.ArrayLike, p: np.ndarray | None = None
+    ) -> np.ndarray:
         """The steady force [N, global] on attachment k moving through the water at `flow`
         [m/s]: wet weight, drag and downforce (docs/model.md §4.1), what the cable above it
         must hold in addition (the steady initial guess marches it up)."""
@@ -420,6 +424,7 @@ def _parameter_entries(sc: Scenario) -> list[tuple[str, str | None, float]]:
     out.append(("cable.payout_rate", None, 0.0))
     winch = sc.winch
     if winch is not None and winch.mode == "tension":
+        assert winch.target_tension is not None  # the schema requires it in this mode
         out += [
             ("winch.target_tension", "winch.target_tension", winch.target_tension),
             ("winch.max_rate", "winch.max_rate", winch.max_rate),
@@ -587,7 +592,13 @@ def _rigid_link(
     return force_on_body, body
 
 
-def _winch_row(P, tension, length, rate, acceleration):
+def _winch_row(
+    P: Mapping[str, Symbolic],
+    tension: Symbolic,
+    length: Symbolic,
+    rate: Symbolic,
+    acceleration: Symbolic,
+) -> Symbolic:
     """The tension winch's equation (docs/model.md §7.5), in N: its drive follows the
     commanded payout rate max_rate tanh((T - target) / (band target)) with the time constant
     tau = max_rate / max_acceleration, tau dr/dt + r = command. With `winch.active` 0 it
@@ -617,8 +628,8 @@ def build_system(scenario: Scenario) -> System:
 
     q, v, a = (ca.MX.sym(s, layout.nq) for s in "qva")
     tow = ca.MX.sym("tow", 9)
+    w = layout.nq - 1  # a tension winch's entry, when there is one (Layout.winch_index)
     if tension_winch:  # the top section's length and payout rate are the winch's state
-        w = layout.winch_index
         below = sum(P[f"cable.sections.{s}.length"] for s in range(1, len(n_sec)))
         P = {**P, "cable.sections.0.length": q[w] - below, "cable.payout_rate": v[w]}
     free = [ca.reshape(w[: 3 * n_free], 3, n_free) for w in (q, v, a)]
