@@ -14,10 +14,10 @@ with WHOI_CABLE_SOURCE), building it there with `make OS=nox` if the source is p
 not built, and skips the comparison with a note if neither is available.
 """
 
-import copy
 import math
 import os
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -30,20 +30,28 @@ import numpy as np  # noqa: E402
 from scipy.io import loadmat  # noqa: E402
 from scipy.signal import medfilt, welch  # noqa: E402
 
-import towopt  # noqa: E402
 from towopt import (  # noqa: E402
     KNOT,
     GeneralizedAlpha,
     Newmark,
     build_system,
     design,
-    parse_scenario,
     scenario_tow_path,
     sea_state_response,
     simulate,
     solve_steady,
 )
-from towopt.scenario import read_toml  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # studies/: the shared helpers
+from reporting import (  # noqa: E402
+    figure_line,
+    git,
+    read_scenario,
+    save,
+    scenario,
+    towopt_source,
+    warning_text,
+)
 
 HERE = Path(__file__).parent
 ROOT = HERE.parents[1]
@@ -112,14 +120,6 @@ SPIKE_WINDOW = 11  # samples of the median filter that WHOI's node-addition spik
 # --- scenarios and settings ------------------------------------------------------------
 
 
-def read_scenario(path: Path) -> dict:
-    return copy.deepcopy(read_toml(path, "[cable], [body], [tow]"))
-
-
-def scenario(data: dict, name: str, base_dir: Path = EXAMPLES):
-    return parse_scenario({**data, "name": name}, name, str(base_dir))
-
-
 def steps_of(duration: float, dt: float) -> float:
     """`duration` [s] rounded up to a whole number of steps."""
     return math.ceil(duration / dt - 1e-9) * dt
@@ -137,39 +137,6 @@ def move_time(distance: float, rate: float, acceleration: float) -> float:
     if distance * acceleration <= rate**2:
         return 2 * math.sqrt(distance / acceleration)
     return distance / rate + rate / acceleration
-
-
-def save(fig, name: str) -> str:
-    FIGURES.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(FIGURES / name, dpi=110)
-    plt.close(fig)
-    return name
-
-
-def figure_line(name: str, what: str) -> str:
-    return f"![{what}](figures/{name})"
-
-
-def warning_text(warnings) -> str:
-    return "; ".join(warnings) if warnings else "none"
-
-
-def git(folder: Path, *args) -> str:
-    command = ["git", "--no-optional-locks", "-C", str(folder), *args]
-    return subprocess.run(command, capture_output=True, text=True).stdout.strip()
-
-
-def towopt_source() -> str:
-    """Where the towopt that ran comes from: its folder and git commit, clean or not."""
-    folder = Path(towopt.__file__).resolve().parent
-    commit = git(folder, "rev-parse", "--short", "HEAD")
-    if not commit:
-        return f"towopt from `{folder}` (not a git checkout)"
-    state = (
-        "with uncommitted changes" if git(folder, "status", "--porcelain", "--", ".") else "clean"
-    )
-    return f"towopt from `{folder}`, git commit {commit} ({state})"
 
 
 # --- part 1: launch and recovery --------------------------------------------------------
@@ -203,7 +170,7 @@ def steady_of_length(length: float) -> object:
     data = read_scenario(PAYOUT)
     data.pop("winch")
     data["cable"]["sections"][0]["length"] = length - data["cable"]["sections"][1]["length"]
-    return solve_steady(build_system(scenario(data, f"steady {length:g} m")))
+    return solve_steady(build_system(scenario(data, f"steady {length:g} m", EXAMPLES)))
 
 
 def phase(result, start: float, end: float) -> np.ndarray:
@@ -253,7 +220,7 @@ def state_at(result, i: int) -> dict:
 def launch_run(plan: dict, method=None, dt: float = LAUNCH_DT) -> dict:
     t0 = time.perf_counter()
     method = method or Newmark()
-    sc = scenario(launch_data(plan, dt), f"launch and recovery at {plan['rate']:g} m/s")
+    sc = scenario(launch_data(plan, dt), f"launch and recovery at {plan['rate']:g} m/s", EXAMPLES)
     result = simulate(build_system(sc), integrator=method, backend="vm", throw=False)
     run = {"plan": plan, "result": result, "method": method, "dt": dt, "scenario": sc}
     run["measures"] = launch_measures(result, plan)
@@ -337,7 +304,7 @@ def launch_history_figure(part: dict) -> str:
     for a in axes:
         a.grid(alpha=0.3)
         a.legend(fontsize=8, title="winch rate")
-    return save(fig, "launch_recovery_history.png")
+    return save(fig, FIGURES, "launch_recovery_history.png")
 
 
 def launch_peak_figure(part: dict) -> str:
@@ -354,7 +321,7 @@ def launch_peak_figure(part: dict) -> str:
     ax.set_title("paper body at 5 kn: tow-point tension |F_tow| vs winch rate (Newmark)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    return save(fig, "launch_peak_tension_vs_rate.png")
+    return save(fig, FIGURES, "launch_peak_tension_vs_rate.png")
 
 
 def bias_figure(bias: dict) -> str:
@@ -369,7 +336,7 @@ def bias_figure(bias: dict) -> str:
     )
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    return save(fig, "winch_generalized_alpha_bias.png")
+    return save(fig, FIGURES, "winch_generalized_alpha_bias.png")
 
 
 # --- part 2: two-part tow vs a single cable in head seas --------------------------------
@@ -422,8 +389,10 @@ def sea_cases() -> dict:
     """The three tows of part 2 (scenario mappings) and the design of the deep single cable."""
     two = read_scenario(TWO_PART)
     single = single_cable(two)
-    target = solve_steady(build_system(scenario(two, TWO))).depth
-    designed = design(build_system(scenario(single, SINGLE)), target, "depth", solve_for="length")
+    target = solve_steady(build_system(scenario(two, TWO, EXAMPLES))).depth
+    designed = design(
+        build_system(scenario(single, SINGLE, EXAMPLES)), target, "depth", solve_for="length"
+    )
     cases = {TWO: two, SINGLE: single, DEEP: longer_top(single, designed.value)}
     return {"cases": cases, "target": target, "design": designed}
 
@@ -434,7 +403,9 @@ def sea_run(label: str, data: dict, rho_inf: float = SEA_RHO, duration=None, dt=
     t0 = time.perf_counter()
     full = duration is None
     duration = SEA_SETTLE + SEA_HOUR if full else duration
-    sc = scenario(in_waves({**data, "simulation": sea_settings(duration, rho_inf, dt)}), label)
+    sc = scenario(
+        in_waves({**data, "simulation": sea_settings(duration, rho_inf, dt)}), label, EXAMPLES
+    )
     system = build_system(sc)
     tow_path = scenario_tow_path(sc)
     result = simulate(system, tow_path, backend="compiled", throw=False)
@@ -575,7 +546,7 @@ def sea_figure(part: dict) -> str:
         f"3 kn, JONSWAP head seas Hs {HS:g} m, Tp {TP:g} s (ILLUSTRATIVE ship RAOs):"
         f" towopt.simulate, generalized-alpha rho_inf {SEA_RHO:g}, dt {SEA_DT:g} s"
     )
-    return save(fig, "two_part_vs_single_sea.png")
+    return save(fig, FIGURES, "two_part_vs_single_sea.png")
 
 
 # --- part 3: WHOI Cable peer ------------------------------------------------------------
@@ -803,7 +774,7 @@ def peer_data(elements: int, final_length: float, c: dict = PEER) -> dict:
 
 def peer_run(elements: int, final_length: float, method, c: dict = PEER) -> dict:
     t0 = time.perf_counter()
-    sc = scenario(peer_data(elements, final_length, c), f"WHOI peer, {elements} elements")
+    sc = scenario(peer_data(elements, final_length, c), f"WHOI peer, {elements} elements", EXAMPLES)
     system = build_system(sc)
     result = simulate(system, integrator=method, backend="vm", throw=False)
     u = result.body_velocity  # the point body's velocity through still water
@@ -825,7 +796,7 @@ def peer_steady(length: float, c: dict = PEER, elements: int = PEER_ELEMENTS):
     data = peer_data(elements, length, c)
     data.pop("winch")
     data["cable"]["sections"][0]["length"] = length
-    return solve_steady(build_system(scenario(data, f"WHOI peer steady {length:g} m")))
+    return solve_steady(build_system(scenario(data, f"WHOI peer steady {length:g} m", EXAMPLES)))
 
 
 def peer_part() -> dict:
@@ -914,7 +885,7 @@ def peer_figure(part: dict) -> str:
         f" {PEER_COMMAND:g} s, towed at {PEER_KNOTS:g} kn: WHOI Cable (2D) vs towopt.simulate"
         f" (Newmark), dt {PEER_DT:g} s both"
     )
-    return save(fig, "whoi_cable_payout.png")
+    return save(fig, FIGURES, "whoi_cable_payout.png")
 
 
 # --- report: part 1 -------------------------------------------------------------------

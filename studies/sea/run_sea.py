@@ -7,10 +7,9 @@ is measured in that run; the scenarios are built in code from scenarios/examples
 scenarios/paper/ (nothing is read from earlier runs).
 """
 
-import copy
 import math
 import shutil
-import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -23,7 +22,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.signal import coherence, csd, welch  # noqa: E402
 
-import towopt  # noqa: E402
 from towopt import (  # noqa: E402
     KNOT,
     GeneralizedAlpha,
@@ -31,7 +29,6 @@ from towopt import (  # noqa: E402
     build_system,
     build_tow_path,
     frequency_response,
-    parse_scenario,
     scenario_tow_path,
     sea_state_response,
     simulate,
@@ -40,13 +37,22 @@ from towopt import (  # noqa: E402
 from towopt.frames import global_to_body  # noqa: E402
 from towopt.loads import SLACK_FRACTION  # noqa: E402
 from towopt.plotting import plot_run  # noqa: E402
-from towopt.scenario import read_toml  # noqa: E402
 from towopt.waves import (  # noqa: E402
     DOFS,
     RaoTable,
     frequency_band,
     sampling_error,
     spectrum_function,
+)
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # studies/: the shared helpers
+from reporting import (  # noqa: E402
+    figure_line,
+    read_scenario,
+    save,
+    scenario,
+    towopt_source,
+    warning_text,
 )
 
 HERE = Path(__file__).parent
@@ -94,14 +100,6 @@ SETTLE = 5.0  # [s] after touchdown, when the landing's own tension drop is over
 
 
 # --- scenarios --------------------------------------------------------------------------
-
-
-def read_scenario(path: Path) -> dict:
-    return copy.deepcopy(read_toml(path, "[cable], [body], [tow]"))
-
-
-def scenario(data: dict, name: str, base_dir: Path):
-    return parse_scenario({**data, "name": name}, name, str(base_dir))
 
 
 def simulation_table(settings: dict, integrator: str = "generalized-alpha") -> dict:
@@ -191,7 +189,7 @@ def current_figure(part1) -> str:
         f"steady 460 m tow at {SPEED_KNOTS:g} kn: sheared cross-current vs no current vs its "
         "uniform depth-average (towopt.solve_steady)"
     )
-    return save(fig, "sheared_current_cable.png")
+    return save(fig, FIGURES, "sheared_current_cable.png")
 
 
 # --- part 2: sea states -----------------------------------------------------------------
@@ -431,7 +429,7 @@ def sea_state_figure(runs: dict) -> str:
         f"460 m cable, {SPEED_KNOTS:g} kn, JONSWAP head seas (gamma {GAMMA:g}, seed {SEED}),"
         f" {SEA_RUN['duration']:g} s runs: statistics vs Hs (Tp = 8, 10, 12 s)"
     )
-    return save(fig, "sea_states_vs_hs.png")
+    return save(fig, FIGURES, "sea_states_vs_hs.png")
 
 
 def transfer_figure(runs: dict) -> str:
@@ -464,7 +462,7 @@ def transfer_figure(runs: dict) -> str:
         a.grid(alpha=0.3, which="both")
     axes[1].legend(fontsize=8)
     axes[2].legend(fontsize=8)
-    return save(fig, "heave_transfer.png")
+    return save(fig, FIGURES, "heave_transfer.png")
 
 
 def spectra_figure(run: dict) -> str:
@@ -608,7 +606,7 @@ def stop_history_figure(stop: dict) -> str:
     for a in axes:
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
-    return save(fig, "ship_stop_history.png")
+    return save(fig, FIGURES, "ship_stop_history.png")
 
 
 def stop_snapshot_figure(stop: dict) -> str:
@@ -633,50 +631,18 @@ def stop_snapshot_figure(stop: dict) -> str:
         f"near the bed at t = {r.time[-1]:.0f} s (the last node is the body's attachment)"
     )
     fig.suptitle("ship stop over the seabed: cable shapes from towopt.simulate")
-    return save(fig, "ship_stop_snapshots.png")
+    return save(fig, FIGURES, "ship_stop_snapshots.png")
 
 
 # --- report -----------------------------------------------------------------------------
-
-
-def save(fig, name: str) -> str:
-    FIGURES.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(FIGURES / name, dpi=110)
-    plt.close(fig)
-    return name
-
-
-def figure_line(name: str, what: str) -> str:
-    return f"![{what}](figures/{name})"
 
 
 def seconds(value: float | None) -> str:
     return "never" if value is None else f"{value:.1f}"
 
 
-def warning_text(warnings) -> str:
-    return "; ".join(warnings) if warnings else "none"
-
-
 def listing(values, fmt: str) -> str:
     return ", ".join(f"{v:{fmt}}" for v in values)
-
-
-def towopt_source() -> str:
-    """Where the towopt that ran comes from: its folder and git commit, clean or not."""
-    folder = Path(towopt.__file__).resolve().parent
-
-    def git(*args):
-        command = ["git", "--no-optional-locks", "-C", str(folder), *args]
-        return subprocess.run(command, capture_output=True, text=True).stdout.strip()
-
-    commit = git("rev-parse", "--short", "HEAD")
-    if not commit:
-        return f"towopt from `{folder}` (not a git checkout)"
-    dirty = git("status", "--porcelain", "--", ".")
-    state = "with uncommitted changes" if dirty else "clean"
-    return f"towopt from `{folder}`, git commit {commit} ({state})"
 
 
 def intro_lines(wall: float) -> list[str]:
