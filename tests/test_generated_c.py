@@ -16,6 +16,8 @@ import pytest
 from towopt import build_program, build_system, generate_program, load_scenario, simulate
 from towopt.compile import find_compiler
 
+from .conftest import BARE
+
 UTURN = "scenarios/paper/cable460_uturn_15kn.toml"
 pytestmark = pytest.mark.skipif(
     find_compiler() is None or shutil.which("make") is None, reason="needs a C compiler and make"
@@ -173,14 +175,7 @@ def tension_winch():
     coordinate of the model)."""
     from towopt import parse_scenario
 
-    section = {
-        "length": 335.0,
-        "elements": 9,
-        "diameter": 0.0411,
-        "mass_per_length": 5.2,
-        "axial_stiffness": 2.625e7,
-        "drag": {"law": "bare", "scale": 1.8},
-    }
+    section = BARE  # one 335 m bare section
     data = {
         "cable": {"sections": [section]},
         "body": {"type": "point", "mass": 500.0, "drag_area": 4.0},

@@ -146,7 +146,7 @@ def _cmd_steady(args) -> int:
         from .towpath import scenario_tow_path
 
         motion = scenario_tow_path(scenario).ship_motion
-        sea = sea_state_response(system, motion, res.velocity)
+        sea = sea_state_response(system, motion, steady=res)
         sea.pop("response")
     if args.json:
         from .simulation import model_settings

@@ -126,7 +126,12 @@ class FrequencyResponse:
 
 
 def frequency_response(
-    system: System, omega, velocity=None, *, p: np.ndarray | None = None
+    system: System,
+    omega,
+    velocity=None,
+    *,
+    p: np.ndarray | None = None,
+    steady: SteadyResult | None = None,
 ) -> FrequencyResponse:
     """The steady straight tow's linear response to a harmonic tow-point displacement
     (docs/model.md §10.2): R(q, v, a, tow) linearized about the steady state (the cable
@@ -134,8 +139,9 @@ def frequency_response(
     depth at most), (K + i w C - w^2 M) Q = -(K_t + i w C_t - w^2 M_t) X, with K, C, M the
     Jacobians of R in q, v, a and K_t, C_t, M_t those in the tow point's position, velocity
     and acceleration; outputs through the Jacobians of `System.observe`. Drag is linearized
-    about the steady flow: valid for motions small against the tow's own speed."""
-    steady = solve_steady(system, velocity, p=p)
+    about the steady flow: valid for motions small against the tow's own speed. steady:
+    the steady tow at `velocity`, if already solved (else solved here)."""
+    steady = solve_steady(system, velocity, p=p) if steady is None else steady
     p = system.parameters if p is None else np.asarray(p, float)
     n = system.nq
     q, v, a = (ca.MX.sym(s, n) for s in "qva")
@@ -171,19 +177,22 @@ def frequency_response(
     )
 
 
-def sea_state_response(system: System, motion, velocity=None, *, p=None, points: int = 400) -> dict:
+def sea_state_response(
+    system: System, motion, velocity=None, *, p=None, points: int = 400, steady=None
+) -> dict:
     """Linear (frequency-domain) statistics of the steady straight tow in the scenario's
     waves (docs/model.md §10.2): the standard deviations of the tow point's heave [m], the
     body's depth [m] and the tow-point tension [N], superposing the response to each wave
     component at its encounter frequency (`ShipMotion.harmonics`) on a grid of `points`
     frequencies. A screening estimate: exact for small motions, while the time domain keeps
-    the drag's nonlinearity, slack and snap. velocity [m/s]: default the scenario's."""
-    steady = solve_steady(system, velocity, p=p)
+    the drag's nonlinearity, slack and snap. velocity [m/s]: default the scenario's;
+    steady: that steady tow, if already solved."""
+    steady = solve_steady(system, velocity, p=p) if steady is None else steady
     omega, displacement = motion.harmonics(steady.velocity)
     top = float(np.sqrt(np.sum(np.abs(displacement[:, 2]) ** 2) / 2))
     w = np.abs(omega)
     grid = np.linspace(max(w.min() * 0.9, 1e-3), w.max() * 1.1, points)
-    response = frequency_response(system, grid, steady.velocity, p=p)
+    response = frequency_response(system, grid, p=p, steady=steady)
     heave, tension = response.variance(omega, displacement)
     return {
         "tow_point_heave_std": top,

@@ -344,11 +344,9 @@ def with_ship_motion(path: TowPath, displacement, motion: ShipMotion, end_time=N
 
 def ship_heading(scenario) -> float:
     """The ship's heading at t = 0 [rad, from X towards Y]: its course (a fixed tow: X)."""
-    v = start_velocity(scenario)
-    if scenario.tow.type in ("fixed", "track") and math.hypot(v[0], v[1]) < 1e-9:
-        return 0.0
     if scenario.tow.type in ("fixed", "track"):
-        return math.atan2(v[1], v[0])
+        v = start_velocity(scenario)
+        return math.atan2(v[1], v[0])  # 0 (along X) when it does not move
     return math.radians(scenario.tow.heading_deg)
 
 
