@@ -2,13 +2,15 @@
 
 Static balances worked by hand: a hanging line's tension steps by a clump's wet weight; a
 neutrally buoyant float without drag changes nothing; a depressor's downforce and weight
-are what the cable holds; bad positions are refused.
+are what the cable holds; bad positions are refused. In runs: a clump bobs on its line at
+the rod-with-tip-mass frequency its mass and added mass give, and one lowered onto the
+seabed rests on its own contact spring as the stretched line's balance says.
 """
 
 import numpy as np
 import pytest
 
-from towopt import build_system, parse_scenario, solve_steady
+from towopt import build_system, parse_scenario, simulate, solve_steady
 from towopt.errors import ScenarioError
 
 from .conftest import scenario_dict
@@ -140,3 +142,83 @@ def test_an_inline_depressor_adds_its_downforce_to_the_line_above():
     load = (300.0 - RHO * 0.04) * G + 0.5 * RHO * 0.6 * U**2
     assert step == pytest.approx(load + 10.0 * w, rel=1e-9)
     np.testing.assert_allclose(res.nodes[:, 0] - res.nodes[0, 0], 0.0, atol=1e-6)
+
+
+# A clump on a light vertical line with a short tail below it (free end): the dynamic
+# tests. The line has no added mass (Cm = 0) and a little tangential drag (it settles the
+# slack tail on the bed; at the 1 cm/s of the bobbing test it is 3e-5 N/m), so in axial
+# motion the clump's own mass, added mass and contact are all that act besides the line.
+ROD = {
+    "length": 48.0,
+    "elements": 8,
+    "diameter": 0.02,
+    "mass_per_length": 0.5,
+    "axial_stiffness": 1e7,
+    "added_mass_coefficient": 0.0,
+    "drag": {"law": "crossflow", "normal": 1.2, "tangential": 0.01},
+}
+TAIL = {**ROD, "length": 0.5, "elements": 1}
+
+
+def clump_on_a_rod(clump, **extra):
+    data = {
+        "cable": {"sections": [ROD, TAIL], "attachments": [{"position": 48.0, **clump}]},
+        "body": {"type": "free"},
+        "tow": {"type": "fixed"},
+        **extra,
+    }
+    return build_system(parse_scenario(data))
+
+
+@pytest.mark.parametrize("added_mass", [0.0, 500.0])
+def test_a_clump_bobs_on_its_line_at_the_frequency_its_mass_and_added_mass_give(added_mass):
+    # the line is a fixed-free rod with a tip mass M (clump, its added mass, the tail): its
+    # axial frequencies solve beta tan beta = m_rod / M, omega = beta c / L, c = sqrt(EA /
+    # mu). Started from its hanging equilibrium with the clump moving down at 1 cm/s, the
+    # run bobs at the lowest. Newmark (average acceleration) lengthens the period by
+    # (omega dt)^2 / 12, which is corrected for; what remains is the line's spatial
+    # discretization, O((beta / n)^2) = 2e-5 at 8 elements: bound 1e-4. Leaving the added
+    # mass out would change omega by 22 %.
+    from scipy.optimize import brentq
+
+    system = clump_on_a_rod({"mass": 1000.0, "volume": 0.1, "added_mass": added_mass})
+    steady = solve_steady(system)
+    v = np.zeros_like(steady.q)
+    v[3 * 7 + 2] = v[3 * 8 + 2] = 0.01  # the clump (node 8) and the tail's end (node 9)
+    dt = 0.005
+    run = simulate(system, duration=11.0, dt=dt, output_every=1, initial=(steady.q, v))
+    z = run.nodes[:, 8, 2] - np.mean(run.nodes[:, 8, 2])
+    up = np.flatnonzero((z[:-1] < 0) & (z[1:] >= 0))
+    crossings = run.time[up] - z[up] * dt / (z[up + 1] - z[up])
+    measured = 2 * np.pi / np.mean(np.diff(crossings))
+    tip = 1000.0 + added_mass + TAIL["mass_per_length"] * TAIL["length"]
+    m_rod = ROD["mass_per_length"] * ROD["length"]
+    beta = brentq(lambda b: b * np.tan(b) - m_rod / tip, 1e-6, 1.5)
+    omega = beta * np.sqrt(ROD["axial_stiffness"] / ROD["mass_per_length"]) / ROD["length"]
+    assert len(crossings) > 15
+    assert measured * (1 + (measured * dt) ** 2 / 12) == pytest.approx(omega, rel=1e-4)
+
+
+def test_a_clump_lowered_onto_the_seabed_rests_on_its_own_contact_stiffness():
+    # the winch lowers the clump from 1.5 m above a bed at 50 m until the line is 1 cm
+    # longer than the depth; it settles, partly supported by its contact spring k (default:
+    # its wet weight W over 3 cm). The line's pull at the clump T solves
+    # T = W - k delta, delta = l - H + (T l + w l^2 / 2) / EA (the stretch of a line whose
+    # tension rises from T at the clump to T + w l at the top). A force error of 1 N would
+    # move the clump by 1 / k = 3.4 um: bound 10 um on its depth, 3 N on the pull.
+    winch = {"mode": "length", "commands": [[1.0, 50.51]], "max_rate": 0.5, "max_acceleration": 0.2}
+    system = clump_on_a_rod(
+        {"mass": 1000.0, "volume": 0.1, "drag_area": 0.5},
+        environment={"seabed": {"depth": 50.0}},
+        winch=winch,
+    )
+    run = simulate(system, duration=60.0, dt=0.05, output_every=10)
+    W = (1000.0 - RHO * 0.1) * G
+    w = (ROD["mass_per_length"] - RHO * np.pi * ROD["diameter"] ** 2 / 4) * G
+    k, EA, H, line = W / 0.03, ROD["axial_stiffness"], 50.0, 50.01
+    T = (W - k * (line - H + w * line**2 / (2 * EA))) / (1 + k * line / EA)
+    assert 0.2 * W < T < 0.8 * W  # both the bed and the line carry a real share
+    settled = run.time > 40.0
+    np.testing.assert_allclose(run.nodes[settled, 8, 2], H + (W - T) / k, rtol=0, atol=1e-5)
+    assert np.mean(run.tension_tow_point[settled]) == pytest.approx(T + w * line, abs=3.0)
+    assert run.nodes[0, 8, 2] < H - 1.0  # it started well above the bed

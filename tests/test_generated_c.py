@@ -194,8 +194,9 @@ def tension_winch():
 @pytest.mark.parametrize("mode", ["length", "tension"])
 def test_generated_program_carries_the_winch(tmp_path, mode):
     # a length winch's schedule is a closed-form path of the parameters, like the tow path;
-    # a tension winch is a coordinate of the model: either way it is in the generated step
-    # and outputs, and the program's run is the Python run
+    # a tension winch is a coordinate of the model: either way it is in the generated steps
+    # and outputs, the program's run is the Python run, and a host driving the tow point
+    # through the embedding API gets the winch too (its run is the built-in path's)
     scenario = (
         load_scenario("scenarios/examples/payout.toml") if mode == "length" else tension_winch()
     )
@@ -210,3 +211,5 @@ def test_generated_program_carries_the_winch(tmp_path, mode):
     assert py.cable_length[-1] > py.cable_length[0] + 10.0  # it paid out
     np.testing.assert_allclose(c["body_depth_m"], py.body_depth, rtol=1e-8)
     np.testing.assert_allclose(c["tension_tow_point_N"], py.tension_tow_point, rtol=1e-8)
+    worst, depth = _host_run(program, tmp_path)
+    assert worst < 1e-9 and depth > 50.0

@@ -1,5 +1,6 @@
 """A steady two-part tow against MoorDyn v2 (docs/model.md §3.6, §4.1, §8.3): a main line, a
-depressor at the joint, a light pennant and a point body, within 1 % in depths and end loads.
+depressor at the joint, a light pennant and a point body: depths and end loads within the
+sum of the known differences (0.37 %, inside the issue's 1 %).
 
 The system: the tow point moves at 2 m/s along +X in still, deep water; a 300 m main line
 (30 elements) down to a 1 t depressor, `[[cable.attachments]]` at 300 m; a 60 m near-neutral
@@ -34,7 +35,9 @@ MoorDyn has no steady towing solver: it is stepped in time (RK2) from towopt's s
 (its free points there, its lines MoorDyn's catenaries between them, all at rest), the tow
 point at constant velocity, each coupling step driven from the state at the step's start,
 until the slowest mode (decay time about 100 s) has died out; the settling is checked (the
-change over the last 100 s). Tolerance: the issue's 1 %. Margin: measured with MoorDyn 2.7.2
+change over the last 100 s). Tolerance: 0.37 % in depths and end loads, the sum of the
+known sources of difference bounded below (TOLERANCE), and the issue's 1 % on element
+tensions. Margin: measured with MoorDyn 2.7.2
 the two codes differ by at most 0.05 % in depths and end forces (0.2 % in the pennant's
 element tensions, arising over its last elements above the body, where it curves most), and
 each known source of difference (towopt's mesh change from N to 2N elements, MoorDyn's, the
@@ -86,8 +89,13 @@ DTM = {1: 0.002, 2: 0.001}  # [s] MoorDyn's step: half of one that failed (0.004
 SETTLE = 1000.0  # [s] MoorDyn's run: 10 decay times of its slowest mode
 WINDOW = 100.0  # [s] the settling check: the change over the run's last WINDOW
 COUPLING = 1.0  # [s] coupling step (constant tow velocity: its size does not matter)
-TOLERANCE = 0.01  # the issue's 1 %
 MARGIN = 1e-3  # each known source of difference stays below this
+# Depths and end loads: each code's discretization error is at most 4/3 of its own N -> 2N
+# change (second order: the change is 3/4 of the error at N), each change is below MARGIN,
+# and the drag-length difference is below MARGIN: together at most (4/3 + 4/3 + 1) MARGIN.
+TOLERANCE = (4 / 3 + 4 / 3 + 1) * MARGIN  # 0.37 %, within the issue's 1 %
+# Element tensions: the margins above were not measured on them; the issue's 1 %.
+TENSION_TOLERANCE = 0.01
 
 
 def scenario(refine=1, drag_factor=(1.0, 1.0)):
@@ -259,7 +267,7 @@ def _relative(a, b):
     return {k: abs(a[k] - b[k]) / abs(b[k]) for k in b}
 
 
-def test_a_steady_two_part_tow_agrees_with_moordyn_within_one_percent(runs):
+def test_a_steady_two_part_tow_agrees_with_moordyn_within_its_known_differences(runs):
     md, before, (sc, res) = runs[1]
     to = towopt_quantities(sc, res)
     # MoorDyn has settled: the change over the last WINDOW s is 1e-4 of each quantity at
@@ -276,10 +284,10 @@ def test_a_steady_two_part_tow_agrees_with_moordyn_within_one_percent(runs):
     # element tension against segment tension: at the tow point, either side of the
     # depressor (the step there is its load) and at the body
     for name in ("top_segment", "above_depressor", "below_depressor", "bottom_segment"):
-        assert to[name] == pytest.approx(md[name], rel=TOLERANCE), name
+        assert to[name] == pytest.approx(md[name], rel=TENSION_TOLERANCE), name
 
 
-def test_each_known_difference_is_well_below_one_percent(runs):
+def test_each_known_difference_is_below_its_margin(runs):
     # The margin of the 1 %: both codes converge at second order in the element length, so
     # a change from N to 2N elements is about three times the error left at N; towopt's and
     # MoorDyn's (which lumps mass and drag at its nodes) changes stay below MARGIN, and so

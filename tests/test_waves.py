@@ -388,6 +388,39 @@ def test_generalized_alpha_takes_the_tow_point_where_it_takes_the_nodes():
     assert std[0] == pytest.approx(std[1], rel=(5.27 * 0.1) ** 2 / 12)
 
 
+@pytest.mark.parametrize(
+    "row, expected",
+    [
+        # heave 1 m up and sway 0.5 m to port: 1 m up (Z down) and 0.5 m to port (Y starboard)
+        ((0, 0.5, 1.0, 0, 0, 0), (0.0, -0.5, -1.0)),
+        # pitch +1 deg about the port axis is bow down: the stern tow point rises 40 sin 1 deg
+        (
+            (0, 0, 0, 0, 1.0, 0),
+            (40 - 40 * math.cos(math.radians(1)), 0, -40 * math.sin(math.radians(1))),
+        ),
+        # yaw +2 deg about the up axis is bow to port: the stern swings to starboard
+        (
+            (0, 0, 0, 0, 0, 2.0),
+            (40 - 40 * math.cos(math.radians(2)), 40 * math.sin(math.radians(2)), 0),
+        ),
+    ],
+    ids=["heave and sway", "pitch", "yaw"],
+)
+def test_a_measured_ship_record_in_z_up_axes_moves_the_tow_point_by_hand_kinematics(
+    tmp_path, row, expected
+):
+    # OrcaFlex's vessel axes (x forward, y port, z up; rotations right-handed about them),
+    # the tow point 40 m astern of the record's origin; towopt's axes are x forward,
+    # y starboard, z down
+    t = np.arange(0.0, 100.0, 0.5)
+    cells = ",".join(str(v) for v in row)
+    lines = ["time,surge,sway,heave,roll,pitch,yaw"] + [f"{a},{cells}" for a in t]
+    (tmp_path / "ship.csv").write_text("\n".join(lines))
+    ship = {"motion": "ship.csv", "axes": "z-up", "tow_point": [-40.0, 0.0, 0.0]}
+    x = scenario_tow_path(sea_scenario(tmp_path, None, {**ship, "ramp_time": 10.0})).sample([50.0])
+    np.testing.assert_allclose(x[0], expected, atol=1e-9)
+
+
 def test_sway_and_roll_follow_the_ship_axes_at_any_heading(tmp_path):
     # OrcaFlex axes: sway is positive to port and roll positive starboard down. A ship
     # heading 30 deg (a straight tow at rest) in a regular beam sea: a sway RAO of 1 moves

@@ -12,12 +12,13 @@ import numpy as np
 import pytest
 
 from towopt import build_system, parse_scenario, simulate, solve_steady
-from towopt.errors import ScenarioError
+from towopt.errors import ScenarioError, SteadyError
 from towopt.winch import LengthSchedule
 
 from .conftest import BARE, FAIRING
 
 KNOTS = 5.0
+RHO, G = 1025.0, 9.81
 
 
 def paper(bare_length, **extra):
@@ -94,11 +95,9 @@ def test_the_cable_mass_in_the_water_and_on_the_drum_is_conserved_through_payout
     np.testing.assert_allclose(totals, totals[0], rtol=1e-12)
 
 
-def test_a_constant_tension_winch_holds_its_band_while_the_ship_speeds_up():
-    # a drag-dominated tow (a light point body with a large drag area) speeding up from 4 to
-    # 6 kn: at a fixed length its pull rises ~40 %. The tension winch's law pays out at
-    # max_rate tanh(e / (band T*)), e = T - T*: while it needs less than tanh(1) = 76 % of
-    # its rate, the error stays below band x T* (10 %); its steady state is the target.
+def speeding_up():
+    """A drag-dominated tow (a light point body with a large drag area) speeding up from 4
+    to 6 kn at 30 s, on the paper's 460 m cable, and a tension 5 % above its steady pull."""
     body = {"type": "point", "mass": 500.0, "volume": 0.3, "drag_area": 4.0}
     speed_up = {
         "type": "legs",
@@ -107,7 +106,14 @@ def test_a_constant_tension_winch_holds_its_band_while_the_ship_speeds_up():
         "speed_changes": [{"time": 30.0, "speed_knots": 6.0}],
     }
     fixed = {"cable": {"sections": [BARE, FAIRING]}, "body": body, "tow": speed_up}
-    target = 1.05 * solve_steady(build_system(parse_scenario(fixed))).tension_tow_point
+    return fixed, 1.05 * solve_steady(build_system(parse_scenario(fixed))).tension_tow_point
+
+
+def test_a_constant_tension_winch_holds_its_band_while_the_ship_speeds_up():
+    # at a fixed length the pull rises ~40 %. The tension winch's law pays out at
+    # max_rate tanh(e / (band T*)), e = T - T*: while it needs less than tanh(1) = 76 % of
+    # its rate, the error stays below band x T* (10 %); its steady state is the target.
+    fixed, target = speeding_up()
     winch = {"mode": "tension", "target_tension": target, "max_rate": 2.0, "band": 0.1}
     tension = build_system(parse_scenario({**fixed, "winch": winch}))
     steady = solve_steady(tension)
@@ -122,6 +128,31 @@ def test_a_constant_tension_winch_holds_its_band_while_the_ship_speeds_up():
     assert run.cable_length[-1] > run.cable_length[0] + 50.0  # it rendered cable
 
 
+def test_a_tension_winch_stops_at_its_drum_limit_and_says_so():
+    # the same speed-up with only 20 m more cable on the drum than the steady tow uses:
+    # the command tapers to zero over the last 4 max_rate tau = 32 m (tau = 4 s), so the
+    # drive (tau l'' + l' = max_rate (L_max - l) / 32 m, critically damped) comes to rest
+    # on the limit without passing it; the pull then rises out of the band, and the run
+    # says why.
+    fixed, target = speeding_up()
+    winch = {"mode": "tension", "target_tension": target, "max_rate": 2.0, "band": 0.1}
+    free = build_system(parse_scenario({**fixed, "winch": winch}))
+    length = solve_steady(free).q[free.layout.winch_index]
+    limit = length + 20.0
+    system = build_system(parse_scenario({**fixed, "winch": {**winch, "max_length": limit}}))
+    w = system.layout.winch_index
+    assert solve_steady(system).q[w] == pytest.approx(length, rel=1e-9)
+    run = simulate(system, duration=240.0, dt=0.2, output_every=5)
+    assert np.max(run.cable_length) <= limit
+    assert run.cable_length[-1] == pytest.approx(limit, abs=1.0)
+    assert np.max(run.tension_tow_point) > 1.15 * target
+    assert any("ran into its max_length" in w for w in run.attrs["warnings"])
+    # half as much pull again would need more cable than the drum holds: no steady tow
+    p = system.with_parameters({"winch.target_tension": 1.5 * target})
+    with pytest.raises(SteadyError, match="no steady tow at the tension winch's target"):
+        solve_steady(system, p=p)
+
+
 def test_a_move_follows_its_rate_and_acceleration_limits():
     law = LengthSchedule([(10.0, 300.0)], 200.0, max_rate=1.0, max_acceleration=0.5)
     t = np.linspace(0, 200, 20001)
@@ -134,6 +165,100 @@ def test_a_move_follows_its_rate_and_acceleration_limits():
     # acceleration a errs by at most a h / 4 (h = 0.01 s)
     np.testing.assert_allclose(np.gradient(length, t), rate, atol=0.5 * 0.01 / 4 + 1e-9)
     assert law(10.0 + 100 / 1.0 + 1.0 / 0.5)[0] == pytest.approx(300.0)  # D/v + v/a
+
+
+def test_a_short_move_is_a_triangle_that_never_reaches_the_full_rate():
+    # a move of D = 1 m at a = 0.5 m/s^2 cannot reach 1 m/s (that takes v^2 / a = 2 m):
+    # it accelerates for sqrt(D / a), peaks at sqrt(D a) and stops after 2 sqrt(D / a);
+    # hauling in is the same move with the sign changed
+    for target, sign in [(201.0, 1.0), (199.0, -1.0)]:
+        law = LengthSchedule([(10.0, target)], 200.0, max_rate=1.0, max_acceleration=0.5)
+        t = np.linspace(10.0, 14.0, 4001)
+        length, rate = np.array([law(x) for x in t]).T
+        assert law(10.0 + math.sqrt(2.0))[1] == pytest.approx(sign * math.sqrt(0.5), rel=1e-12)
+        assert np.max(sign * rate) <= math.sqrt(0.5) + 1e-12
+        assert law(10.0 + 2 * math.sqrt(2.0)) == pytest.approx((target, 0.0), abs=1e-12)
+        assert np.all(np.abs(np.diff(rate)) <= 0.5 * 1e-3 + 1e-12)
+
+
+def test_a_tension_winch_drive_reaches_its_rate_with_its_time_constant():
+    # a body hanging from a fixed tow point; at t = 0 the target drops to a fifth of the
+    # pull, so tanh((T - T*) / (band T*)) = 1 to round-off and the drive equation is
+    # tau dr/dt + r = max_rate from rest: r = max_rate (1 - exp(-t / tau)), tau =
+    # max_rate / max_acceleration = 5 s. Newmark is the trapezoidal rule on this equation;
+    # its error in r is at most max_rate (dt / tau)^2 / (12 e) (a 1e-5 of max_rate here)
+    line = {
+        **BARE,
+        "length": 100.0,
+        "elements": 5,
+        "drag": {"law": "crossflow", "normal": 1.2, "tangential": 0.01},
+    }
+    data = {
+        "cable": {"sections": [line]},
+        "body": {"type": "point", "mass": 500.0, "drag_area": 0.1},
+        "tow": {"type": "fixed"},
+    }
+    pull = solve_steady(build_system(parse_scenario(data))).tension_tow_point
+    winch = {"mode": "tension", "target_tension": pull, "max_rate": 1.0, "max_acceleration": 0.2}
+    system = build_system(parse_scenario({**data, "winch": winch}))
+    steady = solve_steady(system)
+    assert steady.q[system.layout.winch_index] == pytest.approx(100.0, rel=1e-9)
+    p = system.parameters.copy()
+    p[system.parameter_index("winch.target_tension")] = pull / 5
+    v0 = np.zeros_like(steady.q)
+    run = simulate(system, duration=30.0, dt=0.1, output_every=1, p=p, initial=(steady.q, v0))
+    t, tau = run.time, 5.0
+    assert np.min(run.tension_tow_point) > 0.5 * pull  # saturated all the way
+    rate = np.array(run.v)[:, system.layout.winch_index]
+    np.testing.assert_allclose(rate, 1.0 - np.exp(-t / tau), rtol=0, atol=(0.1 / tau) ** 2 / 12)
+    paid = t - tau * (1 - np.exp(-t / tau))  # the length: the rate integrated
+    np.testing.assert_allclose(run.cable_length - 100.0, paid, rtol=0, atol=(0.1 / tau) ** 2)
+
+
+def test_a_payout_starts_and_stops_without_a_transient_of_its_own():
+    # lowering a 500 kg dragless body on a stiff 50 -> 150 m line from a fixed tow point in
+    # still water. Taken as rigid, the line's pull is its wet weight, less the tangential
+    # drag of material moving at the rate r, less the inertia of body and line accelerating
+    # at the winch's a (all its material moves at r along it). An elastic line adds what
+    # any elastic line adds: each jump of the acceleration by a rings the line's axial mode
+    # with an amplitude (M + mu l) a (a step load on a spring-mass; 10 % margin for the
+    # line's distributed mass and higher modes). Anything the payout mechanism injected
+    # would come on top. Before the move the run is at rest.
+    r, acc, ct, D, mu, M = 0.5, 0.05, 0.5, 0.03, 2.0, 500.0
+    line = {
+        "length": 50.0,
+        "elements": 10,
+        "diameter": D,
+        "mass_per_length": mu,
+        "axial_stiffness": 1e8,
+        "added_mass_coefficient": 0.0,
+        "drag": {"law": "crossflow", "normal": 1.2, "tangential": ct},
+    }
+    commands = [[5.0, 150.0]]
+    winch = {"mode": "length", "commands": commands, "max_rate": r, "max_acceleration": acc}
+    data = {
+        "cable": {"sections": [line]},
+        "body": {"type": "point", "mass": M},
+        "tow": {"type": "fixed"},
+        "winch": winch,
+    }
+    run = simulate(build_system(parse_scenario(data)), duration=240.0, dt=0.1, output_every=1)
+    t = run.time
+    length, rate = np.array([LengthSchedule(commands, 50.0, r, acc)(x) for x in t]).T
+    ramp = r / acc  # 10 s; full rate from 15 s, braking from 205 s, stopped at 215 s
+    accel = acc * (((t > 5) & (t < 5 + ramp)) * 1.0 - ((t > 205) & (t < 205 + ramp)))
+    w = (mu - RHO * np.pi * D**2 / 4) * G
+    rigid = w * length + M * G - 0.5 * RHO * D * ct * rate**2 * length - (M + mu * length) * accel
+    deviation = run.tow_point_force[:, 2] - rigid  # the cable pulls the tow point down (+Z)
+    assert np.max(np.abs(deviation[t < 5])) < 1e-6
+    jumps = [5, 15, 205, 215]  # [s]: the acceleration steps by a at each
+    rings = 1.1 * np.cumsum([(M + mu * np.interp(j + 10, t, length)) * acc for j in jumps])
+    for start, end, bound in zip(jumps, jumps[1:] + [240], rings, strict=True):
+        window = (t >= start) & (t < end)
+        assert np.max(np.abs(deviation[window])) < bound
+    # the ringing averages out at full rate (~1000 axial periods), leaving no bias: less
+    # than the 0.5 N momentum flux mu r^2 the model leaves out (docs/model.md §7.5)
+    assert abs(np.mean(deviation[(t > 20) & (t < 200)])) < mu * r**2
 
 
 @pytest.mark.parametrize(

@@ -52,7 +52,7 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
     q0, v_init, a_init = steady_start(system, tow_path)
 
     sx = expand_for(system)
-    winch = parameter_path(system)  # a length winch: in the built-in path's step only
+    winch = parameter_path(system)  # a length winch's schedule, in both steps
     step, step_tow = (
         step_function(
             system,
@@ -62,7 +62,7 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
             method="fast_newton",
             sx=sx,
             name=name,
-            parameter_path=winch if path is not None else None,
+            parameter_path=winch,
         )
         for path, name in (
             (tow_path.function, "towopt_model_step"),

@@ -93,7 +93,8 @@ def step_residual(
     """The equation one step solves: g(a1, params) = R at the step's collocation point, a
     function of the unknown end acceleration a1 (SX). params = [q0; v0; a0; t0; dt; p] with
     the tow point from `tow_path(t)`, or, with tow_path None, [q0; v0; a0; tow; dt; p] with
-    the tow point state tow = (x, v, a) [9] given by the caller. The tow point is averaged
+    the tow point state tow = (x, v, a) [9] given by the caller (with a parameter_path,
+    [q0; v0; a0; tow; t0; dt; p]: the path needs the time). The tow point is averaged
     as the nodes are (docs/model.md §7.1): its position and velocity with alpha_f, its
     acceleration with alpha_m, between the step's ends (at the time t0 + (1 - alpha_f) dt
     instead, the cable would sit alpha_f (1 - alpha_f) dt^2 / 2 x the tow point's
@@ -102,22 +103,24 @@ def step_residual(
     parameter_path: (t, p) -> p, parameters prescribed in time (a winch's length), averaged
     between the step's ends with alpha_f like the positions (at the end instead, the top
     section's rest length would lead its alpha-averaged nodes by alpha_f dl/dt dt, a
-    spurious strain); it needs the time, so only with a tow_path."""
+    spurious strain)."""
     am, af, beta, gamma = integrator.coefficients
     F, S = system.symbolic_residual(sx=sx)
     n, n_p = system.nq, system.parameters.size
     q0, v0, a0, a1 = (S.sym(s, n) for s in ("q0", "v0", "a0", "a1"))
     dt, p = S.sym("dt"), S.sym("p", n_p)
-    p_step = p
+    t0 = S.sym("t0")
     if tow_path is None:
-        when = tow = S.sym("tow", 9)
+        tow = S.sym("tow", 9)
+        when = tow if parameter_path is None else ca.vertcat(tow, t0)
     else:
-        when = S.sym("t0")
-        start, end = ca.vertcat(*tow_path(when)), ca.vertcat(*tow_path(when + dt))
+        when = t0
+        start, end = ca.vertcat(*tow_path(t0)), ca.vertcat(*tow_path(t0 + dt))
         weight = ca.DM([af] * 6 + [am] * 3)  # position, velocity: alpha_f; acceleration
         tow = (1 - weight) * end + weight * start
-        if parameter_path is not None:  # averaged with alpha_f, as the nodes' positions
-            p_step = (1 - af) * parameter_path(when + dt, p) + af * parameter_path(when, p)
+    p_step = p
+    if parameter_path is not None:  # averaged with alpha_f, as the nodes' positions
+        p_step = (1 - af) * parameter_path(t0 + dt, p) + af * parameter_path(t0, p)
     q1, v1 = newmark_update(q0, v0, a0, a1, dt, beta, gamma)
     R = F((1 - af) * q1 + af * q0, (1 - af) * v1 + af * v0, (1 - am) * a1 + am * a0, tow, p_step)
     return ca.Function("step_residual", [a1, ca.vertcat(q0, v0, a0, when, dt, p)], [R])
@@ -152,14 +155,15 @@ def step_function(
 ) -> ca.Function:
     """One step: (q0, v0, a0, t0, dt, p) -> (q1, v1, a1, residual), residual = |R|_inf [N] at
     the returned state; with tow_path None the fourth input is the tow state [9] instead of
-    t0; parameter_path: p prescribed in time (see step_residual). Newton failures are not
-    raised: the caller checks the residual."""
+    t0 (followed by t0 with a parameter_path: p prescribed in time, see step_residual).
+    Newton failures are not raised: the caller checks the residual."""
     am, af, beta, gamma = integrator.coefficients
     g = step_residual(system, tow_path, integrator, sx, parameter_path)
     newton = newton_solver(g, tolerance, method, max_iter)
     n, n_p = system.nq, system.parameters.size
     M = [ca.MX.sym(s, n) for s in ("q0", "v0", "a0")]
-    when = ca.MX.sym("t0") if tow_path is not None else ca.MX.sym("tow", 9)
+    host = 9 if parameter_path is None else 10  # the tow state [9] (and t0) from the host
+    when = ca.MX.sym("t0") if tow_path is not None else ca.MX.sym("tow", host)
     DT, P = ca.MX.sym("dt"), ca.MX.sym("p", n_p)
     params = ca.vertcat(*M, when, DT, P)
     A1 = newton(M[2], params)

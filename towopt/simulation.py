@@ -306,14 +306,8 @@ class Simulator:
         motion = self.tow_path.ship_motion
         if motion is not None:
             warnings += list(motion.warnings)
-        if sc.winch is not None:  # a tension winch's length is free: did it stay on the drum?
-            least, most = winch_limits(sc)
-            length = derived["cable_length"]
-            if np.any(length > most) or np.any(length < least):
-                warnings.append(
-                    f"the winch's cable length went from {length.min():.1f} to {length.max():.1f}"
-                    f" m, outside its limits {least:g} to {most:g} m (min_length, max_length)"
-                )
+        if sc.winch is not None and sc.winch.mode == "tension":  # did it run into the drum?
+            warnings += _drum_warnings(sc.winch, winch_limits(sc), derived["cable_length"])
         info = {
             "warnings": warnings,
             "sections": [load.to_dict() for load in loads],
@@ -508,6 +502,22 @@ def _progress(duration, enabled):
     from tqdm import tqdm
 
     return tqdm(total=duration, unit="s", desc="simulated", mininterval=1.0, leave=True)
+
+
+def _drum_warnings(winch, limits: tuple[float, float], length: np.ndarray) -> list[str]:
+    """A tension winch that came into the slow-down zone before a drum limit (docs/model.md
+    §7.5) stopped holding its tension there: say so."""
+    zone = 4 * winch.max_rate**2 / winch.max_acceleration
+    out = []
+    for name, limit, reached in zip(
+        ("min_length", "max_length"), limits, (length.min(), length.max()), strict=True
+    ):
+        if abs(reached - limit) < zone:
+            out.append(
+                f"the tension winch ran into its {name} {limit:g} m (reached {reached:.1f} m, "
+                f"inside its {zone:g} m slow-down zone): it stopped following the tension there"
+            )
+    return out
 
 
 def simulate(

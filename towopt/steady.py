@@ -451,7 +451,25 @@ def solve_steady(
         )
         if not first.ok:
             return first
-        guess = first.q
+        out = solve_steady(
+            system,
+            velocity,
+            p=p,
+            guess=first.q,
+            solver=solver,
+            tow_point=tow_point,
+            turn_rate=turn_rate,
+            throw=False,
+        )
+        if not out.ok:
+            P, held_length = system.view(p), first.q[system.layout.winch_index]
+            out.message = (
+                f"no steady tow at the tension winch's target_tension "
+                f"{P['winch.target_tension']:g} N with the cable between "
+                f"{P['winch.min_length']:g} and {P['winch.max_length']:g} m (from the "
+                f"{held_length:.1f} m tow at {first.tension_tow_point:.0f} N): {out.message}"
+            )
+        return out.raise_if_failed() if throw else out
     U = np.asarray(start_velocity(sc) if velocity is None else velocity, float)
     x0 = np.asarray(start_position(sc) if tow_point is None else tow_point, float)
     tol = TOLERANCE * system.force_scale(p)

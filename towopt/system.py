@@ -28,7 +28,7 @@ from .body import POINT_PARAMETERS, RIGID_PARAMETERS, point_body_function, rigid
 from .cable import ELEMENT_PARAMETERS, DragLaw, element_function
 from .errors import InputError
 from .frames import Symbolic, euler_rate_matrix, global_to_body
-from .scenario import Drag, Scenario
+from .scenario import Drag, Scenario, winch_limits
 from .sea import ENVIRONMENT_PARAMETERS, CurrentProfile, Seabed, current_at
 
 SECTION_FIELDS = ELEMENT_PARAMETERS[1:7]  # per-section values; element length = length / n
@@ -432,6 +432,7 @@ def _parameter_entries(sc: Scenario) -> list[tuple[str, str | None, float]]:
             ("winch.drive_time", None, winch.max_rate / winch.max_acceleration),
             ("winch.active", None, 1.0),
             ("winch.hold_length", None, sc.cable.length),
+            *zip(("winch.min_length", "winch.max_length"), (None, None), _drum(sc), strict=True),
         ]
     out.append(("cable.damping.mass", "cable.damping.mass", damping.mass))
     out.append(("cable.damping.stiffness", "cable.damping.stiffness", damping.stiffness))
@@ -601,13 +602,26 @@ def _winch_row(
 ) -> Symbolic:
     """The tension winch's equation (docs/model.md §7.5), in N: its drive follows the
     commanded payout rate max_rate tanh((T - target) / (band target)) with the time constant
-    tau = max_rate / max_acceleration, tau dr/dt + r = command. With `winch.active` 0 it
-    holds the length `winch.hold_length` instead (a steady solve's first stage)."""
+    tau = max_rate / max_acceleration, tau dr/dt + r = command, the command held within
+    max_rate x (room left) / (4 max_rate tau) of the drum's limits (so it reverses past them). With
+    `winch.active` 0 it holds the length `winch.hold_length` instead (a steady solve's
+    first stage)."""
     target, top, band = P["winch.target_tension"], P["winch.max_rate"], P["winch.band"]
+    tau = P["winch.drive_time"]
     command = top * ca.tanh((tension - target) / (band * target))
-    drive = target / top * (P["winch.drive_time"] * acceleration + rate - command)
+    zone = 4 * top * tau  # the slow-down zone: the drive then stops critically damped
+    most = top * (P["winch.max_length"] - length) / zone
+    least = -top * (length - P["winch.min_length"]) / zone
+    command = ca.fmin(ca.fmax(command, least), most)
+    drive = target / top * (tau * acceleration + rate - command)
     hold = target / P["winch.hold_length"] * (length - P["winch.hold_length"])
     return P["winch.active"] * drive + (1 - P["winch.active"]) * hold
+
+
+def _drum(sc: Scenario) -> tuple[float, float]:
+    """A tension winch's (least, most) whole-cable length [m]; no limit is 1e9 m."""
+    least, most = winch_limits(sc)
+    return least, min(most, 1e9)
 
 
 def build_system(scenario: Scenario) -> System:

@@ -148,12 +148,13 @@ int towopt_step(towopt_sim *s, double dt) {
 }
 
 int towopt_step_with_tow(towopt_sim *s, double dt, const double tow[9]) {
-  double mid[9];
+  double mid[10]; /* the averaged tow state, then the step's start time (a winch schedule) */
   int i, status;
   for (i = 0; i < 9; ++i) { /* averaged as the nodes are: x, v with alpha_f, a with alpha_m */
     double w = i < 6 ? TOWOPT_ALPHA_F : TOWOPT_ALPHA_M;
     mid[i] = (1.0 - w) * tow[i] + w * s->tow[i];
   }
+  mid[9] = s->t;
   status = attempt(s, dt, mid, 1);
   if (status == TOWOPT_OK) memcpy(s->tow, tow, sizeof s->tow);
   return status;

@@ -12,7 +12,9 @@
  *                                             step's end t + dt (generalized-alpha evaluates
  *                                             the equations at t + (1 - TOWOPT_ALPHA_F) dt
  *                                             with the tow state interpolated linearly
- *                                             between the step's start and end)
+ *                                             between the step's start and end; a
+ *                                             length winch follows its built-in schedule
+ *                                             at the simulation's time)
  *   towopt_outputs(s, out);                   read TOWOPT_N_OUTPUTS outputs (order below)
  *   towopt_free(s);
  *
