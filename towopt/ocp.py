@@ -351,30 +351,52 @@ class OCPResult(Solved):
 class ProblemFile(BaseModel):
     """An optimal control problem file (TOML): the scenario, the problem and the limits."""
 
-    model_config = ConfigDict(extra="forbid", strict=True)
-    scenario: str  # relative to the problem file
+    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
+    scenario: str
+    """The scenario file, relative to the problem file."""
     kind: Literal["uturn", "corridor", "depth", "winch"] = "uturn"
+    """The problem: `uturn` (fastest U-turn), `corridor` (turn inside a corridor), `depth`
+    (fastest depth change) or `winch` (terrain following with the winch)."""
     intervals: Annotated[int, Field(ge=2, le=2000)] = 100
+    """Time intervals of the transcription [-]."""
     heading_change_deg: Annotated[float, Field(gt=0, le=720)] = 180.0
-    depth_band: Annotated[float, Field(gt=0)] = 2.0  # [m]
-    depth_change: float = 20.0  # [m], + deeper
+    """Heading change of a U-turn [deg]."""
+    depth_band: Annotated[float, Field(gt=0)] = 2.0
+    """Half-width of the depth band the body keeps [m]."""
+    depth_change: float = 20.0
+    """Depth change to make [m], + deeper (depth)."""
     speed_min_knots: Annotated[float, Field(gt=0)] = 2.0
+    """Least ship speed [kn]."""
     speed_max_knots: Annotated[float, Field(gt=0)] = 15.0
+    """Greatest ship speed [kn]."""
     turn_rate_max_deg_s: Annotated[float, Field(gt=0)] = 1.0
-    acceleration_max: Annotated[float, Field(gt=0)] = 0.05  # [m/s^2]
+    """Greatest turn rate [deg/s]."""
+    acceleration_max: Annotated[float, Field(gt=0)] = 0.05
+    """Greatest ship acceleration |dU/dt| [m/s^2]."""
     turn_acceleration_max_deg_s2: Annotated[float, Field(gt=0)] = 0.05
-    # winch (terrain following); hills: [x (m), height (m), width (m)] Gaussian bumps
-    duration: Annotated[float, Field(gt=0)] = 600.0  # [s]
-    seabed_depth: Annotated[float, Field(gt=0)] = 350.0  # [m]
+    """Greatest turn acceleration [deg/s^2]."""
+    duration: Annotated[float, Field(gt=0)] = 600.0
+    """Planning horizon [s] (winch)."""
+    seabed_depth: Annotated[float, Field(gt=0)] = 350.0
+    """Depth of the seabed away from the hills [m] (winch)."""
     hills: list[Annotated[list[float], Field(min_length=3, max_length=3)]] = [[1500.0, 80.0, 300.0]]
-    altitude: Annotated[float, Field(gt=0)] = 30.0  # [m] target height above the seabed
-    clearance: Annotated[float, Field(gt=0)] = 15.0  # [m] minimum
-    payout_max: Annotated[float, Field(gt=0)] = 1.0  # [m/s]
-    length_min: Annotated[float, Field(gt=0)] = 50.0  # [m], top section
+    """Gaussian hills on the seabed: rows [x [m], height [m], width [m]] (winch)."""
+    altitude: Annotated[float, Field(gt=0)] = 30.0
+    """Target height of the body above the seabed [m] (winch)."""
+    clearance: Annotated[float, Field(gt=0)] = 15.0
+    """Least height of the body above the seabed [m] (winch)."""
+    payout_max: Annotated[float, Field(gt=0)] = 1.0
+    """Greatest winch rate [m/s] (winch)."""
+    length_min: Annotated[float, Field(gt=0)] = 50.0
+    """Least top-section length [m] (winch)."""
     length_max: Annotated[float, Field(gt=0)] = 1000.0
+    """Greatest top-section length [m] (winch)."""
     optimize_speed: bool = False
-    max_tension: Annotated[float, Field(gt=0)] | None = None  # [N], at the tow point
-    corridor_x: float = 1000.0  # [m] (corridor): the body X stays below this
+    """Also optimize the ship's speed (winch)."""
+    max_tension: Annotated[float, Field(gt=0)] | None = None
+    """Bound on the cable's pull at the tow point [N]."""
+    corridor_x: float = 1000.0
+    """The body's global X stays below this [m] (corridor)."""
 
 
 def load_problem(path) -> tuple[ProblemFile, Problem]:

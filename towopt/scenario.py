@@ -25,7 +25,9 @@ PositiveTriple = Annotated[tuple[Positive, Positive, Positive], Strict(False)]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    model_config = ConfigDict(
+        extra="forbid", strict=True, frozen=True, use_attribute_docstrings=True
+    )
 
 
 class CurrentProfile(_Model):
@@ -37,13 +39,22 @@ class CurrentProfile(_Model):
     profile and are parameters: a sweep over them does not rebuild the model."""
 
     depth: Annotated[list[NonNegative], Field(min_length=2)]
+    """Depths of the rows [m], from the surface, increasing strictly."""
     x: list[Finite] | None = None
+    """Current towards global X at each row [m/s] (with `y`)."""
     y: list[Finite] | None = None
+    """Current towards global Y (starboard of X) at each row [m/s] (with `x`)."""
     speed: list[NonNegative] | None = None
+    """Current speed at each row [m/s] (with `towards_deg` or `from_deg`)."""
     towards_deg: list[Finite] | None = None
+    """Direction the current flows towards at each row [deg], from X towards Y."""
     from_deg: list[Finite] | None = None
+    """Direction the current comes from at each row [deg], from X towards Y (oceanographic
+    'from')."""
     scale: Finite = 1.0
+    """Factor on the whole profile [-]; a parameter."""
     rotation_deg: Finite = 0.0
+    """Rotation of the whole profile about the vertical [deg], + from X towards Y; a parameter."""
 
     @model_validator(mode="after")
     def _check(self):
@@ -83,11 +94,18 @@ class Seabed(_Model):
     parameters."""
 
     depth: Positive | Annotated[list[Positive], Field(min_length=2)]
+    """Depth of a flat bed [m], or a list of depths [m] at the `x` of a bathymetry table."""
     x: list[Finite] | None = None
+    """Global X of the bathymetry rows [m], increasing strictly (with a list of depths)."""
     stiffness: Positive = 1.0e5
+    """Contact stiffness per unit length of cable [N/m^2]: force per metre of cable per metre
+    of penetration."""
     damping_ratio: NonNegative = 0.5
+    """Contact damping as a fraction of critical [-] (of each contact's vertical mode)."""
     body_stiffness: Positive | None = None
+    """The body's contact stiffness [N/m]; default its wet weight over 3 cm."""
     body_clearance: NonNegative = 0.0
+    """How far below its CG (or end node) the body touches the bed [m]."""
 
     @model_validator(mode="after")
     def _check(self):
@@ -115,16 +133,30 @@ class Waves(_Model):
     components drawn with `seed`. The ship's response comes from [ship]."""
 
     spectrum: Literal["jonswap", "pierson-moskowitz", "table", "regular"]
+    """The sea: a JONSWAP or Pierson-Moskowitz spectrum, a `table` of S(omega), or one
+    `regular` wave."""
     hs: Positive | None = None
+    """Significant wave height Hs [m] (jonswap, pierson-moskowitz)."""
     tp: Positive | None = None
+    """Peak period Tp [s] (jonswap, pierson-moskowitz)."""
     gamma: Annotated[float, Strict(), Field(ge=1, le=7)] = 3.3
+    """JONSWAP peak enhancement factor gamma [-]."""
     file: str | None = None
+    """CSV spectrum table (columns omega [rad/s], S [m^2 s/rad]), relative to the scenario
+    file (table)."""
     height: Positive | None = None
+    """Wave height, crest to trough [m] (regular)."""
     period: Positive | None = None
+    """Wave period [s] (regular)."""
     direction_deg: Finite = 180.0
+    """Direction the waves travel relative to the bow [deg], measured towards port: 180 head
+    seas, 0 following, 90 travelling to port."""
     spreading: Annotated[float, Strict(), Field(ge=0, le=100)] = 0.0
+    """Exponent s of a cos^(2s) directional spread [-]; 0 is long-crested."""
     components: Annotated[int, Field(ge=1, le=5000)] = 200
+    """Number of random-phase wave components [-]."""
     seed: Annotated[int, Field(ge=0)] = 1
+    """Seed of the random phases (and frequencies): the same seed gives the same sea."""
 
     @model_validator(mode="after")
     def _check(self):
@@ -146,12 +178,18 @@ class Waves(_Model):
 
 
 class Environment(_Model):
-    water_density: Positive = 1025.0  # [kg/m^3]
-    gravity: Positive = 9.81  # [m/s^2]
-    current: Vector3 = (0.0, 0.0, 0.0)  # [m/s], uniform, global frame
-    current_profile: CurrentProfile | None = None  # instead of `current`
-    seabed: Seabed | None = None  # none: deep water
-    waves: Waves | None = None  # none: calm sea
+    water_density: Positive = 1025.0
+    """Water density rho [kg/m^3]."""
+    gravity: Positive = 9.81
+    """Gravitational acceleration g [m/s^2]."""
+    current: Vector3 = (0.0, 0.0, 0.0)
+    """Uniform current [m/s], global frame (X, Y, Z down)."""
+    current_profile: CurrentProfile | None = None
+    """A current varying with depth, instead of `current`."""
+    seabed: Seabed | None = None
+    """The seabed; none means deep water."""
+    waves: Waves | None = None
+    """The sea state; none means a calm sea."""
 
     @model_validator(mode="after")
     def _check(self):
@@ -162,25 +200,37 @@ class Environment(_Model):
 
 class BareDrag(_Model):
     law: Literal["bare"]
-    scale: Positive = 1.8  # D0 [-] (Eq. 32)
+    """The paper's drag law for a bare cable (docs/model.md §2.3)."""
+    scale: Positive = 1.8
+    """Drag scale D0 [-] (the paper's Eq. 32)."""
 
 
 class FairingDrag(_Model):
     law: Literal["fairing"]
-    scale: Positive = 0.15  # D0 [-] (Eq. 33)
+    """The paper's drag law for a faired cable (docs/model.md §2.3)."""
+    scale: Positive = 0.15
+    """Drag scale D0 [-] (the paper's Eq. 33)."""
 
 
 class CrossflowDrag(_Model):
     law: Literal["crossflow"]
-    normal: NonNegative  # Cn [-], referenced to D per unit length
-    tangential: NonNegative  # Ct [-], referenced to D per unit length (= pi * MoorDyn CdAx)
+    """Normal and tangential drag coefficients (MoorDyn's and OrcaFlex's law)."""
+    normal: NonNegative
+    """Normal drag coefficient Cn [-], referred to the diameter D per unit length."""
+    tangential: NonNegative
+    """Tangential drag coefficient Ct [-], referred to D per unit length (pi times MoorDyn's
+    CdAx)."""
 
 
 class TableDrag(_Model):
     law: Literal["table"]
-    angle_deg: list[Finite]  # [deg], increasing, from 0 to 90
-    normal: list[NonNegative]  # Cdn(alpha) [-]
-    tangential: list[Finite]  # Cdt(alpha) [-]
+    """Normal and tangential drag coefficients tabulated against the angle of attack."""
+    angle_deg: list[Finite]
+    """Angles of attack [deg], increasing strictly, covering 0 to 90."""
+    normal: list[NonNegative]
+    """Normal coefficient Cdn at each angle [-]."""
+    tangential: list[Finite]
+    """Tangential coefficient Cdt at each angle [-]."""
 
     @model_validator(mode="after")
     def _check(self):
@@ -197,14 +247,23 @@ Drag = Annotated[BareDrag | FairingDrag | CrossflowDrag | TableDrag, Field(discr
 
 class Section(_Model):
     name: str = "section"
-    length: Positive  # unstretched [m]
+    """A name for the section, used in outputs and messages."""
+    length: Positive
+    """Unstretched length [m]."""
     elements: Annotated[int, Field(ge=1, le=MAX_ELEMENTS)]
-    diameter: Positive  # hydrodynamic [m]
-    mass_per_length: Positive  # [kg/m]
-    axial_stiffness: Positive  # EA [N]
-    added_mass_coefficient: NonNegative = 1.0  # Cm [-]
+    """Number of finite elements [-]."""
+    diameter: Positive
+    """Hydrodynamic diameter D [m] (drag, added mass and buoyancy)."""
+    mass_per_length: Positive
+    """Mass per unstretched length mu [kg/m], in air."""
+    axial_stiffness: Positive
+    """Axial stiffness EA [N]."""
+    added_mass_coefficient: NonNegative = 1.0
+    """Normal added-mass coefficient Cm [-]."""
     drag: Drag
-    breaking_load: Positive | None = None  # minimum breaking load MBL [N]; checked, not modelled
+    """The section's drag law: a table with `law` = bare, fairing, crossflow or table."""
+    breaking_load: Positive | None = None
+    """Minimum breaking load MBL [N]: loads are checked against it, not modelled."""
 
 
 class Attachment(_Model):
@@ -216,13 +275,23 @@ class Attachment(_Model):
     seabed (default its wet weight over 3 cm)."""
 
     name: str = "attachment"
+    """A name for the attachment, used in outputs and messages."""
     position: Positive
+    """Unstretched arc length from the tow point [m]: a node inside the cable (a section
+    joint or an element boundary)."""
     mass: NonNegative = 0.0
+    """Mass [kg], in air."""
     volume: NonNegative = 0.0
+    """Displaced volume [m^3]."""
     drag_area: NonNegative = 0.0
+    """Drag coefficient times area Cd A [m^2], on the flow past it."""
     added_mass: NonNegative = 0.0
+    """Added mass [kg], isotropic."""
     lift_area: Finite = 0.0
+    """Lift coefficient times area CL A [m^2] of a depressor's downforce on the horizontal
+    flow; negative lifts."""
     contact_stiffness: Positive | None = None
+    """Seabed contact stiffness [N/m]; default its wet weight over 3 cm."""
 
 
 def _nearest(values: list[float], x: float) -> int:
@@ -231,18 +300,30 @@ def _nearest(values: list[float], x: float) -> int:
 
 
 class Damping(_Model):
-    mass: NonNegative = 0.0  # Rayleigh b [1/s]: acts on absolute velocity, so default 0
-    stiffness: NonNegative = 0.0  # Rayleigh c [s]: damps strain rate only
+    mass: NonNegative = 0.0
+    """Rayleigh mass-proportional damping b [1/s]: acts on the absolute velocity, so 0 by
+    default."""
+    stiffness: NonNegative = 0.0
+    """Rayleigh stiffness-proportional damping c [s]: damps the strain rate only."""
 
 
 class Cable(_Model):
     drag_speed: Literal["total", "component"] = "total"
+    """Drag speed convention: `total` (the coefficient multiplies the whole dynamic pressure)
+    or `component` (each coefficient its own squared component); docs/model.md §2.3."""
     compression: Literal["none", "bilateral"] = "none"
-    slack_blend: Annotated[float, Field(gt=0, le=1e-2)] = 1e-5  # strain width of the blend
-    quadrature: Annotated[int, Field(ge=1, le=6)] = 2  # Gauss points per element (drag)
+    """`none`: a slack element carries no load; `bilateral`: it pushes back like a rod."""
+    slack_blend: Annotated[float, Field(gt=0, le=1e-2)] = 1e-5
+    """Strain width [-] of the smooth blend between slack and taut."""
+    quadrature: Annotated[int, Field(ge=1, le=6)] = 2
+    """Gauss points per element for the distributed loads (drag, weight) [-]."""
     damping: Damping = Damping()
+    """Structural Rayleigh damping of the cable."""
     sections: Annotated[list[Section], Field(min_length=1)]
+    """The cable's sections, listed from the tow point down: `[[cable.sections]]` tables."""
     attachments: list[Attachment] = []
+    """Point loads in the line (clump weights, floats, depressors): `[[cable.attachments]]`
+    tables."""
 
     @model_validator(mode="after")
     def _check(self):
@@ -289,19 +370,33 @@ class Coefficients(_Model):
     """Quasi-steady hydrodynamic coefficients of the rigid body (docs/model.md §3), per rad."""
 
     CD0: NonNegative = 0.0
+    """Drag coefficient at zero incidence [-]."""
     CDa2: NonNegative = 0.0
+    """Drag growth with the square of the angle of attack [1/rad^2]."""
     CDb2: NonNegative = 0.0
+    """Drag growth with the square of the sideslip angle [1/rad^2]."""
     CYb: Finite = 0.0
+    """Side force per sideslip angle [1/rad]."""
     CYr: Finite = 0.0
+    """Side force per non-dimensional yaw rate r l / (2V) [-]."""
     CZ0: Finite = 0.0
+    """Normal force at zero incidence [-] (+ body z, down)."""
     CZa: Finite = 0.0
+    """Normal force per angle of attack [1/rad]."""
     CZq: Finite = 0.0
+    """Normal force per non-dimensional pitch rate q l / (2V) [-]."""
     CKp: Finite = 0.0
+    """Roll moment per non-dimensional roll rate p l / (2V) [-] (damping: negative)."""
     CM0: Finite = 0.0
+    """Pitch moment at zero incidence [-]."""
     CMa: Finite = 0.0
+    """Pitch moment per angle of attack [1/rad] (statically stable: negative)."""
     CMq: Finite = 0.0
+    """Pitch moment per non-dimensional pitch rate [-] (damping: negative)."""
     CNb: Finite = 0.0
+    """Yaw moment per sideslip angle [1/rad] (statically stable: positive)."""
     CNr: Finite = 0.0
+    """Yaw moment per non-dimensional yaw rate [-] (damping: negative)."""
 
 
 # The paper's body (Table 2: mass, inertia, offsets). The paper does not publish its body
@@ -350,16 +445,28 @@ PRESETS = {
 
 class RigidBody(_Model):
     type: Literal["rigid"]
+    """A 6-DOF rigid body."""
     preset: Literal["paper", "paper-total"] | None = None
-    mass: Positive  # [kg]
-    volume: NonNegative  # displaced [m^3]
-    inertia: PositiveTriple  # Ixx, Iyy, Izz about G, body axes [kg m^2]
-    centre_of_buoyancy: Vector3 = (0.0, 0.0, 0.0)  # body frame, from G [m]
-    tow_point: Vector3  # cable attachment, body frame, from G [m]
-    reference_area: Positive  # S [m^2]
-    reference_length: Positive  # l [m]
+    """Start from a calibrated body (the paper's); any field given overrides it."""
+    mass: Positive
+    """Mass [kg], in air."""
+    volume: NonNegative
+    """Displaced volume [m^3]."""
+    inertia: PositiveTriple
+    """Moments of inertia Ixx, Iyy, Izz about the CG G, body axes [kg m^2]."""
+    centre_of_buoyancy: Vector3 = (0.0, 0.0, 0.0)
+    """Centre of buoyancy from G, body frame (x forward, y starboard, z down) [m]."""
+    tow_point: Vector3
+    """The cable's attachment on the body from G, body frame [m]."""
+    reference_area: Positive
+    """Reference area S of the coefficients [m^2]."""
+    reference_length: Positive
+    """Reference length l of the coefficients and rates [m]."""
     coefficients: Coefficients = Coefficients()
+    """Quasi-steady hydrodynamic coefficients (docs/model.md §3)."""
     coupling: Literal["pinned", "rigid-link"] = "pinned"
+    """How the cable holds the body: `pinned` (the end node is the tow point) or `rigid-link`
+    (a stiff bar)."""
 
     @model_validator(mode="before")
     @classmethod
@@ -374,20 +481,30 @@ class RigidBody(_Model):
 
 class PointBody(_Model):
     type: Literal["point"]
-    mass: Positive  # [kg]
-    volume: NonNegative = 0.0  # displaced [m^3]
-    drag_area: NonNegative = 0.0  # Cd * A [m^2]
-    added_mass: NonNegative = 0.0  # [kg]
-    lift_area: Finite = 0.0  # CL * A [m^2]: a depressor's downforce (negative: lift)
+    """A point mass at the cable's end."""
+    mass: Positive
+    """Mass [kg], in air."""
+    volume: NonNegative = 0.0
+    """Displaced volume [m^3]."""
+    drag_area: NonNegative = 0.0
+    """Drag coefficient times area Cd A [m^2]."""
+    added_mass: NonNegative = 0.0
+    """Added mass [kg], isotropic."""
+    lift_area: Finite = 0.0
+    """Lift coefficient times area CL A [m^2] of a downforce on the horizontal flow; negative
+    lifts."""
 
 
 class FreeEnd(_Model):
     type: Literal["free"]
+    """Nothing at the cable's end."""
 
 
 class FixedEnd(_Model):
     type: Literal["fixed"]
-    position: Vector3  # anchor, global [m]
+    """The cable's end anchored at a fixed point."""
+    position: Vector3
+    """The anchor, global frame [m]."""
 
 
 Body = Annotated[RigidBody | PointBody | FreeEnd | FixedEnd, Field(discriminator="type")]
@@ -395,13 +512,18 @@ Body = Annotated[RigidBody | PointBody | FreeEnd | FixedEnd, Field(discriminator
 
 class FixedTow(_Model):
     type: Literal["fixed"]
-    position: Vector3 = (0.0, 0.0, 0.0)  # [m], global
+    """The tow point held still."""
+    position: Vector3 = (0.0, 0.0, 0.0)
+    """The tow point, global frame [m]."""
 
 
 class StraightTow(_Model):
     type: Literal["straight"]
+    """A straight tow at constant speed."""
     speed_knots: NonNegative
-    heading_deg: Finite = 0.0  # [deg], from X towards Y (starboard)
+    """Tow speed [kn]."""
+    heading_deg: Finite = 0.0
+    """Course [deg], from X towards Y (starboard)."""
 
 
 class TurnTow(_Model):
@@ -409,42 +531,65 @@ class TurnTow(_Model):
     then straight on."""
 
     type: Literal["turn"]
+    """A straight run, an arc, then straight on."""
     speed_knots: Positive
+    """Tow speed [kn]."""
     heading_deg: Finite = 0.0
-    radius: Positive  # [m]
-    angle_deg: Positive  # [deg]
-    turn_start: NonNegative = 0.0  # [s] of straight run before the turn
+    """Initial course [deg], from X towards Y."""
+    radius: Positive
+    """Radius of the arc [m]."""
+    angle_deg: Positive
+    """Angle turned through [deg]."""
+    turn_start: NonNegative = 0.0
+    """Straight run before the turn [s]."""
     direction: Literal["starboard", "port"] = "starboard"
+    """Turn to starboard or port."""
 
 
 class UTurnTow(_Model):
     """The paper's manoeuvre: straight, a 180 deg turn of `radius`, straight back."""
 
     type: Literal["uturn"]
+    """The paper's manoeuvre: straight, a 180 deg turn, straight back."""
     speed_knots: Positive
+    """Tow speed [kn]."""
     heading_deg: Finite = 0.0
-    radius: Positive = 1000.0  # [m]
-    turn_start: NonNegative = 0.0  # [s] of straight run before the turn
+    """Initial course [deg], from X towards Y."""
+    radius: Positive = 1000.0
+    """Radius of the turn [m]."""
+    turn_start: NonNegative = 0.0
+    """Straight run before the turn [s]."""
     direction: Literal["starboard", "port"] = "starboard"
+    """Turn to starboard or port."""
 
 
 class StraightLeg(_Model):
     type: Literal["straight"]
-    length: Positive  # [m]
-    speed_knots: NonNegative | None = None  # new speed, ramped on entering the leg
+    """A straight leg."""
+    length: Positive
+    """Length of the leg along the track [m]."""
+    speed_knots: NonNegative | None = None
+    """New speed [kn], ramped on entering the leg; none keeps the speed."""
 
 
 class ArcLeg(_Model):
     type: Literal["arc"]
-    radius: Positive  # [m]
-    angle_deg: Positive  # [deg]
+    """An arc of constant radius."""
+    radius: Positive
+    """Radius [m]."""
+    angle_deg: Positive
+    """Angle turned through [deg]."""
     direction: Literal["starboard", "port"] = "starboard"
-    speed_knots: NonNegative | None = None  # new speed, ramped on entering the leg
+    """Turn to starboard or port."""
+    speed_knots: NonNegative | None = None
+    """New speed [kn], ramped on entering the leg; none keeps the speed."""
 
 
 class SpeedChange(_Model):
-    time: NonNegative  # [s] when the ramp starts
-    speed_knots: NonNegative  # speed reached ramp_time later
+    time: NonNegative
+    """When the speed ramp starts [s]."""
+    speed_knots: NonNegative
+    """Speed reached `ramp_time` later [kn]."""
 
 
 class LegsTow(_Model):
@@ -453,13 +598,19 @@ class LegsTow(_Model):
     each ramped smoothly over `ramp_time`."""
 
     type: Literal["legs"]
-    speed_knots: Positive  # initial speed
+    """A sequence of straight legs and arcs; the last continues straight."""
+    speed_knots: Positive
+    """Initial speed [kn]."""
     heading_deg: Finite = 0.0
-    ramp_time: Positive = 60.0  # [s] over which each speed change is ramped
+    """Initial course [deg], from X towards Y."""
+    ramp_time: Positive = 60.0
+    """Time over which each speed change is ramped [s]."""
     legs: Annotated[
         list[Annotated[StraightLeg | ArcLeg, Field(discriminator="type")]], Field(min_length=1)
     ]
+    """The legs in order: `[[tow.legs]]` tables with `type` straight or arc."""
     speed_changes: list[SpeedChange] = []
+    """Speed changes at given times: `[[tow.speed_changes]]` tables."""
 
 
 class TrackTow(_Model):
@@ -467,7 +618,10 @@ class TrackTow(_Model):
     scenario file; interpolated by quintic B-splines."""
 
     type: Literal["track"]
+    """A recorded ship track."""
     file: str
+    """CSV of time [s], x [m], y [m] and optionally z [m] (global), relative to the scenario
+    file."""
 
 
 Tow = Annotated[
@@ -487,13 +641,24 @@ class Ship(_Model):
     [s] from the steady tow at t = 0."""
 
     raos: str | None = None
+    """CSV table of displacement RAOs answering [environment.waves], relative to the scenario
+    file (formats page)."""
     motion: str | None = None
+    """CSV record of measured motion instead of RAOs, relative to the scenario file."""
     motion_columns: Literal["offsets", "ship"] = "ship"
+    """What the record holds: `offsets` (time, x, y, z of the tow point) or `ship` (time,
+    surge, sway, heave [m], roll, pitch, yaw [deg] at the RAO origin)."""
     axes: Literal["z-up", "z-down"] = "z-up"
+    """Ship axes of the tables: `z-up` (x forward, y port, z up: OrcaFlex's) or `z-down` (x
+    forward, y starboard, z down)."""
     rao_phase: Literal["lag", "lead"] = "lag"
+    """RAO phases as a `lag` or a `lead` behind the wave elevation at the RAO origin."""
     rao_rotation_units: Literal["deg", "rad"] = "deg"
+    """Rotation RAOs in `deg` or `rad` per metre of wave amplitude."""
     tow_point: Vector3 = (0.0, 0.0, 0.0)
+    """The tow point from the RAO origin in the ship axes of `axes` [m]."""
     ramp_time: Positive = 30.0
+    """Time over which the motion builds up from the steady tow at t = 0 [s]."""
 
     @model_validator(mode="after")
     def _check(self):
@@ -515,13 +680,22 @@ class Winch(_Model):
     defaults: the sections below the top plus 1 m per top element, and no limit)."""
 
     mode: Literal["length", "tension"]
+    """`length`: follow commanded lengths; `tension`: pay out or haul in to hold a tension."""
     commands: list[Annotated[tuple[NonNegative, Positive], Strict(False)]] = []
+    """Rows [time [s], whole-cable length [m]] (length mode), times increasing strictly."""
     target_tension: Positive | None = None
-    band: Annotated[float, Strict(), Field(gt=0, le=1)] = 0.1  # [-] of target_tension
+    """Tension held at the tow point [N] (tension mode)."""
+    band: Annotated[float, Strict(), Field(gt=0, le=1)] = 0.1
+    """Tension error [-] of target_tension at which the drive commands tanh(1) = 76 % of its
+    rate."""
     max_rate: Positive = 1.0
+    """Largest payout or haul-in rate [m/s]."""
     max_acceleration: Positive = 0.5
+    """Largest acceleration of the drive [m/s^2]."""
     min_length: Positive | None = None
+    """Least whole-cable length [m]; default the sections below the top plus 1 m per top element."""
     max_length: Positive | None = None
+    """Greatest whole-cable length [m] (the cable on the drum); default no limit."""
 
     @model_validator(mode="after")
     def _check(self):
@@ -537,31 +711,53 @@ class Winch(_Model):
 
 
 class Simulation(_Model):
-    duration: Positive = 600.0  # [s]
-    dt: Annotated[float, Strict(), Field(gt=0, le=100, allow_inf_nan=False)] = 0.1  # [s]
-    output_every: Annotated[int, Field(ge=1, le=100_000)] = 10  # [steps]
+    duration: Positive = 600.0
+    """Simulated time [s]."""
+    dt: Annotated[float, Strict(), Field(gt=0, le=100, allow_inf_nan=False)] = 0.1
+    """Time step [s]."""
+    output_every: Annotated[int, Field(ge=1, le=100_000)] = 10
+    """Steps between stored samples [-]."""
     integrator: Literal["newmark", "generalized-alpha"] = "newmark"
-    beta: Annotated[float, Strict(), Field(gt=0, le=0.5)] = 0.25  # Newmark beta
-    gamma: Annotated[float, Strict(), Field(ge=0.5, le=1)] = 0.5  # Newmark gamma
-    rho_inf: Annotated[float, Strict(), Field(ge=0, le=1)] = 0.8  # generalized-alpha
-    max_halvings: Annotated[int, Field(ge=0, le=10)] = 4  # step retries on failure
-    # a step is accepted when |residual| <= accept_factor x the Newton tolerance (docs §7.3)
+    """`newmark` or `generalized-alpha` (docs/model.md §7)."""
+    beta: Annotated[float, Strict(), Field(gt=0, le=0.5)] = 0.25
+    """Newmark beta [-]."""
+    gamma: Annotated[float, Strict(), Field(ge=0.5, le=1)] = 0.5
+    """Newmark gamma [-]."""
+    rho_inf: Annotated[float, Strict(), Field(ge=0, le=1)] = 0.8
+    """Generalized-alpha spectral radius at infinite frequency rho_inf [-]: 1 no damping, 0
+    the most."""
+    max_halvings: Annotated[int, Field(ge=0, le=10)] = 4
+    """Times a failed step is retried with half the step [-]."""
     accept_factor: Annotated[float, Field(ge=1, le=1e6, allow_inf_nan=False)] = 100.0
-    # run statistics (docs/model.md §8.7): a snap load is a tow-point tension above this [N]
-    snap_threshold: Positive | None = None  # default twice the mean tow-point tension
+    """A step is accepted when its residual is at most this many Newton tolerances [-]
+    (docs/model.md §7.3)."""
+    snap_threshold: Positive | None = None
+    """A snap load is a tow-point tension above this [N] (run statistics, docs/model.md
+    §8.7); default twice the mean."""
 
 
 class Scenario(_Model):
     name: str = "scenario"
+    """A name for the scenario, shown in outputs."""
     description: str = ""
+    """Free text describing the scenario."""
     environment: Environment = Environment()
+    """Water, current, seabed and sea state."""
     cable: Cable
+    """The cable: sections from the tow point down, and attachments."""
     body: Body
+    """What hangs at the cable's end: a table with `type` = rigid, point, free or fixed."""
     tow: Tow
-    ship: Ship | None = None  # none: the tow point follows the track exactly
-    winch: Winch | None = None  # none: the cable's length is fixed
+    """The ship's track for the tow point: a table with `type` = fixed, straight, turn,
+    uturn, legs or track."""
+    ship: Ship | None = None
+    """The ship's wave-frequency motion; none means the tow point follows the track exactly."""
+    winch: Winch | None = None
+    """A winch on the top section; none means the cable's length is fixed."""
     simulation: Simulation = Simulation()
-    source: str = Field(default="", exclude=True)  # directory of the file it came from
+    """Time-stepping settings."""
+    source: str = Field(default="", exclude=True)
+    """Folder the scenario came from (set on loading; not a file key)."""
 
     def _check_winch(self, winch: "Winch") -> None:
         least, most = winch_limits(self)

@@ -58,27 +58,36 @@ SIM_VARIABLES = {"body_depth": "m", "tension_tow_point": "N", "tension_body": "N
 
 
 class Range(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
+    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
     start: float
+    """First value."""
     stop: float
+    """Last value."""
     num: Annotated[int, Field(ge=1, le=10_000)]
+    """Number of values, evenly spaced [-]."""
 
     def values(self) -> list[float]:
         return np.linspace(self.start, self.stop, self.num).tolist()
 
 
 class TurnSettings(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
-    radius: Annotated[float, Field(gt=0)] = 1000.0  # [m]
+    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
+    radius: Annotated[float, Field(gt=0)] = 1000.0
+    """Turn radius of steady-turn cases [m]."""
     direction: Literal["starboard", "port"] = "starboard"
+    """Turn to starboard or port."""
 
 
 class SimulationOutputs(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
-    duration: Annotated[float, Field(gt=0)] | None = None  # [s], default the scenario's
+    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
+    duration: Annotated[float, Field(gt=0)] | None = None
+    """Simulated time of each case [s]; default the scenario's."""
     dt: Annotated[float, Field(gt=0)] | None = None
-    # "max:body_depth", "min:tension_body", "at:300:body_depth" (value at t = 300 s)
+    """Time step of each case [s]; default the scenario's."""
     outputs: Annotated[list[str], Field(min_length=1)] = ["max:body_depth", "max:tension_tow_point"]
+    """Quantities kept per case: `max:`, `min:`, `final:`, `mean:` or `std:` (the last two
+    after the sea's build-up) followed by a run variable, or `at:T:` for its value at T [s]:
+    "max:body_depth", "at:300:body_depth"."""
 
     @model_validator(mode="after")
     def _check(self):
@@ -96,26 +105,35 @@ class SimulationOutputs(BaseModel):
 
 
 class Limits(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
-    max_tension: Annotated[float, Field(gt=0)] | None = None  # [N], shaded in plots
-    max_depth: Annotated[float, Field(gt=0)] | None = None  # [m]
+    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
+    max_tension: Annotated[float, Field(gt=0)] | None = None
+    """Tension limit shaded in the plots [N]."""
+    max_depth: Annotated[float, Field(gt=0)] | None = None
+    """Depth limit shaded in the plots [m]."""
 
 
 Value = float | list[float]
 
 
 class SweepFile(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
+    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
     name: str = "sweep"
-    scenario: str  # base scenario file, relative to the sweep file
+    """A name for the sweep, shown in outputs."""
+    scenario: str
+    """The base scenario file, relative to the sweep file."""
     compute: Literal["steady", "steady-turn", "simulation"] = "steady"
-    # dotted scenario paths (and "turn.radius" for steady turns): lists or ranges
+    """What each case computes: `steady`, `steady-turn` or `simulation`."""
     parameters: Annotated[
         dict[str, Annotated[list[Value], Field(min_length=1)] | Range], Field(min_length=1)
     ]
+    """The grid: dotted scenario paths (`tow.speed_knots`, `cable.sections.0.length`, and
+    `turn.radius` for steady turns), each a list of values or a range table."""
     turn: TurnSettings = TurnSettings()
+    """Settings of steady-turn cases."""
     simulation: SimulationOutputs = SimulationOutputs()
+    """Settings and outputs of simulation cases."""
     limits: Limits = Limits()
+    """Limits drawn in the envelope plots."""
 
 
 def _is_float(text):
