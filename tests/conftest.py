@@ -43,6 +43,17 @@ def run_cli(*args: str) -> Completed:
     return Completed(code, out.getvalue(), err.getvalue())
 
 
+@pytest.fixture
+def nothing_is_built(monkeypatch):
+    """Fail the test if a model gets built: the check under test must come first."""
+    import towopt.system
+
+    def refuse(*_, **__):
+        raise AssertionError("a model was built before the input or output was checked")
+
+    monkeypatch.setattr(towopt.system, "build_system", refuse)
+
+
 BARE = {
     "name": "bare",
     "length": 335.0,

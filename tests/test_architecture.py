@@ -15,7 +15,7 @@ import towopt
 PACKAGE = Path(towopt.__file__).parent
 
 LAYERS = (
-    ("errors", "frames"),  # no towopt imports at all
+    ("errors", "frames", "reference"),  # no towopt imports (reference: schema tables)
     ("sea", "waves"),  # the water: current profile; the sea state and ship motion
     ("cable", "scenario"),  # the element law; the file schema
     ("body",),  # the body law (shares the cable's flow regularization)

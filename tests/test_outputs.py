@@ -11,17 +11,6 @@ from .conftest import make, run_cli
 SCENARIO = "scenarios/paper/cable460_straight.toml"
 
 
-@pytest.fixture
-def nothing_is_built(monkeypatch):
-    """Fail the test if a model gets built: the check must come first."""
-    import towopt.system
-
-    def refuse(*_):
-        raise AssertionError("a model was built before the output path was checked")
-
-    monkeypatch.setattr(towopt.system, "build_system", refuse)
-
-
 @pytest.mark.parametrize(
     "args, message",
     [

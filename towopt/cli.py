@@ -1,7 +1,7 @@
 """towopt command line: every subcommand, one exit-code table (see EXIT_CODES).
 
 Heavy modules are imported inside the commands, so that `towopt --help` and input errors
-answer at once.
+answer at once. Tables print tensions in kN; `--json` and result files stay SI (N).
 """
 
 import argparse
@@ -9,6 +9,8 @@ import json
 import math
 import os
 import sys
+import tomllib
+from pathlib import Path
 
 from .errors import (
     CompilerError,
@@ -31,58 +33,99 @@ EXIT_CODES: tuple[tuple[type[TowoptError], int], ...] = (
 )
 """Exit status of each error class (first match); 0 is success, 1 an unexpected error."""
 
+EXIT_MEANINGS = {
+    0: "success",
+    1: "an unexpected error (a bug: please report it)",
+    2: "bad input (a file, a field, an option), no C compiler, or no solution",
+    3: "a run that stopped early (its partial result is written)",
+    4: "a result with warnings, under --strict",
+}
+"""What each exit status means, for `towopt --help`."""
+
+INPUT_FILES = {
+    "scenario": ("steady|run|design|codegen", "scenarios/paper/"),
+    "problem": ("optimize", "scenarios/optimization/"),
+    "sweep": ("sweep", "scenarios/sweeps/"),
+}
+"""Each kind of input file: the commands that take it, and a folder of examples."""
+
 
 def exit_code(error: type[TowoptError]) -> int:
     """The exit status of an error class (EXIT_CODES, first match)."""
     return next(code for cls, code in EXIT_CODES if issubclass(error, cls))
 
 
-def _steady_table(res, scenario) -> str:
-    dec, azi = res.tow_point_angles
-    turn = ""
+def _kn(force: float, width: int = 0) -> str:
+    """A force [N] as the tables print it: kN, three decimals, labelled."""
+    return f"{force / 1e3:{width}.3f} kN"
+
+
+def _cable_length(res, scenario) -> float:
+    """The whole cable's unstretched length [m] a steady state has (a tension winch's own)."""
+    winch = scenario.winch
+    return (
+        float(res.q[-1]) if winch is not None and winch.mode == "tension" else scenario.cable.length
+    )
+
+
+def _steady_title(res, source, cable_length: float, anchored: bool) -> str:
+    """What was solved, from the solution itself: the tow, its speed, the cable's length."""
     if res.turn_rate:
         side = "starboard" if res.turn_rate > 0 else "port"
         radius = res.speed / abs(res.turn_rate)
-        turn = (
-            f"  steady {side} turn, radius {radius:.1f} m; body on radius "
-            f"{res.body_turning_radius:.1f} m"
-        )
+        what = f"steady {side} turn of radius {radius:.1f} m at {res.speed / KNOT:.2f} kn"
+    elif res.speed > 0:
+        what = f"steady straight tow at {res.speed / KNOT:.2f} kn"
+    else:
+        what = "static equilibrium (tow point at rest)"
+    end = ", lower end anchored" if anchored else ""
+    return f"{what}, {cable_length:.1f} m of cable{end} ({source})"
+
+
+def _steady_table(res, scenario, source, cable_length: float | None = None) -> str:
+    """The steady state as a table; cable_length [m]: the one solved (default the scenario's)."""
+    dec, azi = res.tow_point_angles
+    length = _cable_length(res, scenario) if cable_length is None else cable_length
+    anchored = scenario.body.type == "fixed"
+    turn = []
+    if res.turn_rate:
+        turn = [f"  body turning radius  {res.body_turning_radius:10.2f} m"]
+    x, y, z = res.body_position
     lines = [
-        f"{scenario.name}",
-        *([turn] if turn else []),
+        _steady_title(res, source, length, anchored),
+        *turn,
         f"  tow speed            {res.speed:10.3f} m/s  ({res.speed / KNOT:.2f} kn)",
         f"  body depth           {res.depth:10.2f} m",
         f"  layback              {res.layback:10.2f} m",
         f"  body speed in water  {res.body_speed_through_water:10.3f} m/s",
-        "  body position        " + "  ".join(f"{x:.2f}" for x in res.body_position) + " m",
+        f"  body position        x {x:.2f}, y {y:.2f}, z {z:.2f} m (global, tow point at 0)",
         "  roll, pitch, yaw     "
         + "  ".join(f"{math.degrees(a):7.2f}" for a in res.body_euler)
         + " deg",
-        f"  tension at tow point {res.tension_tow_point:10.1f} N   (end force)",
+        f"  tension at tow point {_kn(res.tension_tow_point, 10)}  (end force)",
         f"  cable at tow point   {dec:10.2f} deg below horizontal, azimuth {azi:.1f} deg "
         "(180 astern)",
-        f"  tension at body      {res.tension_body:10.1f} N   (end force)",
+        f"  tension at body      {_kn(res.tension_body, 10)}  (end force)",
         *(_section_line(load) for load in res.loads),
         *(
             [
                 f"  tension winch        cable length {res.q[-1]:.2f} m for its target "
-                f"{scenario.winch.target_tension:.0f} N"
+                f"{_kn(scenario.winch.target_tension)}"
             ]
             if scenario.winch is not None and scenario.winch.mode == "tension"
             else []
         ),
         *(
-            f"  attachment {a['name']!r:10s} at {a['position']:g} m: depth {a['depth']:.2f} m, "
-            f"element tension above {a['tension_above']:.1f} N, below {a['tension_below']:.1f} N"
+            f"  attachment {a['name']!r:10s} at {a['position']:.1f} m: depth {a['depth']:.2f} m, "
+            f"element tension above {_kn(a['tension_above'])}, below {_kn(a['tension_below'])}"
             for a in _attachments(res, scenario)
         ),
         f"  Newton iterations    {res.iterations:10d}   |residual| {res.residual:.2e} N",
         "",
-        "  element  element tension [N]   top node x, y, z [m]",
+        "  element  element tension [kN]  top node x, y, z [m]",
     ]
-    for e, t in enumerate(res.element_tension):
-        x = res.nodes[e]
-        lines.append(f"  {e:7d}  {t:19.1f}   {x[0]:9.2f} {x[1]:9.2f} {x[2]:9.2f}")
+    for e, (t, node) in enumerate(zip(res.element_tension, res.nodes, strict=False)):
+        lines.append(f"  {e:7d}  {t / 1e3:20.3f}  {node[0]:9.2f} {node[1]:9.2f} {node[2]:9.2f}")
     return "\n".join(lines)
 
 
@@ -104,27 +147,36 @@ def _attachments(res, scenario) -> list[dict]:
 
 def _section_line(load) -> str:
     """One line on a section's peak tension and, with an MBL, its utilization."""
-    line = f"  section {load.name!r:12s} max tension {load.max_tension:10.1f} N"
+    line = f"  section {load.name!r:12s} max tension {_kn(load.max_tension, 10)}"
     if load.breaking_load is not None:
-        line += f", {load.utilization:.1%} of MBL {load.breaking_load:.0f} N"
+        line += f", {load.utilization:.1%} of MBL {_kn(load.breaking_load)}"
         line += f" (safety factor {load.safety_factor:.2f})"
     return line
 
 
 def _cmd_steady(args) -> int:
     from .results import FIGURE_SUFFIXES, check_output_file
-    from .scenario import load_scenario
-    from .steady import solve_steady, solve_steady_turn
-    from .system import build_system
 
+    if args.turn is not None and args.turn_radius is None:
+        raise InputError(
+            f"--turn {args.turn}: a turn direction needs --turn-radius R [m] (without it the "
+            "tow is straight)"
+        )
+    if args.turn_radius is not None and not (
+        math.isfinite(args.turn_radius) and args.turn_radius > 0
+    ):
+        raise InputError(f"--turn-radius = {args.turn_radius}: must be a number > 0 [m]")
+    if args.speed_knots is not None and not (
+        math.isfinite(args.speed_knots) and args.speed_knots >= 0
+    ):
+        raise InputError(f"--speed-knots = {args.speed_knots}: must be a number >= 0")
     if args.plot:
         check_output_file(args.plot, "--plot", [args.scenario], FIGURE_SUFFIXES)
-    scenario = load_scenario(args.scenario)
-    system = build_system(scenario)
+    from .steady import solve_steady, solve_steady_turn
+
+    scenario, system = _built(args.scenario, "steady")
     velocity = None
     if args.speed_knots is not None:
-        if not math.isfinite(args.speed_knots) or args.speed_knots < 0:
-            raise InputError(f"--speed-knots = {args.speed_knots}: must be a number >= 0")
         from .towpath import start_velocity
 
         start = start_velocity(scenario)  # along the scenario's own start direction
@@ -135,9 +187,8 @@ def _cmd_steady(args) -> int:
             direction = (math.cos(heading), math.sin(heading), 0.0)
         velocity = tuple(args.speed_knots * KNOT * c for c in direction)
     if args.turn_radius is not None:
-        if not math.isfinite(args.turn_radius) or args.turn_radius <= 0:
-            raise InputError(f"--turn-radius = {args.turn_radius}: must be a number > 0 [m]")
-        res = solve_steady_turn(system, args.turn_radius, args.turn, velocity, throw=False)
+        side = args.turn or "starboard"
+        res = solve_steady_turn(system, args.turn_radius, side, velocity, throw=False)
     else:
         res = solve_steady(system, velocity, throw=False)
     sea = None
@@ -158,13 +209,13 @@ def _cmd_steady(args) -> int:
             data["sea_state_linear"] = sea
         print(json.dumps(data, allow_nan=False))
     elif res.ok:
-        print(_steady_table(res, scenario))
+        print(_steady_table(res, scenario, args.scenario))
         if sea is not None:
             print(
                 "  in the sea state (linear, frequency domain; `towopt run` for the full "
                 f"response): std of tow-point heave {sea['tow_point_heave_std']:.3f} m, body "
                 f"heave {sea['body_heave_std']:.3f} m, tow-point tension "
-                f"{sea['tension_std']:.0f} N"
+                f"{_kn(sea['tension_std'])}"
             )
     res.raise_if_failed()
     _warn(res.warnings, args.strict)
@@ -187,7 +238,8 @@ def _cmd_steady(args) -> int:
             assert under is not None  # the scenario has a seabed
             bed = list(zip(aft, under, strict=True))
         label = f"{res.speed / KNOT:.1f} kn"
-        path = plot_profiles([res], [label], args.plot, scenario.name, current, bed)
+        # the figure's title is made from the states; the scenario file names its source
+        path = plot_profiles([res], [label], args.plot, args.scenario, current, bed)
         if not args.json:
             print(f"\n  profile plot: {path}")
     return 0
@@ -214,12 +266,44 @@ def _positive(name):
     return parse
 
 
-def _built(path):
-    """(scenario, system) of a scenario file."""
+def _file_kind(data: dict) -> str | None:
+    """Which input file a TOML mapping is: a scenario has [cable], [body] or [tow]; a sweep
+    its [parameters]; a problem file names its `scenario`. None: none of these."""
+    if any(isinstance(data.get(table), dict) for table in ("cable", "body", "tow")):
+        return "scenario"
+    if "parameters" in data:
+        return "sweep"
+    return "problem" if isinstance(data.get("scenario"), str) else None
+
+
+def _check_kind(path, command: str, expected: str) -> None:
+    """InputError when `path` is another kind of input file than `command` takes (one the
+    loader would answer with a list of unknown keys); unreadable files are left to it."""
+    try:
+        kind = _file_kind(tomllib.loads(Path(path).read_text(encoding="utf-8")))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return
+    if kind is not None and kind != expected:
+        raise InputError(
+            f"{path}: this is a {kind} file; {command} takes a {expected} file (see "
+            f"{INPUT_FILES[expected][1]} and the docs); this one is for "
+            f"`towopt {INPUT_FILES[kind][0]}`"
+        )
+
+
+def _scenario(path, command: str):
+    """The scenario of a file `command` was given (a scenario file, or an InputError)."""
     from .scenario import load_scenario
+
+    _check_kind(path, command, "scenario")
+    return load_scenario(path)
+
+
+def _built(path, command: str):
+    """(scenario, system) of a scenario file."""
     from .system import build_system
 
-    scenario = load_scenario(path)
+    scenario = _scenario(path, command)
     return scenario, build_system(scenario)
 
 
@@ -232,9 +316,97 @@ def _range_line(label: str, series, unit: str, fmt: str) -> str:
     )
 
 
-def _cmd_run(args) -> int:
-    from pathlib import Path
+STEPS_PER_TIME_SCALE = (2, 10)
+"""Steps per the tow's shortest time scale (`_time_scale`): fewer than 2 cannot represent
+it at all (Nyquist), and are warned; about 10, the step suggested, resolve it (the average
+acceleration's period error (2 pi dt / T)^2 / 12 is then 3 %)."""
 
+
+def _current_speed(environment) -> float:
+    """The largest current speed of a scenario's water [m/s]."""
+    table = environment.current_profile
+    if table is None:
+        return math.hypot(*environment.current)
+    if table.speed is not None:
+        return abs(table.scale) * max(table.speed)
+    assert table.x is not None and table.y is not None  # the schema requires x, y otherwise
+    return abs(table.scale) * max(map(math.hypot, table.x, table.y))
+
+
+def _time_scale(scenario, tow_path, duration: float) -> tuple[float, str] | None:
+    """The tow's shortest forced time scale [s] and what it is: the time the water takes to
+    pass the shortest element (at the largest tow speed of the run plus the current's), or
+    the wave period (peak or regular). None for a cable at rest in still water."""
+    import numpy as np
+
+    sections = scenario.cable.sections
+    element = min(s.length / s.elements for s in sections)
+    end = duration if tow_path.end_time is None else min(duration, tow_path.end_time)
+    times = np.linspace(0.0, end, 201).reshape(1, -1)
+    velocity = np.array(tow_path.function.map(times.size)(times)[1])
+    flow = float(np.linalg.norm(velocity, axis=0).max()) + _current_speed(scenario.environment)
+    scales = []
+    if flow > 0:
+        tau = element / flow
+        scales.append(
+            (
+                tau,
+                f"the {tau:.3g} s the water takes to pass the shortest element ({element:.1f} m "
+                f"at {flow / KNOT:.1f} kn, tow speed plus current)",
+            )
+        )
+    waves = scenario.environment.waves
+    period = None if waves is None else (waves.tp or waves.period)
+    if period is not None:
+        scales.append((period, f"the {period:g} s wave period"))
+    return min(scales, default=None)
+
+
+def _nice_step(upper: float) -> float:
+    """The largest 1, 2 or 5 x 10^k [s] at most `upper`."""
+    decade = 10.0 ** math.floor(math.log10(upper))
+    return next(m * decade for m in (5, 2, 1) if m * decade <= upper * (1 + 1e-12))
+
+
+def _check_step(args, scenario, tow_path) -> list[str]:
+    """The run's step against its duration (InputError: at least one step) and against the
+    tow's time scale (a warning with a suggested step, STEPS_PER_TIME_SCALE)."""
+    settings = scenario.simulation
+    dt, dt_name = (args.dt, "--dt") if args.dt else (settings.dt, "simulation.dt")
+    duration, duration_name = (
+        (args.duration, "--duration")
+        if args.duration
+        else (settings.duration, "simulation.duration")
+    )
+    if dt > duration:
+        raise InputError(
+            f"{dt_name} = {dt:g} s is longer than the run ({duration_name} = {duration:g} s): a "
+            "step must fit in the duration"
+        )
+    found = _time_scale(scenario, tow_path, duration)
+    least, enough = STEPS_PER_TIME_SCALE
+    if found is None or dt <= found[0] / least:
+        return []
+    tau, what = found
+    return [
+        f"{dt_name} = {dt:g} s is more than 1/{least} of the tow's shortest time scale, {what}: "
+        f"the run cannot resolve it and its steps may fail; use --dt "
+        f"{_nice_step(tau / enough):g} (about 1/{enough} of it) or less"
+    ]
+
+
+def _run_header(result, name: str, duration: float) -> str:
+    """The run summary's first line: what was simulated, or where and why it stopped."""
+    info, time = result.attrs, result.time
+    cost = f"in {info['wall_time']:.2f} s ({info['backend']}, {info['steps']} steps)"
+    if result.ok:
+        return f"{name}: {time[-1]:.1f} s simulated {cost}"
+    if len(time) == 1:
+        return f"{name}: the first step failed, nothing simulated ({result.message})"
+    return f"{name}: stopped at t = {time[-1]:.1f} of {duration:g} s {cost}: {result.message}"
+
+
+def _cmd_run(args) -> int:
     from .results import NETCDF_SUFFIXES, check_output_file, check_output_folder
     from .simulation import resume, simulate
 
@@ -243,12 +415,16 @@ def _cmd_run(args) -> int:
         check_output_file(output, "-o", inputs=[args.scenario], suffixes=NETCDF_SUFFIXES)
     if args.plot:
         check_output_folder(args.plot, "--plot")
-    from .scenario import load_scenario
     from .system import build_system
     from .towpath import scenario_tow_path
 
-    scenario = load_scenario(args.scenario)
+    scenario = _scenario(args.scenario, "run")
     tow_path = scenario_tow_path(scenario)  # its files (track, RAOs, motion) read first
+    if args.resume:
+        if not Path(output).exists():
+            raise InputError(f"--resume: no results file {output} to continue")
+    else:  # a resumed run keeps its saved step (resume checks it)
+        _warn(_check_step(args, scenario, tow_path), args.strict)
     system = build_system(scenario)
     common = {
         "tow_path": tow_path,
@@ -259,8 +435,6 @@ def _cmd_run(args) -> int:
         "throw": False,
     }
     if args.resume:
-        if not Path(output).exists():
-            raise InputError(f"--resume: no results file {output} to continue")
         result = resume(system, output, **common)
     else:
         result = simulate(system, output=output, **common)
@@ -269,29 +443,33 @@ def _cmd_run(args) -> int:
         print(f"towopt: partial result (marked incomplete) written to {output}", file=sys.stderr)
     d, tt, tb = result.body_depth, result.tension_tow_point, result.tension_body
     info = result.attrs
-    print(
-        f"{scenario.name}: {result.time[-1]:.1f} s simulated in {info['wall_time']:.2f} s "
-        f"({info['backend']}, {info['steps']} steps)"
-    )
-    print(_range_line("body depth", d, "m", ".2f"))
-    print(_range_line("tension at tow point", tt, "N", ".0f"))
-    print(_range_line("tension at body", tb, "N", ".0f"))
+    print(_run_header(result, scenario.name, args.duration or scenario.simulation.duration))
+    if result.time.size > 1:
+        print(_range_line("body depth", d, "m", ".2f"))
+        print(_range_line("tension at tow point", tt / 1e3, "kN", ".3f"))
+        print(_range_line("tension at body", tb / 1e3, "kN", ".3f"))
+    else:
+        print(
+            f"  at the start: body depth {d[0]:.2f} m, tension at tow point {_kn(tt[0])}, at "
+            f"body {_kn(tb[0])}"
+        )
     if result.cable_length.max() > result.cable_length.min():  # a winch
         print(_range_line("cable length", result.cable_length, "m", ".2f"))
     for load in info.get("sections", []):
         if load["breaking_load"] is not None:
             print(
-                f"  section {load['name']!r}: max tension {load['max_tension']:.0f} N, "
+                f"  section {load['name']!r}: max tension {_kn(load['max_tension'])}, "
                 f"{load['utilization']:.1%} of MBL"
             )
     stats = info.get("statistics")
     if stats is not None and (scenario.ship is not None or args.resume):
         ratio = stats["heave_ratio"]
         print(
-            f"  after t = {stats['start']:g} s: tow-point tension mean {stats['tension_mean']:.0f}"
-            f"  std {stats['tension_std']:.0f}  max {stats['tension_max']:.0f}  min "
-            f"{stats['tension_min']:.0f} N; {stats['slack_events']} slack event(s), "
-            f"{stats['snap_events']} snap load(s) above {stats['snap_threshold']:.0f} N"
+            f"  after t = {stats['start']:g} s: tow-point tension mean "
+            f"{_kn(stats['tension_mean'])}, std {_kn(stats['tension_std'])}, max "
+            f"{_kn(stats['tension_max'])}, min {_kn(stats['tension_min'])}; "
+            f"{stats['slack_events']} slack event(s), {stats['snap_events']} snap load(s) above "
+            f"{_kn(stats['snap_threshold'])}"
         )
         print(
             f"  heave std: tow point {stats['tow_point_heave_std']:.3f} m, body "
@@ -310,8 +488,6 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_plot(args) -> int:
-    from pathlib import Path
-
     from .plotting import plot_run
     from .results import load_result
 
@@ -339,6 +515,19 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _sweep_done(path) -> int:
+    """The cases (ok or failed) a sweep's results file already holds; 0 without one."""
+    from .results import load_result
+
+    if not Path(path).exists():
+        return 0
+    try:
+        status = load_result(path)["status"].values
+    except (OSError, ValueError, KeyError):  # run_sweep says what is wrong with the file
+        return 0
+    return int(((status == "ok") | (status == "failed")).sum())
+
+
 def _cmd_sweep(args) -> int:
     from .sweep import load_sweep, run_sweep
 
@@ -347,7 +536,9 @@ def _cmd_sweep(args) -> int:
     from .results import NETCDF_SUFFIXES, check_output_file
 
     check_output_file(args.output, "-o", inputs=[args.sweep], suffixes=NETCDF_SUFFIXES)
+    _check_kind(args.sweep, "sweep", "sweep")
     sweep = load_sweep(args.sweep)
+    before = _sweep_done(args.output) if args.resume else 0
     ds = run_sweep(
         sweep,
         args.output,
@@ -357,9 +548,11 @@ def _cmd_sweep(args) -> int:
         progress=not args.quiet,
     )
     a = ds.attrs
+    now = a["ok"] + a["failed"] - before
+    resumed = f" ({before} from before the resume, {now} computed now)" if args.resume else ""
     print(
         f"{a['name']}: {a['cases']} cases, {a['ok']} ok, {a['failed']} failed, "
-        f"{a['missing']} missing -> {args.output}"
+        f"{a['missing']} missing{resumed} -> {args.output}"
     )
     if a["warned"]:
         print(
@@ -373,8 +566,6 @@ def _cmd_sweep(args) -> int:
 def _cmd_design(args) -> int:
     from .sizing import design
 
-    scenario, system = _built(args.scenario)
-    speed = None if args.speed_knots is None else args.speed_knots * KNOT
     given = {
         "depth": args.target_depth,
         "layback": args.target_layback,
@@ -383,10 +574,13 @@ def _cmd_design(args) -> int:
     targets = [(k, v) for k, v in given.items() if v is not None]
     if len(targets) != 1:
         raise InputError("give one of --target-depth, --target-layback, --target-tension")
+    scenario, system = _built(args.scenario, "design")
+    speed = None if args.speed_knots is None else args.speed_knots * KNOT
+    target, value = targets[0]
     result = design(
         system,
-        targets[0][1],
-        targets[0][0],
+        value,
+        target,
         solve_for=args.solve_for,
         speed=speed,
         max_tension=args.max_tension,
@@ -399,36 +593,52 @@ def _cmd_design(args) -> int:
         data[result.variable] = result.value
         print(json.dumps(data, allow_nan=False))
     else:
-        target, value = targets[0]
-        got = {"depth": res.depth, "layback": res.layback, "tension": res.tension_tow_point}
+        length = _cable_length(res, scenario)
         if result.variable == "length":
             top = scenario.cable.sections[0]
-            total = scenario.cable.length - top.length + result.value
+            length += result.value - top.length
             what = (
                 f"section {top.name!r} length = {result.value:.3f} m (its {top.elements} "
-                f"elements kept; the whole cable {total:.3f} m)"
+                f"elements kept; the whole cable {length:.3f} m)"
             )
         else:
             what = f"tow speed = {result.value:.3f} m/s ({result.value / KNOT:.2f} kn)"
-        unit = "N" if target == "tension" else "m"
-        print(
-            f"{what} meets {target} {value:g} {unit}: {got[target]:.2f} {unit} "
-            f"({result.evaluations} steady solves)"
-        )
-        print(_steady_table(res, scenario))
+        if target == "tension":
+            wanted, got = _kn(value), _kn(res.tension_tow_point)
+        else:
+            wanted, got = f"{value:.2f} m", f"{getattr(res, target):.2f} m"
+        print(f"{what} meets {target} {wanted}: {got} ({result.evaluations} steady solves)")
+        print(_steady_table(res, scenario, args.scenario, length))
     _warn(res.warnings, args.strict)
     return 0
 
 
-def _cmd_optimize(args) -> int:
-    from pathlib import Path
+def _problem_title(spec) -> str:
+    """What an optimal control problem file asks for, in words."""
+    turn = f"fastest {spec.heading_change_deg:g} deg turn"
+    band = f"the body depth within {spec.depth_band:g} m of its start"
+    match spec.kind:
+        case "uturn":
+            return f"{turn} with {band}"
+        case "corridor":
+            return f"{turn} with the body at X <= {spec.corridor_x:g} m and {band}"
+        case "depth":
+            return f"fastest {spec.depth_change:+g} m change of the body depth by speed alone"
+        case _:
+            return (
+                f"winch payout for {spec.duration:g} s keeping the body {spec.altitude:g} m "
+                "above the seabed"
+            )
 
+
+def _cmd_optimize(args) -> int:
     import numpy as np
 
     from .ocp import load_problem, optimize, resimulate
 
+    _check_kind(args.problem, "optimize", "problem")
     spec, problem = load_problem(args.problem)
-    scenario, system = _built(Path(args.problem).parent / spec.scenario)
+    scenario, system = _built(Path(args.problem).parent / spec.scenario, "a problem's `scenario`")
     res = optimize(system, problem)
     sim = resimulate(system, res)
     dz = float(np.abs(sim.body_depth - res.body_depth).max())
@@ -453,10 +663,14 @@ def _cmd_optimize(args) -> int:
     if args.json:
         print(json.dumps(summary, allow_nan=False))
     else:
+        top = scenario.cable.sections[0]  # the problem's cable_length is the top section's
+        length = scenario.cable.length - top.length + res.cable_length[0]
         print(
-            f"{scenario.name}: {spec.kind} optimum T = {res.final_time:.1f} s "
-            f"({res.iterations} IPOPT iterations, {res.wall_time:.1f} s, {res.n_variables} "
-            f"variables); re-simulated body depth within {dz:.2e} m"
+            f"{_problem_title(spec)}, from {res.speed[0] / KNOT:.2f} kn with "
+            f"{length:.1f} m of cable ({args.problem}): optimum T = "
+            f"{res.final_time:.1f} s ({res.iterations} IPOPT iterations, {res.wall_time:.1f} s, "
+            f"{res.n_variables} variables); re-simulated body depth within {dz:.2e} m; peak "
+            f"tension at the tow point {_kn(float(res.tension_tow_point.max()))}"
         )
     _warn(res.warnings, False)
     return 0
@@ -467,7 +681,7 @@ def _cmd_codegen(args) -> int:
     from .results import check_output_folder
 
     check_output_folder(args.out, "--out")
-    scenario, system = _built(args.scenario)
+    scenario, system = _built(args.scenario, "codegen")
     out = generate_program(system, args.out)
     print(f"generated C for {scenario.name} in {out}")
     if args.build:
@@ -479,12 +693,42 @@ def _cmd_codegen(args) -> int:
 
 
 STRICT_HELP = "fail (exit status 4) when the result carries warnings"
+SUMMARY = """Dynamics, design and optimal control of underwater cable-towed-body systems.
+`towopt COMMAND --help` gives a command's options. Tables print tensions in kN; --json
+output and result files are SI (N)."""
+
+
+def _version() -> str:
+    """The installed towopt's version."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("towopt")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
+def _exit_statuses() -> str:
+    return "exit status:\n" + "\n".join(f"  {c}  {m}" for c, m in EXIT_MEANINGS.items())
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="towopt", description=__doc__)
-    sub = ap.add_subparsers(dest="command", required=True)
-    st = sub.add_parser("steady", help="steady straight tow (or static) equilibrium")
+    """The command line's parser: one subparser per command, each described by its help."""
+    ap = argparse.ArgumentParser(
+        prog="towopt",
+        description=SUMMARY,
+        epilog=_exit_statuses(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    ap.add_argument("--version", action="version", version=f"towopt {_version()}")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND", title="commands")
+
+    def command(name, run, help):
+        cmd = sub.add_parser(name, help=help, description=help[0].upper() + help[1:] + ".")
+        cmd.set_defaults(run=run)
+        return cmd
+
+    st = command("steady", _cmd_steady, "steady straight tow, steady turn or static equilibrium")
     st.add_argument("scenario", help="scenario TOML file")
     st.add_argument("--speed-knots", type=float, help="override the tow speed [kn]")
     st.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
@@ -498,31 +742,34 @@ def parser() -> argparse.ArgumentParser:
     st.add_argument(
         "--turn",
         choices=["starboard", "port"],
-        default="starboard",
-        help="turn direction (with --turn-radius)",
+        help="turn direction, with --turn-radius (default starboard)",
     )
     st.add_argument("--strict", action="store_true", help=STRICT_HELP)
-    st.set_defaults(run=_cmd_steady)
-    rn = sub.add_parser("run", help="time-domain simulation of the scenario's manoeuvre")
+    rn = command("run", _cmd_run, "time-domain simulation of the scenario's manoeuvre")
     rn.add_argument("scenario", help="scenario TOML file")
     rn.add_argument("-o", "--output", help="results NetCDF file (default: SCENARIO.nc here)")
     rn.add_argument("--plot", metavar="DIR", help="write figures into DIR")
     rn.add_argument("--duration", type=_positive("--duration"), help="override [s]")
-    rn.add_argument("--dt", type=_positive("--dt"), help="override the time step [s]")
+    rn.add_argument(
+        "--dt",
+        type=_positive("--dt"),
+        help="override the time step [s]; one longer than half the tow's shortest time scale "
+        "(the water passing an element, the wave period) is warned",
+    )
     rn.add_argument(
         "--backend",
         choices=["auto", "vm", "compiled", "c"],
         default="auto",
-        help="step evaluation: CasADi VM, or compiled C (default: auto)",
+        help="step evaluation: CasADi VM, or compiled C ('c' is short for 'compiled'; "
+        "default: auto)",
     )
     rn.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     rn.add_argument(
         "--resume", action="store_true", help="continue the interrupted run saved in the -o file"
     )
     rn.add_argument("--strict", action="store_true", help=STRICT_HELP)
-    rn.set_defaults(run=_cmd_run)
-    de = sub.add_parser(
-        "design", help="cable length or speed for a target body depth, layback or tension"
+    de = command(
+        "design", _cmd_design, "length or speed for a target body depth, layback or tension"
     )
     de.add_argument("scenario", help="scenario TOML file")
     de.add_argument("--target-depth", type=_positive("--target-depth"), help="body depth [m]")
@@ -551,34 +798,29 @@ def parser() -> argparse.ArgumentParser:
     )
     de.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     de.add_argument("--strict", action="store_true", help=STRICT_HELP)
-    de.set_defaults(run=_cmd_design)
-    op = sub.add_parser("optimize", help="ship-manoeuvre optimal control (IPOPT)")
-    op.add_argument("problem", help="problem TOML file")
+    op = command("optimize", _cmd_optimize, "optimal ship manoeuvre or winch payout (IPOPT)")
+    op.add_argument("problem", help="problem TOML file (scenarios/optimization/)")
     op.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
-    op.set_defaults(run=_cmd_optimize)
-    cg = sub.add_parser("codegen", help="write self-contained C for the scenario's simulation")
+    cg = command("codegen", _cmd_codegen, "self-contained C for the scenario's simulation")
     cg.add_argument("scenario", help="scenario TOML file")
     cg.add_argument("--out", required=True, help="folder for the generated sources")
     cg.add_argument("--build", action="store_true", help="also run make (needs a C compiler)")
-    cg.set_defaults(run=_cmd_codegen)
-    sw = sub.add_parser("sweep", help="design envelope: a grid of cases, in parallel")
-    sw.add_argument("sweep", help="sweep TOML file")
+    sw = command("sweep", _cmd_sweep, "design envelope: a grid of cases, in parallel")
+    sw.add_argument("sweep", help="sweep TOML file (scenarios/sweeps/)")
     sw.add_argument("-o", "--output", required=True, help="results NetCDF file")
     sw.add_argument("--workers", type=int, default=1, help="local processes (default 1)")
     sw.add_argument("--scheduler", help="Dask scheduler address (or 'local' for an in-process one)")
     sw.add_argument("--resume", action="store_true", help="compute only cases missing in -o")
     sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-    sw.set_defaults(run=_cmd_sweep)
-    pl = sub.add_parser("plot", help="figures of a saved run or sweep")
-    pl.add_argument("results", help="results NetCDF file from `towopt run`")
+    pl = command("plot", _cmd_plot, "figures of a saved run or sweep")
+    pl.add_argument("results", help="results NetCDF file from `towopt run` or `towopt sweep`")
     pl.add_argument("--out", help="folder for the figures (default: next to the file)")
-    pl.set_defaults(run=_cmd_plot)
     return ap
 
 
 def main(argv=None) -> int:
-    args = parser().parse_args(argv)
     try:
+        args = parser().parse_args(argv)  # --help and --version print here
         return args.run(args)
     except TowoptError as exc:
         print(f"towopt: error: {exc}", file=sys.stderr)

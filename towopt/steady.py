@@ -55,6 +55,8 @@ class SteadyResult(Solved):
     tow_point_force: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [N] global
     body_force: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [N] global
     loads: list[SectionLoad] = field(default_factory=list)  # per section, against MBL
+    cable_length: float = math.nan  # [m] unstretched, tow point to body, as solved (p, winch)
+    body_type: str = ""  # the scenario's [body] type: rigid, point, free or fixed (an anchor)
 
     @property
     def converged(self) -> bool:
@@ -569,7 +571,7 @@ def _profile_depths(system: System) -> list[float]:
 
 
 def _result(solver, q, U, p, x0, status, iterations, residual, message, turn_rate):
-    system = solver.system
+    system, winch = solver.system, solver.system.layout.winch_index
     v, a = (np.array(w).ravel() for w in solver.motion(q, x0, U, turn_rate))
     tow = np.concatenate([x0, U, np.cross([0, 0, turn_rate], U)])
     obs = {k: np.array(w) for k, w in system.observe(q=q, v=v, a=a, tow=tow, p=p).items()}
@@ -595,6 +597,8 @@ def _result(solver, q, U, p, x0, status, iterations, residual, message, turn_rat
         turn_rate=turn_rate,
         body_velocity=system.layout.body_velocity(v),
         current=system.current(p, float(obs["body_position"][2, 0])),
+        cable_length=system.cable_length(p) if winch is None else float(q[winch]),
+        body_type=system.scenario.body.type,
     )
 
 
