@@ -78,6 +78,19 @@ def test_recorded_track_is_interpolated_smoothly(tmp_path):
     _fd_consistent(path, [20.0, 99.0, 150.0])
 
 
+def test_a_track_holds_its_course_a_rounding_error_past_its_last_time():
+    # a run that ends on the track's last time can take its last step there plus a rounding
+    # error: the path must still be the track's end (a bare B-spline is zero past its knots,
+    # which threw the tow point back to the origin for one step)
+    t = np.linspace(0, 100, 51)
+    path = track_path(np.column_stack([t, 2.0 * t, 0 * t, 0 * t]))
+    end = [np.asarray(w, float).ravel() for w in path.state(100.0)]
+    for past in (1e-12, 1e-6):
+        state = [np.asarray(w, float).ravel() for w in path.state(100.0 + past)]
+        np.testing.assert_allclose(state[0], end[0] + [2.0 * past, 0, 0], atol=1e-9)
+        np.testing.assert_allclose(state[1], [2.0, 0, 0], atol=1e-9)
+
+
 @pytest.mark.parametrize(
     "text, message",
     [

@@ -10,6 +10,8 @@ throw=True), and the samples so far are kept (and written, when an output file i
 marked incomplete. The same happens on Ctrl-C.
 """
 
+import contextlib
+import io
 import math
 import signal
 import threading
@@ -491,7 +493,8 @@ def _evaluate(function, *args):
     """Outputs of a step or chunk Function as flat arrays; a linear solver that refuses a
     non-finite Jacobian (an exception inside CasADi) gives NaN outputs: a failed step."""
     try:
-        return [np.array(w).ravel() for w in function(*args)]
+        with contextlib.redirect_stderr(io.StringIO()):  # CasADi dumps the inputs there
+            return [np.array(w).ravel() for w in function(*args)]
     except RuntimeError:
         return [np.full(function.size1_out(i), np.nan) for i in range(function.n_out())]
 

@@ -244,10 +244,26 @@ def track_path(data: np.ndarray) -> TowPath:
 
 def quintic_spline(times, values, name: str):
     """t -> the columns of values [n, m] at t, each a quintic B-spline through the samples
-    at `times` [s] (so its first four derivatives are continuous)."""
+    at `times` [s] (so its first four derivatives are continuous). Three samples extended
+    straight on past each end keep it defined there: a B-spline is zero outside its knots,
+    and a run's last step can end a rounding error past a record's last time."""
+    times, values = np.asarray(times, float), np.asarray(values, float)
+    ahead = np.arange(1, 4)[:, None]
+    step = (times[1] - times[0], times[-1] - times[-2])
+    slope = ((values[1] - values[0]) / step[0], (values[-1] - values[-2]) / step[1])
+    times = np.concatenate(
+        [times[0] - step[0] * ahead[::-1, 0], times, times[-1] + step[1] * ahead[:, 0]]
+    )
+    values = np.vstack(
+        [
+            values[0] - step[0] * ahead[::-1] * slope[0],
+            values,
+            values[-1] + step[1] * ahead * slope[1],
+        ]
+    )
     splines = [
         ca.interpolant(f"{name}_{i}", "bspline", [list(times)], list(col), {"degree": [5]})
-        for i, col in enumerate(np.asarray(values, float).T)
+        for i, col in enumerate(values.T)
     ]
     return lambda t: ca.vertcat(*(s(t) for s in splines))
 
