@@ -352,8 +352,33 @@ def test_the_optimize_summary_says_what_was_asked_and_of_which_tow(tmp_path):
     )
     out = _run("optimize", str(problem))
     assert out.returncode == 0, out.stderr
-    summary = out.stdout.splitlines()[-1]  # after IPOPT's banner
+    summary = out.stdout.splitlines()[0]  # no IPOPT banner before it
     assert summary.startswith(
         "fastest +5 m change of the body depth by speed alone, from 10.00 kn with 460.0 m of cable"
     )
     assert "straight tow" not in summary and "optimum T = " in summary
+
+
+def test_optimize_writes_valid_json_the_plan_as_a_run_file_and_its_figures(tmp_path):
+    # stdout is the JSON alone (IPOPT's banner and iterations never reach it); -o holds the
+    # plan in a run's layout, whose body depth is the plan's; --plot draws its controls
+    from towopt import load_result
+
+    problem = tmp_path / "dive.toml"
+    problem.write_text(
+        f'scenario = "{(ROOT / SCENARIO).resolve()}"\nkind = "depth"\nintervals = 10\n'
+        "depth_change = 5.0\n"
+    )
+    plan, figures = tmp_path / "plan.nc", tmp_path / "figures"
+    out = _run("optimize", str(problem), "--json", "-o", str(plan), "--plot", str(figures), "-v")
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    assert result["status"] == "success" and "iter" in out.stderr  # IPOPT's log, on stderr
+    run = load_result(plan)
+    np.testing.assert_allclose(run.body_depth, result["body_depth"], atol=1e-6)
+    assert json.loads(run.attrs["plan"])["final_time"] == result["final_time"]
+    assert {"plan_controls.png", "plan_tension.png", "time_histories.png"} <= {
+        p.name for p in figures.iterdir()
+    }
+    # the plan flown from its controls: accurate to 2 % of the 5 m it plans (0.1 m)
+    assert 0 < result["flown_max_depth_difference"] < 0.1

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from towopt import KNOT, build_system, load_scenario
+from towopt import KNOT, build_system, load_scenario, solve_steady
 from towopt.errors import OptimizationError, Status
 from towopt.ocp import (
     BARRIER_STRATEGIES,
@@ -17,6 +17,7 @@ from towopt.ocp import (
     ShipLimits,
     UTurn,
     Winch,
+    fly,
     load_problem,
     optimize,
     resimulate,
@@ -27,11 +28,11 @@ SHORT = "scenarios/paper/cable125_straight.toml"
 RELAX = 1e-8  # IPOPT's bound_relax_factor: bounds hold to 1e-8 max(1, |bound|)
 
 
-def turn_time_bounds(limits):
+def least_turn_time(limits):
     """A half turn under |r| <= r_max, |dr/dt| <= r'_max from and to r = 0 takes at least
-    pi / r_max, and ramping up and down once costs r_max / r'_max more [s]."""
+    pi / r_max + r_max / r'_max [s]: the turn at the full rate, and ramping up and down."""
     r, ramp = limits.turn_rate_max, limits.turn_acceleration_max
-    return math.pi / r, math.pi / r + r / ramp
+    return math.pi / r + r / ramp
 
 
 @pytest.fixture(scope="module")
@@ -60,27 +61,84 @@ def test_with_the_controls_fixed_the_transcription_is_a_simulation(system):
         assert res.ship[-1, 2] == pytest.approx(np.radians(0.5) * (120.0 - 15.0), rel=1e-6)
 
 
-def test_fastest_uturn_converges_and_gets_faster_when_the_turn_rate_bound_is_relaxed(system):
+def assert_settled(system, res, problem):
+    """Every position row of the plan's last state within settle_distance of the steady tow
+    at its final speed and course (solved by the steady solver with the tow point where the
+    ship ends), every velocity within settle_rate of that tow's; both to IPOPT's constraint
+    tolerance (its constr_viol_tol, 1e-4)."""
+    U, psi = res.speed[-1], res.ship[-1, 2]
+    velocity = [U * math.cos(psi), U * math.sin(psi), 0.0]
+    steady = solve_steady(system, velocity, tow_point=[*res.ship[-1, :2], 0.0], guess=res.q[-1])
+    rows = np.flatnonzero(system.layout.translation_matrix().any(axis=1))
+    assert np.max(np.abs(res.q[-1] - steady.q)[rows]) <= problem.settle_distance + 1e-4
+    moving = res.v[-1] - system.translation_velocity(velocity)
+    assert np.max(np.abs(moving[rows])) <= problem.settle_rate + 1e-4
+
+
+def _flown_error(system, res, flown):
+    """The largest difference in body depth [m] between the plan and the plan flown."""
+    return np.max(np.abs(np.interp(res.time, flown.time, flown.body_depth) - res.body_depth))
+
+
+def test_fastest_uturn_ends_on_the_reciprocal_course_steady_and_settled(system):
     times = []
     for rate in (0.8, 1.2):
         limits = ShipLimits(turn_rate_max=math.radians(rate))
-        res = optimize(system, UTurn(intervals=24, depth_band=2.0, limits=limits))
+        problem = UTurn(intervals=24, depth_band=2.0, limits=limits)
+        res = optimize(system, problem)
         assert res.ok, res.message
         assert res.ship[-1, 2] == pytest.approx(math.pi, abs=1e-6)
         assert np.all(np.abs(res.body_depth - res.body_depth[0]) <= 2.0 + 1e-6)
         assert np.abs(res.turn_rate).max() <= math.radians(rate) + RELAX
-        # turning at the bound most of the way, the depth band never slowing it
-        low, high = turn_time_bounds(limits)
-        assert low <= res.final_time <= high
+        # it ends straight and steady: no turn over the last interval, so the rate-limited
+        # ramp down is part of it, and the least time of such a turn is a bound
+        assert res.turn_rate[-2:] == pytest.approx(0.0, abs=1e-9)
+        assert res.speed[-1] == pytest.approx(res.speed[-2], abs=1e-9)
+        assert res.final_time >= least_turn_time(limits) - 1e-6
+        # settled, within the stated tolerances, near the steady tow of the final speed and
+        # course, here solved on its own by the steady solver
+        assert_settled(system, res, problem)
+        # and it stays settled: flown on straight for 300 s past the end, the body keeps to
+        # the depth band, but for the distance it may still have to go to its steady place
+        # and the transcription's own error (the plan against the plan flown at h / 10)
+        flown = fly(system, res, after=300.0)
+        after = flown.time > res.final_time
+        error = _flown_error(system, res, flown)
+        assert error < 0.5  # a tenth of a metre at 24 intervals (docs/model.md §10.6)
+        drift = np.abs(flown.body_depth[after] - res.body_depth[0])
+        assert np.max(drift) <= 2.0 + problem.settle_distance + error
         times.append(res.final_time)
     assert times[1] < times[0]
 
 
-def test_fastest_depth_change_by_speed_alone(system):
-    res = optimize(system, DepthChange(depth_change=8.0, intervals=24))
+def test_fastest_depth_change_ends_in_the_steady_tow_at_the_new_depth(system):
+    problem = DepthChange(depth_change=8.0, intervals=24)
+    res = optimize(system, problem)
     assert res.ok, res.message
-    assert res.body_depth[-1] - res.body_depth[0] == pytest.approx(8.0, abs=1e-6)
+    target = res.body_depth[0] + 8.0
+    # the end conditions hold to IPOPT's constraint tolerance (its constr_viol_tol, 1e-4)
+    assert res.body_depth[-1] == pytest.approx(target, abs=1e-4)
     assert np.all(res.turn_rate == 0) and res.speed[-1] < res.speed[0]  # slow down to sink
+    # at the final speed the steady tow, solved on its own, has the body at the new depth:
+    # the plan ends in it rather than passing through the depth; flown on, it stays there
+    steady = solve_steady(system, [res.speed[-1], 0.0, 0.0])
+    assert steady.depth == pytest.approx(target, abs=1e-4)
+    assert_settled(system, res, problem)
+    flown = fly(system, res, after=300.0)
+    error = _flown_error(system, res, flown)
+    after = flown.time > res.final_time
+    assert np.max(np.abs(flown.body_depth[after] - target)) <= problem.settle_distance + error
+
+
+def test_the_plan_flown_converges_to_the_plan_at_second_order_in_its_step(system):
+    # the transcription is Newmark's trapezoid, second order: doubling the intervals should
+    # divide the plan's depth error (against the plan flown at a tenth of its step) by 4; a
+    # first-order transcription would halve it. Pre-asymptotic at 24 -> 48 intervals: > 2.5
+    errors = []
+    for n in (24, 48):
+        res = optimize(system, UTurn(intervals=n, depth_band=2.0))
+        errors.append(_flown_error(system, res, fly(system, res)))
+    assert errors[0] / errors[1] > 2.5, errors
 
 
 def test_winch_follows_the_seabed_within_its_limits_and_replays_exactly(system):
@@ -116,11 +174,10 @@ def test_turn_within_a_corridor_slows_the_ship_to_keep_the_body_inside(system):
     assert inside.ok, inside.message
     assert inside.q[:, ix].max() <= limit + 1e-6  # body X (CG) within the corridor
     assert inside.speed.min() < free.speed.min() - 0.5  # by slowing down: a tighter turn
-    # the turn rate still limits: both take the rate-limited time, to IPOPT's tol (1e-8)
-    # with a 100x margin
-    low, high = turn_time_bounds(corridor.limits)
-    assert low <= inside.final_time <= high
-    assert inside.final_time == pytest.approx(free.final_time, rel=1e-6)
+    # the turn rate still limits: at least the rate-limited time with its ramps, and the
+    # corridor, a constraint more, cannot make it faster (to IPOPT's tol, 1e-8, x 100)
+    assert inside.final_time >= least_turn_time(corridor.limits) - 1e-6
+    assert inside.final_time >= free.final_time * (1 - 1e-6)
 
 
 def test_a_solve_ipopt_does_not_finish_raises_or_returns_its_result(system):

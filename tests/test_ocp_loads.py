@@ -16,9 +16,11 @@ def system():
 
 def test_a_tension_bound_slows_the_fastest_rise_and_holds(system):
     # rising 5 m by speed alone loads the cable; bounding the tow point's pull below the
-    # free optimum's peak makes the manoeuvre slower and puts the pull on the bound
+    # free optimum's peak makes the manoeuvre slower and puts the pull on the bound. The
+    # bound stays above the pull of the steady tow it must end in (higher, the problem has
+    # no solution): halfway between the two
     free = optimize(system, DepthChange(depth_change=-5.0, intervals=24))
-    limit = free.tension_tow_point.max() - 1000.0
+    limit = (free.tension_tow_point.max() + free.tension_tow_point[-1]) / 2
     bounded = optimize(system, DepthChange(depth_change=-5.0, intervals=24, max_tension=limit))
     assert bounded.final_time > free.final_time
     # IPOPT's constraint tolerance (1e-8, on the squared force) is far below 1e-6 of it

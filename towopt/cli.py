@@ -632,16 +632,30 @@ def _problem_title(spec) -> str:
 
 
 def _cmd_optimize(args) -> int:
+    import contextlib
+
     import numpy as np
 
-    from .ocp import load_problem, optimize, resimulate
+    from .ocp import fly, load_problem, optimize, resimulate
+    from .results import NETCDF_SUFFIXES, check_output_file, check_output_folder
 
     _check_kind(args.problem, "optimize", "problem")
+    if args.output:
+        check_output_file(args.output, "-o", inputs=[args.problem], suffixes=NETCDF_SUFFIXES)
+    if args.plot:
+        check_output_folder(args.plot, "--plot")
     spec, problem = load_problem(args.problem)
     scenario, system = _built(Path(args.problem).parent / spec.scenario, "a problem's `scenario`")
-    res = optimize(system, problem)
-    sim = resimulate(system, res)
-    dz = float(np.abs(sim.body_depth - res.body_depth).max())
+    # IPOPT's iterations (--verbose) go to stderr: stdout carries the result (--json)
+    with contextlib.redirect_stdout(sys.stderr):
+        res = optimize(system, problem, print_level=5 if args.verbose else 0)
+    plan = resimulate(system, res)  # the plan itself, as a run on its own grid
+    flown = fly(system, res)  # and flown from its controls at a tenth of its step
+    dz = float(np.abs(plan.body_depth - res.body_depth).max())
+    depth = np.interp(res.time, flown.time, flown.body_depth)
+    tension = np.interp(res.time, flown.time, flown.tension_tow_point)
+    flown_dz = float(np.abs(depth - res.body_depth).max())
+    flown_dt = float(np.abs(tension - res.tension_tow_point).max())
     summary = {
         "kind": spec.kind,
         "final_time": res.final_time,
@@ -652,14 +666,20 @@ def _cmd_optimize(args) -> int:
         "status": res.status.value,
         "ipopt_status": res.ipopt_status,
         "resimulation_max_depth_difference": dz,
+        "flown_max_depth_difference": flown_dz,
+        "flown_max_tension_difference": flown_dt,
         "time": res.time.tolist(),
         "speed": res.speed.tolist(),
         "turn_rate": res.turn_rate.tolist(),
         "body_depth": res.body_depth.tolist(),
         "tension_tow_point": res.tension_tow_point.tolist(),
         "cable_length": res.cable_length.tolist(),
+        "payout_rate": res.payout_rate.tolist(),
         "warnings": res.warnings,
     }
+    if args.output:
+        plan.attrs["plan"] = json.dumps({k: v for k, v in summary.items() if k != "warnings"})
+        plan.save(args.output)
     if args.json:
         print(json.dumps(summary, allow_nan=False))
     else:
@@ -672,6 +692,18 @@ def _cmd_optimize(args) -> int:
             f"{res.n_variables} variables); re-simulated body depth within {dz:.2e} m; peak "
             f"tension at the tow point {_kn(float(res.tension_tow_point.max()))}"
         )
+        print(
+            f"  flown from its controls at a tenth of its step: body depth within "
+            f"{flown_dz:.3f} m of the plan, tow-point tension within {_kn(flown_dt)}"
+        )
+        if args.output:
+            print(f"  plan: {args.output}")
+    if args.plot:
+        from .plotting import plan_figures
+
+        for path in plan_figures(res, plan, flown, args.plot):
+            if not args.json:
+                print(f"  figure: {path}")
     _warn(res.warnings, False)
     return 0
 
@@ -801,6 +833,9 @@ def parser() -> argparse.ArgumentParser:
     op = command("optimize", _cmd_optimize, "optimal ship manoeuvre or winch payout (IPOPT)")
     op.add_argument("problem", help="problem TOML file (scenarios/optimization/)")
     op.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    op.add_argument("-o", "--output", help="the plan as a results NetCDF file (as `run` writes)")
+    op.add_argument("--plot", metavar="DIR", help="write the plan's figures into DIR")
+    op.add_argument("-v", "--verbose", action="store_true", help="IPOPT's iterations, on stderr")
     cg = command("codegen", _cmd_codegen, "self-contained C for the scenario's simulation")
     cg.add_argument("scenario", help="scenario TOML file")
     cg.add_argument("--out", required=True, help="folder for the generated sources")

@@ -14,6 +14,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import reduce
+from itertools import pairwise
 from operator import mul
 from typing import Annotated, Any, ClassVar, Literal
 
@@ -26,7 +27,7 @@ from .errors import InputError, OptimizationError, Solved, Status
 from .frames import KNOT
 from .integrators import Newmark, newmark_update
 from .sea import ENVIRONMENT_PARAMETERS
-from .simulation import Simulator
+from .simulation import Simulator, simulate
 from .steady import SteadyResult, solve_steady
 from .system import OBSERVED, System, seabed
 from .towpath import Leg, TowPath, legs_path, sampled_path, start_velocity, track_path
@@ -70,6 +71,12 @@ class DecisionVector:
         self._guess[name][:] = guess
         return sym
 
+    def column(self, name: str, rows: int, guess) -> ca.MX:
+        """`rows` unknowns not tied to a node (e.g. a steady state), unbounded."""
+        sym = self._declare(name, rows, 1)
+        self._guess[name][:, 0] = guess
+        return sym
+
     def nodal(self, name: str, rows: int) -> ca.MX:
         """`rows` unknowns at every node: a rows x nodes MX, unbounded, guess 0."""
         return self._declare(name, rows, self.nodes)
@@ -85,6 +92,10 @@ class DecisionVector:
     def fix(self, name: str, value, *, row=None, node=None):
         """lower = upper = value, on what `bound` would bound."""
         self.bound(name, value, value, row=row, node=node)
+
+    def is_fixed(self, name: str) -> bool:
+        """Whether every unknown of a block is fixed (lower = upper)."""
+        return bool(np.all(self._lower[name] == self._upper[name]))
 
     def guess(self, name: str, values):
         """The initial guess of a block, node-major: one per row, or [nodes, rows]."""
@@ -147,6 +158,9 @@ class Transcription:
     x_index: int  # the rows of q of the body's (CG or end node) global X [m]
     depth_index: int  # and depth Z [m], + down
     tow_point_force: ca.MX = field(default_factory=ca.MX)  # [3 x N+1] N, on the tow point
+    residual: ca.Function | None = None  # the model's R(q, v, a, tow, p) (System.residual_sx)
+    translation: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # E [nq, 3]
+    p_end: ca.MX = field(default_factory=ca.MX)  # the parameters at the last node
     bed: Callable[[Any], Any] | None = None  # the scenario's seabed depth [m] at global X
     g: list = field(default_factory=list)
     lbg: list = field(default_factory=list)
@@ -156,6 +170,11 @@ class Transcription:
     @property
     def h(self) -> ca.MX:
         return self.T / (self.x.nodes - 1)  # [s]
+
+    @property
+    def steady_end(self) -> ca.MX:
+        """The steady straight tow at the final speed and course (`Manoeuvre`): q [nq]."""
+        return self.x.symbols["steady_end"]
 
     @property
     def depth(self) -> ca.MX:
@@ -183,8 +202,9 @@ class Problem:
     limits: ShipLimits = field(default_factory=ShipLimits)
     max_tension: float | None = None  # [N] bound on the cable's pull at the tow point
 
-    def warm_start(self, U0: float) -> tuple[float, TowPath]:
-        """A feasible manoeuvre from the straight tow at U0 [m/s]: (duration [s], path)."""
+    def warm_start(self, U0: float, depth_at: Callable[[float], float]) -> tuple[float, TowPath]:
+        """A feasible manoeuvre from the straight tow at U0 [m/s]: (duration [s], path);
+        depth_at(U): the steady tow's body depth [m] at speed U [m/s]."""
         raise NotImplementedError
 
     def bound(self, nlp: Transcription):
@@ -198,22 +218,57 @@ class Problem:
 
 
 @dataclass(kw_only=True)
-class UTurn(Problem):
+class Manoeuvre(Problem):
+    """A manoeuvre that ends in a new steady straight tow (docs/model.md §10.4): its last
+    interval straight at constant speed, and every node of the cable and the body within
+    `settle_distance` [m] of its place in the steady tow at the final speed and course,
+    moving within `settle_rate` [m/s] of that tow's velocity."""
+
+    settle_distance: float = 0.5
+    settle_rate: float = 0.05
+    turns: ClassVar[bool] = True  # False: the kind fixes the turn rate at 0 already
+
+    def constrain(self, nlp):
+        """The last interval straight at constant speed; the steady tow at the final speed
+        and course (unknowns `steady_end`, solving R = 0); the whole system near it."""
+        ship, psi, U = nlp.ship[:, -1], nlp.ship[2, -1], nlp.controls[0, -1]
+        if self.turns:  # (a kind that never turns has these already)
+            nlp.subject_to(nlp.controls[1, -2:])
+            nlp.subject_to(nlp.tow_acceleration[1, -1])
+        nlp.subject_to(U - nlp.controls[0, -2])
+        nlp.subject_to(nlp.tow_acceleration[0, -1])
+        course = ca.vertcat(ca.cos(psi), ca.sin(psi), 0)
+        tow = ca.vertcat(ship[0], ship[1], 0, U * course, ca.MX.zeros(3))
+        steady = nlp.steady_end
+        still = nlp.translation @ (U * course)  # the whole system translating with the ship
+        assert nlp.residual is not None
+        nlp.subject_to(nlp.residual(steady, still, ca.MX.zeros(steady.shape), tow, nlp.p_end))
+        rows = np.flatnonzero(nlp.translation.any(axis=1))  # the position rows of q
+        d, r = self.settle_distance, self.settle_rate
+        nlp.subject_to((nlp.q[:, -1] - steady)[rows], -d, d)
+        nlp.subject_to((nlp.v[:, -1] - still)[rows], -r, r)
+
+
+@dataclass(kw_only=True)
+class UTurn(Manoeuvre):
     """The fastest heading change of `heading_change` [rad] with the body depth within
-    +- `depth_band` [m] of its start."""
+    +- `depth_band` [m] of its start throughout, ending in the new steady tow (`Manoeuvre`)."""
 
     kind: ClassVar[str] = "uturn"
     heading_change: float = math.pi
     depth_band: float = 5.0
 
-    def warm_start(self, U0):  # 30 s straight, then a turn at half the maximum rate
+    def warm_start(self, U0, depth_at):  # 30 s straight, then a turn at half the top rate
         rate = 0.5 * self.limits.turn_rate_max
         radius = U0 / rate
         legs = [Leg(U0 * 30.0), Leg(radius * self.heading_change, radius, 1)]
         return self.heading_change / rate + 60.0, legs_path(legs, U0, 0.0, 30.0)
 
     def constrain(self, nlp):
+        super().constrain(nlp)
         nlp.subject_to(nlp.depth - nlp.z0, -self.depth_band, self.depth_band)
+        # and once settled: the new steady tow's depth in the band too
+        nlp.subject_to(nlp.steady_end[nlp.depth_index] - nlp.z0, -self.depth_band, self.depth_band)
         nlp.subject_to(nlp.ship[2, -1] - self.heading_change)
 
 
@@ -231,15 +286,24 @@ class Corridor(UTurn):
 
 
 @dataclass(kw_only=True)
-class DepthChange(Problem):
-    """The fastest change of the body depth by `depth_change` [m] (+ deeper) by speed alone."""
+class DepthChange(Manoeuvre):
+    """The fastest change of the body depth by `depth_change` [m] (+ deeper) by speed alone,
+    ending in the steady tow at the new depth (`Manoeuvre`)."""
 
     kind: ClassVar[str] = "depth"
+    turns: ClassVar[bool] = False
     depth_change: float = 20.0
 
-    def warm_start(self, U0):  # a ramp to the slowest (deeper) or fastest speed
+    def warm_start(self, U0, depth_at):  # a ramp to the speed of the new depth, and on
+        from scipy.optimize import brentq  # here: scipy is slow to import
+
         lim = self.limits
-        target = lim.speed_min if self.depth_change > 0 else lim.speed_max
+        extreme = lim.speed_min if self.depth_change > 0 else lim.speed_max
+        goal = depth_at(U0) + self.depth_change
+        miss = depth_at(extreme) - goal
+        target = extreme
+        if miss * self.depth_change > 0:  # reachable: the speed whose steady tow is there
+            target = brentq(lambda U: depth_at(U) - goal, extreme, U0, xtol=1e-3)
         ramp = abs(target - U0) / (0.5 * lim.acceleration_max)
         return ramp + 120.0, legs_path([Leg(1e6)], U0, 0.0, ramp, speed_changes=((0.0, target),))
 
@@ -247,7 +311,9 @@ class DepthChange(Problem):
         nlp.x.fix("controls", 0.0, row=1)  # r = 0
 
     def constrain(self, nlp):
+        super().constrain(nlp)
         nlp.subject_to(nlp.depth[-1] - nlp.z0 - self.depth_change)
+        nlp.subject_to(nlp.steady_end[nlp.depth_index] - nlp.z0 - self.depth_change)
 
 
 @dataclass(kw_only=True)
@@ -276,7 +342,7 @@ class Winch(Problem):
             z = z - height * exp(-(((x - xc) / width) ** 2))
         return z
 
-    def warm_start(self, U0):  # straight on at constant length
+    def warm_start(self, U0, depth_at):  # straight on at constant length
         return self.duration, legs_path([Leg(1e6)], U0, 0.0, 30.0)
 
     def bound(self, nlp):
@@ -307,7 +373,7 @@ class Replay(Problem):
     controls: np.ndarray
     duration: float
 
-    def warm_start(self, U0):
+    def warm_start(self, U0, depth_at):
         return self.duration, _controls_path(self.controls, self.duration)
 
     def bound(self, nlp):
@@ -397,6 +463,11 @@ class ProblemFile(BaseModel):
     """Bound on the cable's pull at the tow point [N]."""
     corridor_x: float = 1000.0
     """The body's global X stays below this [m] (corridor)."""
+    settle_distance: Annotated[float, Field(gt=0)] = 0.5
+    """How near every node and the body end to their places in the steady tow at the final
+    speed and course [m] (uturn, corridor, depth)."""
+    settle_rate: Annotated[float, Field(gt=0)] = 0.05
+    """How near their velocities end to that steady tow's [m/s] (uturn, corridor, depth)."""
 
 
 def load_problem(path) -> tuple[ProblemFile, Problem]:
@@ -447,12 +518,14 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     i_len = system.parameter_index("cable.sections.0.length")
     z0, length0 = float(steady.q[iz]), float(p[i_len])
 
-    x = DecisionVector(N + 1)  # the order of x: T, q, v, a, ship, controls, W, winch
+    x = DecisionVector(N + 1)  # the order of x: T, q, v, a, ship, controls, W, winch, steady_end
     duration, guess = _warm_start(system, problem, steady, U0, p)
     T = x.scalar("T", 10.0, 20000.0, guess=duration)
     Q, V, A = (x.nodal(name, n) for name in "qva")
     S = x.nodal("ship", 3)
     C, W, L = (x.nodal(name, 2) for name in ("controls", "tow_acceleration", "winch"))
+    if isinstance(problem, Manoeuvre):  # its end: the steady tow it ends in
+        x.column("steady_end", n, guess["q"][-1])
     for name, values in guess.items():
         x.guess(name, values)
     x.guess("winch", [length0, 0.0])
@@ -472,6 +545,8 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     rows: list[Any] = [ca.repmat(ca.DM([value]), 1, N + 1) for value in p]
     rows[i_len], rows[i_rate] = L[0, :], L[1, :]
     P = ca.vertcat(*rows)
+    nlp.residual, nlp.p_end = system.residual_sx, P[:, -1]
+    nlp.translation = system.layout.translation_matrix()
     nlp.subject_to(system.residual_sx.map(N + 1)(Q, V, A, tow, P)[:, 1:])
     observed = system.observe.map(N + 1)(Q, V, A, tow, P)
     nlp.tow_point_force = observed[OBSERVED.index("tow_point_force")]
@@ -486,7 +561,6 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     for u, w in ((U * c, W[0, :]), (U * s, W[1, :])):  # tow point: Newmark, as the cable
         _, u1 = newmark_update(0.0, u[:-1], w[:-1], w[1:], h, nm.beta, nm.gamma)
         nlp.subject_to(u[1:] - u1)
-    nlp.subject_to(_trapezoid(L[0, :], h, L[1, :]))  # top-section length
 
     # the ship's limits, then the kind's, then the start
     nlp.subject_to((C[0, 1:] - C[0, :-1]) / h, -lim.acceleration_max, lim.acceleration_max)
@@ -499,6 +573,8 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     for row in (system.layout.euler_indices or ())[:2]:  # roll, pitch: off the singularity
         x.bound("q", -PITCH_LIMIT, PITCH_LIMIT, row=row)
     problem.bound(nlp)
+    if not x.is_fixed("winch"):  # the top section's length, when the kind frees it
+        nlp.subject_to(_trapezoid(L[0, :], h, L[1, :]))
     problem.constrain(nlp)
     nlp.f = problem.objective(nlp)
     x.fix("q", steady.q, node=0)
@@ -537,6 +613,7 @@ def optimize(
     for strategy in BARRIER_STRATEGIES:
         options: dict[str, Any] = {
             "ipopt.print_level": print_level,
+            "ipopt.sb": "yes",  # no banner: a command's stdout is its result
             "print_time": False,
             "ipopt.mumps_permuting_scaling": 0,
             "ipopt.mumps_scaling": 0,
@@ -595,7 +672,11 @@ def calm_sea_warnings(scenario) -> list[str]:
 def _warm_start(system, problem, steady: SteadyResult, U0, p):
     """(duration [s], guesses by block [N+1, rows]): the kind's feasible manoeuvre simulated
     on the transcription's grid from the steady tow."""
-    T, path = problem.warm_start(U0)
+
+    def depth_at(U):
+        return solve_steady(system, [U, 0.0, 0.0], p=p, guess=steady.q).depth
+
+    T, path = problem.warm_start(U0, depth_at)
     N = problem.intervals
     sim = Simulator(system, path, integrator=Newmark(), output_every=1, p=p)
     initial = (steady.q, system.translation_velocity([U0, 0, 0]), np.zeros(system.nq))
@@ -615,14 +696,14 @@ def _warm_start(system, problem, steady: SteadyResult, U0, p):
     }
 
 
-def _controls_path(controls, T):
-    """The ship path of piecewise-linear speed and turn-rate controls on a uniform grid,
-    integrated finely (for warm starts and replays)."""
+def _controls_path(controls, T, grid=None):
+    """The ship path of piecewise-linear speed and turn-rate controls on a grid (default
+    uniform over T [s]), integrated finely (for warm starts, replays and re-simulation)."""
     n = len(controls) - 1
-    fine = np.linspace(0.0, T, 20 * n + 1)
-    grid = np.linspace(0.0, T, n + 1)
+    grid = np.linspace(0.0, T, n + 1) if grid is None else np.asarray(grid, float)
+    fine = np.unique(np.concatenate([np.linspace(a, b, 21) for a, b in pairwise(grid)]))
     U, r = np.interp(fine, grid, controls[:, 0]), np.interp(fine, grid, controls[:, 1])
-    dt = fine[1] - fine[0]
+    dt = np.diff(fine)
     psi = np.concatenate([[0.0], np.cumsum((r[1:] + r[:-1]) / 2 * dt)])
     X = np.concatenate(
         [[0.0], np.cumsum((U[1:] * np.cos(psi[1:]) + U[:-1] * np.cos(psi[:-1])) / 2 * dt)]
@@ -672,3 +753,51 @@ def resimulate(system: System, result: OCPResult, *, p: np.ndarray | None = None
 
     dt = result.final_time / (len(result.time) - 1)
     return sim.run(result.final_time, dt, initial=initial, schedule=schedule)
+
+
+def fly(
+    system: System,
+    result: OCPResult,
+    *,
+    refine: int = 10,
+    after: float = 0.0,
+    p: np.ndarray | None = None,
+    backend: str = "auto",
+):
+    """The plan flown by the simulator (docs/model.md §10.6): the optimized controls (ship
+    speed and turn rate, linear between nodes, the ship's path integrated from them; the
+    winch's length) as a schedule from the steady tow of `system` (any mesh), stepped at
+    the transcription's interval / `refine`, and held for `after` [s] past the end (straight
+    on at the final speed). Its difference from the plan is the transcription's error."""
+    T = result.final_time
+    grid, controls = result.time, np.column_stack([result.speed, result.turn_rate])
+    lengths = np.column_stack([result.cable_length, result.payout_rate])
+    if after > 0:  # held: the last speed, no turn, no payout
+        grid = np.append(grid, T + after)
+        controls = np.vstack([controls, [controls[-1, 0], 0.0]])
+        lengths = np.vstack([lengths, [lengths[-1, 0], 0.0]])
+    path = _controls_path(controls, grid[-1], grid)
+    steps = round(grid[-1] / (T / (len(result.time) - 1) / refine))
+    schedule = None
+    if np.ptp(result.cable_length) > 0:  # the winch: the top section's length in time
+        base = system.parameters if p is None else np.asarray(p, float)
+        i_len = system.parameter_index("cable.sections.0.length")
+        i_rate = system.parameter_index("cable.payout_rate")
+
+        def schedule(t):
+            pt = base.copy()
+            pt[i_len] = np.interp(t, grid, lengths[:, 0])
+            pt[i_rate] = np.interp(t, grid, lengths[:, 1])
+            return pt
+
+    return simulate(
+        system,
+        path,
+        duration=grid[-1],
+        dt=grid[-1] / steps,
+        integrator=Newmark(),
+        output_every=1,
+        p=p,
+        backend=backend,
+        schedule=schedule,
+    )

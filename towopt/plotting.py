@@ -542,6 +542,45 @@ def plot_run(run, folder: str | Path) -> list[Path]:
     return [_save(fig, folder / f"{name}.png") for name, fig in run_figures(run).items()]
 
 
+def plan_figures(plan, replay, flown, folder: str | Path) -> list[Path]:
+    """An optimal plan's figures into `folder`: its controls (ship speed and turn rate, the
+    winch's length when it pays out) and its body depth and tow-point tension against the
+    plan flown from its controls (`ocp.fly`), then the run figures of the plan itself
+    (`replay`, the plan as a run on its own grid, docs/model.md §10.6)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    winch = np.ptp(plan.cable_length) > 0
+    fig = Figure(figsize=(8, 7.5 if winch else 6))
+    axes = fig.subplots(3 + winch, 1, sharex=True)
+    speed, rate = Quantity("ship speed", "kn", 1 / KNOT), Quantity("turn rate", "deg/s")
+    axes[0].plot(plan.time, speed.of(plan.speed), "o-", ms=2, label="plan")
+    axes[0].set_ylabel(speed.label)
+    axes[1].plot(plan.time, np.degrees(plan.turn_rate), "o-", ms=2)
+    axes[1].set_ylabel(rate.label)
+    axes[2].plot(plan.time, plan.body_depth, "o-", ms=2, label="plan")
+    axes[2].plot(flown.time, flown.body_depth, label="flown from its controls")
+    axes[2].set_ylabel(Quantity("body depth", "m").label)
+    axes[2].invert_yaxis()
+    if winch:
+        axes[3].plot(plan.time, plan.cable_length, "o-", ms=2)
+        axes[3].set_ylabel(Quantity("top section length", "m").label)
+    axes[-1].set_xlabel(TIME.label)
+    for ax in axes:
+        _finish(ax)
+    state = f"optimum T = {plan.final_time:.1f} s, {len(plan.time) - 1} intervals"
+    _title(fig, "optimal plan: controls and body depth", state)
+    pull = tension("at the tow point")
+    other = Figure(figsize=(8, 4))
+    ax = other.subplots()
+    ax.plot(plan.time, pull.of(plan.tension_tow_point), "o-", ms=2, label="plan")
+    ax.plot(flown.time, pull.of(flown.tension_tow_point), label="flown from its controls")
+    ax.set(xlabel=TIME.label, ylabel=pull.label)
+    _finish(ax)
+    _title(other, "optimal plan: tension at the tow point", state)
+    paths = [_save(fig, folder / "plan_controls.png"), _save(other, folder / "plan_tension.png")]
+    return paths + plot_run(replay, folder)
+
+
 # --- sweeps ----------------------------------------------------------------------------------
 
 PARAMETERS = {

@@ -1,13 +1,16 @@
-"""Optimal control studies (docs/model.md §10.3-10.6): (a) the fastest U-turn keeping the body
-depth within +-dz, (b) the same inside a corridor, (c) the fastest depth change by speed alone,
-and the winch following the seabed, on the 460 m paper cable (12 elements + body), each
-re-simulated with the time integrator. Also the linearized modes.
+"""Optimal control studies (docs/model.md §10): every shipped problem file in
+scenarios/optimization/ solved, its plan replayed on the optimizer's grid (consistency) and
+flown by the simulator from its controls at a tenth of the step and on past its end
+(accuracy, and whether the manoeuvre really ends settled); the fastest U-turn's optimum
+against the number of intervals; the linearized modes.
 
-Run: python studies/optimization/run_ocp.py [--intervals N]
+Run: python studies/optimization/run_ocp.py
 Writes studies/optimization/REPORT.md and figures/.
 """
 
+import math
 import sys
+import time
 from pathlib import Path
 
 import matplotlib
@@ -16,121 +19,143 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from towopt import (  # noqa: E402
-    KNOT,
-    build_system,
-    linearize,  # noqa: E402
-    load_scenario,
-)
-from towopt.ocp import (  # noqa: E402
-    Corridor,
-    DepthChange,
-    UTurn,
-    Winch,
-    optimize,
-    resimulate,
-    tow_states,
-)
-from towopt.results import observe_samples  # noqa: E402
-from towopt.towpath import sampled_path  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from reporting import figure_line, save, towopt_source  # noqa: E402
+
+from towopt import KNOT, build_system, linearize, load_problem, load_scenario  # noqa: E402
+from towopt.ocp import Manoeuvre, fly, optimize, resimulate  # noqa: E402
 
 HERE = Path(__file__).parent
-SCENARIO = HERE.parents[1] / "scenarios/paper/cable460_straight.toml"
+PROBLEMS = sorted((HERE.parents[1] / "scenarios" / "optimization").glob("*.toml"))
+AFTER = 300.0  # [s] flown on past a manoeuvre's end, straight at its final speed
+INTERVALS = (50, 100, 200)  # the convergence of the fastest U-turn
+
+
+def solved(path: Path, systems: dict, **changes):
+    """(problem file, problem, system, result) of a problem file, its settings changed."""
+    spec, problem = load_problem(path)
+    for key, value in changes.items():
+        setattr(problem, key, value)
+    scenario = (path.parent / spec.scenario).resolve()
+    if scenario not in systems:
+        systems[scenario] = build_system(load_scenario(scenario))
+    system = systems[scenario]
+    return spec, problem, system, optimize(system, problem, throw=False)
+
+
+def plan_figure(name: str, res, flown, problem) -> str:
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7))
+    axes[0, 0].plot(res.time, res.speed / KNOT, "o-", ms=2, label="plan")
+    axes[0, 0].plot(
+        flown.time, np.linalg.norm(flown.tow_point_velocity, axis=1) / KNOT, label="flown"
+    )
+    axes[0, 0].set(xlabel="time [s]", ylabel="ship speed [kn]", title="Speed")
+    axes[0, 1].plot(res.time, np.degrees(res.turn_rate), "o-", ms=2)
+    axes[0, 1].set(xlabel="time [s]", ylabel="turn rate [deg/s]", title="Turn rate")
+    axes[1, 0].plot(res.time, res.body_depth, "o-", ms=2, label="plan")
+    axes[1, 0].plot(flown.time, flown.body_depth, label="flown at h/10, then held")
+    band = getattr(problem, "depth_band", None)
+    if band is not None:
+        for s in (-1, 1):
+            axes[1, 0].axhline(res.body_depth[0] + s * band, color="r", lw=0.8)
+    axes[1, 0].axvline(res.final_time, color="k", lw=0.6, ls=":")
+    axes[1, 0].set(xlabel="time [s]", ylabel="body depth [m]", title="Body depth")
+    axes[1, 0].invert_yaxis()
+    axes[1, 0].legend()
+    axes[1, 1].plot(res.ship[:, 1], res.ship[:, 0], label="ship (plan)")
+    axes[1, 1].plot(flown.body_position[:, 1], flown.body_position[:, 0], label="body (flown)")
+    axes[1, 1].set(xlabel="Y, starboard [m]", ylabel="X [m]", title="Plan view")
+    axes[1, 1].set_aspect("equal", adjustable="datalim")
+    axes[1, 1].legend()
+    for a in axes.ravel():
+        a.grid(alpha=0.3)
+    fig.suptitle(f"{name}: T = {res.final_time:.1f} s ({res.ipopt_status})")
+    return save(fig, HERE / "figures", f"ocp_{name}.png")
 
 
 def main():
-    n = int(sys.argv[sys.argv.index("--intervals") + 1]) if "--intervals" in sys.argv else 100
-    system = build_system(load_scenario(SCENARIO))
-    (HERE / "figures").mkdir(exist_ok=True)
+    systems: dict = {}
     lines = [
-        "# Optimization studies (460 m paper cable at 10 kn, 12 elements + rigid body)",
+        "# Optimization studies",
         "",
-        "Newmark-consistent transcription (average acceleration, as the simulator), IPOPT with",
-        "exact Hessian (MUMPS scaling off). Every solution is re-simulated with the time",
-        "integrator driven by the optimized tow point states, on the optimizer's grid.",
+        f"Every number below was measured by `run_ocp.py` in one run, {towopt_source()}.",
+        "Each shipped problem file in `scenarios/optimization/` is solved as it is. The plan is",
+        "checked two ways: replayed on the optimizer's own grid by the time integrator, driven by",
+        "the optimizer's tow-point states (a consistency check: it must agree to the solvers'",
+        "tolerances), and flown by the simulator from the plan's controls alone, at a tenth of",
+        f"the step, then on for {AFTER:.0f} s straight at the final speed (the accuracy of the",
+        "transcription, and whether a manoeuvre really ends in a steady tow).",
         "",
-        "| problem | intervals | variables | constraints | IPOPT iterations | wall [s] | status |"
-        " optimum | objective | re-simulation: max depth diff [m] | max body tension diff [N] |",
-        "|---|---:|---:|---:|---:|---:|---|---|---:|---:|---:|",
+        "| problem file | kind | intervals | IPOPT iterations | IPOPT [s] | status | optimum |"
+        " replay: max depth diff [m] | flown: max depth diff [m] | flown: max tow-point tension"
+        " diff [kN] | flown after the end: body depth change [m] |",
+        "|---|---|---:|---:|---:|---|---|---:|---:|---:|---:|",
     ]
-    problems = {
-        "(a) fastest U-turn, depth within +-2 m": UTurn(depth_band=2.0, intervals=n),
-        "(b) fastest U-turn with the body inside X <= 300 m, depth within +-40 m": Corridor(
-            depth_band=40.0, corridor_x=300.0, intervals=n
-        ),
-        "(c) fastest 20 m depth increase by speed alone": DepthChange(
-            depth_change=20.0, intervals=n
-        ),
-        "winch: follow the seabed at 40 m altitude (clearance 20 m), 10 kn": Winch(
-            intervals=120,
-            duration=600.0,
-            seabed_depth=330.0,
-            hills=((1800.0, 80.0, 400.0),),
-            altitude=40.0,
-            clearance=20.0,
-            payout_max=1.0,
-        ),
-    }
-    for label, problem in problems.items():
-        res = optimize(system, problem)
-        if isinstance(problem, Winch):  # the momentum flux the winch model leaves out
-            mu = system.view()["cable.sections.0.mass_per_length"]
-            flux = mu * np.abs(res.payout_rate).max() * res.speed.max()
-            pull = res.tension_tow_point.min()
-        sim = resimulate(system, res)
-        dz = np.abs(sim.body_depth - res.body_depth).max()
-        # body tension along the optimizer's trajectory, from the same observation function
-        path = sampled_path(res.time, tow_states(res))
-        obs = observe_samples(
-            system, res.time, res.q, res.v, res.a, path.function, system.parameters
-        )
-        dT = np.abs(sim.tension_body - np.linalg.norm(obs["body_force"], axis=-1)).max()
+    figures = []
+    for path in PROBLEMS:
+        spec, problem, system, res = solved(path, systems)
+        replay = resimulate(system, res)
+        manoeuvre = isinstance(problem, Manoeuvre)
+        flown = fly(system, res, after=AFTER if manoeuvre else 0.0)
+        on = flown.time <= res.final_time + 1e-9
+        depth = np.interp(res.time, flown.time, flown.body_depth)
+        tension = np.interp(res.time, flown.time, flown.tension_tow_point)
+        end = np.interp(res.final_time, flown.time, flown.body_depth)
+        drift = np.abs(flown.body_depth[~on] - end).max() if manoeuvre else math.nan
         lines.append(
-            f"| {label} | {problem.intervals} | {res.n_variables} | {res.n_constraints} |"
-            f" {res.iterations} | {res.wall_time:.1f} | {res.ipopt_status} |"
-            f" T = {res.final_time:.1f} s | {res.objective:.6g} | {dz:.2e} | {dT:.1f} |"
+            f"| `{path.name}` | {spec.kind} | {problem.intervals} | {res.iterations} |"
+            f" {res.wall_time:.1f} | {res.ipopt_status} | T = {res.final_time:.1f} s,"
+            f" objective {res.objective:.6g} |"
+            f" {np.abs(replay.body_depth - res.body_depth).max():.1e} |"
+            f" {np.abs(depth - res.body_depth).max():.3f} |"
+            f" {np.abs(tension - res.tension_tow_point).max() / 1e3:.2f} |"
+            f" {drift:.3f} |"
         )
         print(lines[-1], flush=True)
-        fig, axes = plt.subplots(2, 2, figsize=(11, 7))
-        axes[0, 0].plot(res.time, res.speed / KNOT)
-        axes[0, 0].set_ylabel("ship speed [kn]")
-        axes[0, 1].plot(res.time, np.degrees(res.turn_rate))
-        axes[0, 1].set_ylabel("heading rate [deg/s]")
-        axes[1, 0].plot(res.time, res.body_depth, label="optimizer")
-        axes[1, 0].plot(sim.time, sim.body_depth, "--", label="re-simulation")
-        if isinstance(problem, UTurn):  # and Corridor
-            for s in (-1, 1):
-                axes[1, 0].axhline(res.body_depth[0] + s * problem.depth_band, color="r", lw=0.8)
-        axes[1, 0].set_ylabel("body depth [m]")
-        axes[1, 0].invert_yaxis()
-        axes[1, 0].legend()
-        axes[1, 1].plot(res.ship[:, 1], res.ship[:, 0], label="ship")
-        axes[1, 1].plot(
-            sim.body_position[:, 1], sim.body_position[:, 0], label="body (re-simulated)"
+        figures.append(figure_line(plan_figure(path.stem, res, flown, problem), path.stem))
+    lines += [
+        "",
+        "The body depth change after the end is the largest distance the flown body moves from",
+        f"where it is at the plan's end during the {AFTER:.0f} s after it (a settled end moves",
+        "little; every manoeuvre ends within `settle_distance` of its steady tow).",
+        "",
+        "## The fastest U-turn against the number of intervals",
+        "",
+        "| intervals | T [s] | IPOPT iterations | IPOPT [s] | flown: max depth diff [m] |",
+        "|---:|---:|---:|---:|---:|",
+    ]
+    uturn = HERE.parents[1] / "scenarios" / "optimization" / "fastest_uturn.toml"
+    optima = []
+    for n in INTERVALS:
+        _, problem, system, res = solved(uturn, systems, intervals=n)
+        flown = fly(system, res)
+        error = np.abs(np.interp(res.time, flown.time, flown.body_depth) - res.body_depth).max()
+        optima.append(res.final_time)
+        lines.append(
+            f"| {n} | {res.final_time:.3f} | {res.iterations} | {res.wall_time:.1f} | {error:.4f} |"
         )
-        axes[1, 1].set_aspect("equal", adjustable="datalim")
-        axes[1, 1].legend()
-        for a in axes.ravel():
-            a.grid(alpha=0.3)
-        for a in axes[1, :1]:
-            a.set_xlabel("time [s]")
-        fig.suptitle(label)
-        fig.tight_layout()
-        fig.savefig(HERE / "figures" / f"ocp_{problem.kind}.png", dpi=110)
-        plt.close(fig)
+        print(lines[-1], flush=True)
+    d1, d2 = optima[0] - optima[1], optima[1] - optima[2]
+    order = math.log2(abs(d1 / d2)) if d2 != 0 and d1 * d2 > 0 else math.nan
+    lines += [
+        "",
+        f"Observed order of the optimum in the step, log2((T50 - T100) / (T100 - T200)) ="
+        f" {order:.2f} (changes {d1:+.3f} s, {d2:+.3f} s).",
+    ]
+    system = next(iter(systems.values()))
+    start = time.perf_counter()
     lm = linearize(system)
-    modes = lm.modes()
-    ev = lm.eigenvalues
+    modes, ev = lm.modes(), lm.eigenvalues
     zero = np.abs(ev) < 1e-9 * np.abs(ev).max()  # zero to round-off of the largest
-    growing = int(np.sum(ev.real[~zero] > 0))
     lines += [
         "",
         "## Linearized modes about the steady tow (inputs: ship speed, heading rate)",
         "",
-        f"{lm.A.shape[0]} states; {int(zero.sum())} zero eigenvalue(s) (|lambda| < 1e-9 of "
-        f"the largest; interpretation: the ship heading, which no force restores); of the "
-        f"others, {growing} with a positive real part, the largest real part "
-        f"{ev.real[~zero].max():.2e} 1/s. Slowest modes:",
+        f"{lm.A.shape[0]} states, linearized in {time.perf_counter() - start:.1f} s;"
+        f" {int(zero.sum())} zero eigenvalue(s) (|lambda| < 1e-9 of the largest;"
+        f" interpretation: the ship heading, which no force restores); of the others,"
+        f" {int(np.sum(ev.real[~zero] > 0))} with a positive real part, the largest real part"
+        f" {ev.real[~zero].max():.2e} 1/s. Slowest modes:",
         "",
         "| natural frequency [rad/s] | damping ratio | real part [1/s] |",
         "|---:|---:|---:|",
@@ -139,27 +164,11 @@ def main():
     fig, ax = plt.subplots(figsize=(6, 4.5))
     ax.plot(ev.real, ev.imag, "x")
     ax.set_xscale("symlog", linthresh=1e-2)
-    ax.set_xlabel("real part [1/s]")
-    ax.set_ylabel("imaginary part [rad/s]")
+    ax.set(xlabel="real part [1/s]", ylabel="imaginary part [rad/s]")
     ax.grid(alpha=0.3)
     ax.set_title("eigenvalues of the linearized tow (460 m, 10 kn)")
-    fig.tight_layout()
-    fig.savefig(HERE / "figures" / "eigenvalues.png", dpi=110)
-    plt.close(fig)
-    lines += [
-        "",
-        "The winch problem keeps the NPFEM element equations with the top section's unstretched",
-        "length as a state: cable paid out at the tow point enters with the tow point's motion,",
-        "the mass of the section changes with its length, and the momentum flux of the entering",
-        "mass (d(mu l)/dt times the relative velocity) is not modelled. Its size in the winch",
-        f"solution above: mu max|payout rate| U = {flux:.0f} N, against a tow-point pull of",
-        f"at least {pull:.0f} N ({100 * flux / pull:.2f} %).",
-        "",
-        "Figures: `figures/ocp_uturn.png`, `figures/ocp_depth.png`, `figures/ocp_winch.png`, `figures/eigenvalues.png`.",
-        "Design charts (depth and tension vs speed for several cable lengths):",
-        "`towopt sweep scenarios/sweeps/paper460_envelope.toml -o envelope.nc && towopt plot envelope.nc`.",
-        "",
-    ]
+    figures.append(figure_line(save(fig, HERE / "figures", "eigenvalues.png"), "eigenvalues"))
+    lines += ["", "## Figures", "", *figures, ""]
     (HERE / "REPORT.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
