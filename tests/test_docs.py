@@ -92,3 +92,5 @@ def test_every_page_is_in_the_sites_navigation_and_every_link_to_the_repository_
         for name in named.findall(path.read_text()):
             assert (ROOT / name).exists(), (path.name, name)
         assert "MODEL.md" not in path.read_text(), path
+        # and no control characters (a "\a" in a Python string once became a bell there)
+        assert not re.search(r"[\x00-\x08\x0b\x0c\x0e-\x1f]", path.read_text()), path

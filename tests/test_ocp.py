@@ -130,15 +130,17 @@ def test_fastest_depth_change_ends_in_the_steady_tow_at_the_new_depth(system):
     assert np.max(np.abs(flown.body_depth[after] - target)) <= problem.settle_distance + error
 
 
-def test_the_plan_flown_converges_to_the_plan_at_second_order_in_its_step(system):
-    # the transcription is Newmark's trapezoid, second order: doubling the intervals should
-    # divide the plan's depth error (against the plan flown at a tenth of its step) by 4; a
-    # first-order transcription would halve it. Pre-asymptotic at 24 -> 48 intervals: > 2.5
+def test_the_plan_flown_converges_to_the_plan_as_the_intervals_double(system):
+    # the transcription is Newmark's trapezoid, second order for smooth controls (the depth
+    # error against the plan flown at a tenth of the step falls 4x per doubling); an optimum
+    # whose controls switch between nodes (a turn rate reaching its bound) is resolved to
+    # first order, 2x (the 460 m U-turn of studies/optimization: 0.139, 0.069, 0.034 m at
+    # 50, 100, 200 intervals). Bound: at least first order, with 10 % for coarse grids
     errors = []
     for n in (24, 48):
         res = optimize(system, UTurn(intervals=n, depth_band=2.0))
         errors.append(_flown_error(system, res, fly(system, res)))
-    assert errors[0] / errors[1] > 2.5, errors
+    assert errors[0] / errors[1] > 1.8, errors
 
 
 def test_winch_follows_the_seabed_within_its_limits_and_replays_exactly(system):

@@ -94,12 +94,12 @@ BAD_FILES = [
     (
         "units typo",
         BASE.replace("speed_knots = 10.0", "speed_kn = 10.0"),
-        "tow.straight.speed_kn: unknown key",
+        "tow.speed_kn: unknown key",
     ),
     (
         "unknown key",
         BASE.replace("[body]", "[body]\ncolour = 'red'"),
-        "body.rigid.colour: unknown key",
+        "body.colour: unknown key",
     ),
     ("missing section", BASE[: BASE.index("[tow]")], "tow: missing"),
     (

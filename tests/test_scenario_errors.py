@@ -30,12 +30,37 @@ CASES = [
         {"cable__drag_speed": "fast"},
         "cable.drag_speed = 'fast': Input should be 'total' or 'component'",
     ),
-    ({"cable__sections__0__drag": {"law": "magic"}}, "cable.sections.0.drag"),
-    ({"body": {"type": "point"}}, "body.point.mass: missing"),
-    ({"tow__speed_kn": 5.0}, "unknown key"),
+    (
+        {"cable__sections__0__drag": {"law": "magic"}},
+        "cable.sections.0.drag.law = 'magic': must be one of 'bare', 'fairing', 'crossflow'",
+    ),
+    # the kind a key chooses is not a table of the file: body.mass, not body.point.mass
+    ({"body": {"type": "point"}}, "body.mass: missing"),
+    ({"tow__speed_kn": 5.0}, "tow.speed_kn: unknown key"),
+    ({"body": {"type": "rigd"}}, "body.type = 'rigd': must be one of 'rigid', 'point'"),
     ({"cable__sections__0__elements": 10**6}, "less than or equal to 5000"),
-    ({"environment__current": [0.0, 1.0]}, "environment.current.2: missing"),
+    ({"environment__current": [0.0, 1.0]}, "environment.current: needs more values"),
+    (  # a spline through the drag coefficients needs four rows
+        {
+            "cable__sections__0__drag": {
+                "law": "table",
+                "angle_deg": [0.0, 45.0, 90.0],
+                "normal": [0.0, 0.6, 1.2],
+                "tangential": [0.0] * 3,
+            }
+        },
+        "at least 4",
+    ),
 ]
+
+
+def test_a_misspelt_preset_is_the_only_error_named():
+    # not also every key the preset would have supplied
+    with pytest.raises(ScenarioError) as err:
+        parse_scenario(scenario_dict(body={"type": "rigid", "preset": "Paper"}), "bad.toml")
+    assert str(err.value) == (
+        "bad.toml: body.preset = 'Paper': Input should be 'paper' or 'paper-total'"
+    )
 
 
 @pytest.mark.parametrize("changes, message", CASES)

@@ -215,6 +215,34 @@ def test_a_tension_winch_drive_reaches_its_rate_with_its_time_constant():
     np.testing.assert_allclose(run.cable_length - 100.0, paid, rtol=0, atol=(0.1 / tau) ** 2)
 
 
+LOWERED = {"ct": 0.5, "D": 0.03, "mu": 2.0, "M": 500.0}
+"""The lowering rig: tangential drag coefficient, diameter [m], mass per length [kg/m] of a
+stiff 50 m line, the dragless body's mass [kg]."""
+
+
+def lowering(command, rate, acceleration):
+    """A 500 kg dragless body hanging on a stiff 50 m line (10 elements, no added mass) from
+    a fixed tow point in still water, lowered by the winch to `command` [time, length]."""
+    line = {
+        "length": 50.0,
+        "elements": 10,
+        "diameter": LOWERED["D"],
+        "mass_per_length": LOWERED["mu"],
+        "axial_stiffness": 1e8,
+        "added_mass_coefficient": 0.0,
+        "drag": {"law": "crossflow", "normal": 1.2, "tangential": LOWERED["ct"]},
+    }
+    winch = {"mode": "length", "commands": [command], "max_rate": rate}
+    return parse_scenario(
+        {
+            "cable": {"sections": [line]},
+            "body": {"type": "point", "mass": LOWERED["M"]},
+            "tow": {"type": "fixed"},
+            "winch": {**winch, "max_acceleration": acceleration},
+        }
+    )
+
+
 def test_a_payout_starts_and_stops_without_a_transient_of_its_own():
     # lowering a 500 kg dragless body on a stiff 50 -> 150 m line from a fixed tow point in
     # still water. Taken as rigid, the line's pull is its wet weight, less the tangential
@@ -224,25 +252,12 @@ def test_a_payout_starts_and_stops_without_a_transient_of_its_own():
     # with an amplitude (M + mu l) a (a step load on a spring-mass; 10 % margin for the
     # line's distributed mass and higher modes). Anything the payout mechanism injected
     # would come on top. Before the move the run is at rest.
-    r, acc, ct, D, mu, M = 0.5, 0.05, 0.5, 0.03, 2.0, 500.0
-    line = {
-        "length": 50.0,
-        "elements": 10,
-        "diameter": D,
-        "mass_per_length": mu,
-        "axial_stiffness": 1e8,
-        "added_mass_coefficient": 0.0,
-        "drag": {"law": "crossflow", "normal": 1.2, "tangential": ct},
-    }
+    r, acc = 0.5, 0.05
+    ct, D, mu, M = (LOWERED[k] for k in ("ct", "D", "mu", "M"))
     commands = [[5.0, 150.0]]
-    winch = {"mode": "length", "commands": commands, "max_rate": r, "max_acceleration": acc}
-    data = {
-        "cable": {"sections": [line]},
-        "body": {"type": "point", "mass": M},
-        "tow": {"type": "fixed"},
-        "winch": winch,
-    }
-    run = simulate(build_system(parse_scenario(data)), duration=240.0, dt=0.1, output_every=1)
+    run = simulate(
+        build_system(lowering(commands[0], r, acc)), duration=240.0, dt=0.1, output_every=1
+    )
     t = run.time
     length, rate = np.array([LengthSchedule(commands, 50.0, r, acc)(x) for x in t]).T
     ramp = r / acc  # 10 s; full rate from 15 s, braking from 205 s, stopped at 215 s
@@ -311,28 +326,9 @@ def test_paid_out_cable_meets_the_water_at_the_payout_rate():
     # the tangential drag is uniform, 1/2 rho D Ct r^2 per metre, and the tow point holds
     # the wet weight less that drag on the whole line (at the cruise rate, no acceleration).
     # Without the feed the drag would fall linearly to zero at the top: half of it.
-    r, ct, D, mu = 1.0, 0.5, 0.03, 2.0
-    line = {
-        "length": 50.0,
-        "elements": 10,
-        "diameter": D,
-        "mass_per_length": mu,
-        "axial_stiffness": 1e8,
-        "added_mass_coefficient": 0.0,
-        "drag": {"law": "crossflow", "normal": 1.2, "tangential": ct},
-    }
-    data = {
-        "cable": {"sections": [line]},
-        "body": {"type": "point", "mass": 500.0},
-        "tow": {"type": "fixed"},
-        "winch": {
-            "mode": "length",
-            "commands": [[1.0, 150.0]],
-            "max_rate": r,
-            "max_acceleration": 0.5,
-        },
-    }
-    system = build_system(parse_scenario(data))
+    r = 1.0
+    ct, D, mu = (LOWERED[k] for k in ("ct", "D", "mu"))
+    system = build_system(lowering([1.0, 150.0], r, 0.5))
     run = simulate(system, duration=80.0, dt=0.1, output_every=10, backend="vm")
     w = (mu - 1025.0 * np.pi * D**2 / 4) * 9.81
     cruise = (run.time > 30.0) & (run.time < 80.0)  # at the full rate, past the start

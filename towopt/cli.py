@@ -781,7 +781,9 @@ def parser() -> argparse.ArgumentParser:
     rn.add_argument("scenario", help="scenario TOML file")
     rn.add_argument("-o", "--output", help="results NetCDF file (default: SCENARIO.nc here)")
     rn.add_argument("--plot", metavar="DIR", help="write figures into DIR")
-    rn.add_argument("--duration", type=_positive("--duration"), help="override [s]")
+    rn.add_argument(
+        "--duration", type=_positive("--duration"), help="override the scenario's duration [s]"
+    )
     rn.add_argument(
         "--dt",
         type=_positive("--dt"),
@@ -805,7 +807,7 @@ def parser() -> argparse.ArgumentParser:
     )
     de.add_argument("scenario", help="scenario TOML file")
     de.add_argument("--target-depth", type=_positive("--target-depth"), help="body depth [m]")
-    de.add_argument("--target-layback", type=_positive("--target-layback"), help="[m]")
+    de.add_argument("--target-layback", type=_positive("--target-layback"), help="body layback [m]")
     de.add_argument(
         "--target-tension",
         type=_positive("--target-tension"),

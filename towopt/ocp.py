@@ -444,9 +444,11 @@ class ProblemFile(BaseModel):
     duration: Annotated[float, Field(gt=0)] = 600.0
     """Planning horizon [s] (winch)."""
     seabed_depth: Annotated[float, Field(gt=0)] = 350.0
-    """Depth of the seabed away from the hills [m] (winch)."""
+    """Depth of the seabed away from the hills [m] (winch; the scenario's [environment.seabed]
+    instead, when it has one)."""
     hills: list[Annotated[list[float], Field(min_length=3, max_length=3)]] = [[1500.0, 80.0, 300.0]]
-    """Gaussian hills on the seabed: rows [x [m], height [m], width [m]] (winch)."""
+    """Gaussian hills on the seabed, each three numbers: x [m], height [m], width [m] (winch;
+    not with a scenario's [environment.seabed])."""
     altitude: Annotated[float, Field(gt=0)] = 30.0
     """Target height of the body above the seabed [m] (winch)."""
     clearance: Annotated[float, Field(gt=0)] = 15.0

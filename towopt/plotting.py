@@ -411,6 +411,7 @@ def _time_histories(ds, end: End) -> Figure:
             ax.plot(t, q.of(ds["tension_tow_point"].values), label="at the tow point")
             ax.plot(t, q.of(ds["tension_body"].values), label=f"at the {end.noun}")
             ax.set_ylabel(Quantity("end-force tension", q.unit).label)
+        ax.ticklabel_format(axis="y", useOffset=False)  # 112.41 m, not +1.124e2 and 0.01
         _finish(ax, legend=panel != "depth" or len(ax.lines) > 1)
     axes[-1].set_xlabel(TIME.label)
     return fig
@@ -802,6 +803,8 @@ def envelope_figures(ds) -> dict[str, Figure]:
     state, note = _sweep_state(ds, base), f"sweep: {ds.attrs.get('name', 'sweep')}"
     figures = {}
     for name in (v for v in ds.data_vars if ds[v].dtype.kind in "fiu"):  # not status, error
+        if not np.any(np.isfinite(ds[name].values)):  # nothing to draw (no breaking load)
+            continue
         q = output_quantity(name, end)
         fig = Figure(figsize=(7.5, 4.8))
         ax = fig.add_subplot()

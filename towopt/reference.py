@@ -106,12 +106,14 @@ def _bounds(constraints: list, what: str) -> str:
             out.append(f"at least {c.min_length} long")
         if isinstance(c, at.MaxLen) and what:
             out.append(f"at most {c.max_length} long")
+    if what and len(out) == 2 and out[0].split()[2] == out[1].split()[2]:
+        return f"exactly {out[0].split()[2]} long"  # at least and at most the same
     return ", ".join(out)
 
 
-def _default(field: FieldInfo) -> str:
+def _default(field: FieldInfo, presets: bool = False) -> str:
     if field.is_required():
-        return "required"
+        return "required unless `preset`" if presets else "required"
     value = field.get_default(call_default_factory=True)
     if value is None:
         return "none"
@@ -172,20 +174,22 @@ def file_reference(model: type[BaseModel], level: int = 3) -> str:
             "| key | type | unit | default | allowed | description |",
             "|---|---|---|---|---|---|",
         ]
+        presets = "preset" in table.model_fields  # a preset supplies the required keys
         for name, field in table.model_fields.items():
             if field.exclude:
                 continue
             text = _description(field)
-            units = dict.fromkeys(UNIT.findall(ASIDE.sub("", text)))
             subs = _models(field.annotation)
             kind = "table" if subs else _type_name(field.annotation)
+            # a number's unit; a string (a file, a name) has none, whatever its text says
+            units = {} if "string" in kind else dict.fromkeys(UNIT.findall(ASIDE.sub("", text)))
             if subs and typing.get_origin(_strip(field.annotation)[0]) is list:
                 kind = "array of tables"
             cells = [
                 f"`{name}`",
                 kind,
                 ", ".join(units),
-                _default(field) if not subs else _table_default(field),
+                _default(field, presets) if not subs else _table_default(field),
                 _allowed(field.annotation, field.metadata) if not subs else "",
                 text.replace("|", "\\|"),
             ]

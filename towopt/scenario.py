@@ -87,8 +87,8 @@ class CurrentProfile(_Model):
 class Seabed(_Model):
     """The seabed (docs/model.md §2.8): flat at `depth` [m], or a bathymetry profile along
     global X (`x` [m], strictly increasing, and `depth` [m] at each), constant beyond the
-    table. Contact is a penalty: `stiffness` per unit length of cable [N/m^2] (100 kN/m/m^2
-    by default), `body_stiffness` [N/m] (default: the body's wet weight over 3 cm), damping
+    table. Contact is a penalty: `stiffness` per unit length of cable [N/m^2] (1e5 N/m per m
+    of cable by default), `body_stiffness` [N/m] (default: the body's wet weight over 3 cm), damping
     `damping_ratio` of critical; the body touches `body_clearance` [m] below its CG (or
     node). No friction. `stiffness`, `damping_ratio`, `body_*` and a flat `depth` are
     parameters."""
@@ -235,8 +235,10 @@ class TableDrag(_Model):
     @model_validator(mode="after")
     def _check(self):
         a = self.angle_deg
-        if len(a) < 2 or len(self.normal) != len(a) or len(self.tangential) != len(a):
-            raise ValueError("angle_deg, normal and tangential must be lists of equal length >= 2")
+        if len(a) < 4 or len(self.normal) != len(a) or len(self.tangential) != len(a):
+            raise ValueError(  # the coefficients' cubic spline needs four rows
+                "angle_deg, normal and tangential must be lists of equal length, at least 4"
+            )
         if any(b <= c for c, b in zip(a, a[1:], strict=False)) or a[0] > 0 or a[-1] < 90:
             raise ValueError("angle_deg must increase strictly and cover 0..90 degrees")
         return self
@@ -682,7 +684,8 @@ class Winch(_Model):
     mode: Literal["length", "tension"]
     """`length`: follow commanded lengths; `tension`: pay out or haul in to hold a tension."""
     commands: list[Annotated[tuple[NonNegative, Positive], Strict(False)]] = []
-    """Rows [time [s], whole-cable length [m]] (length mode), times increasing strictly."""
+    """Rows of a time [s] and the whole cable's length then [m] (length mode), times
+    increasing strictly."""
     target_tension: Positive | None = None
     """Tension held at the tow point [N] (tension mode)."""
     band: Annotated[float, Strict(), Field(gt=0, le=1)] = 0.1
@@ -813,18 +816,53 @@ def winch_limits(scenario: "Scenario") -> tuple[float, float]:
     return least, most
 
 
+CHOSEN_BY_KIND = {"body", "tow", "drag"}  # tables whose kind a key picks (`type`, `law`)
+"""pydantic puts the chosen kind into an error's location (tow.straight.speed_knots); the
+file has no such table, so messages leave it out (`_where`)."""
+
+
+def _where(loc) -> str:
+    """The dotted key of an error's location as the file writes it."""
+    parts = [p for p in loc if not str(p).startswith("function-")]
+    kept = []
+    for i, part in enumerate(parts):
+        before = parts[i - 1] if i else None
+        listed = isinstance(before, int) and i > 1 and parts[i - 2] == "legs"
+        if isinstance(part, str) and i + 1 < len(parts) and (before in CHOSEN_BY_KIND or listed):
+            continue  # the kind's tag
+        kept.append(str(part))
+    return ".".join(kept)
+
+
 def _describe(err: ErrorDetails) -> str:
-    where = ".".join(str(p) for p in err["loc"] if not str(p).startswith("function-"))
-    msg = err["msg"]
+    where, msg = _where(err["loc"]), err["msg"].removeprefix("Value error, ")
     if err["type"] == "missing":
+        *table, last = where.split(".") if where else ["?"]
+        if last.isdigit():  # a short list for a fixed-length one (a 3-vector)
+            return f"{'.'.join(table)}: needs more values (entry {last} is missing)"
         return f"{where}: missing (required)"
     if err["type"] == "extra_forbidden":
         return f"{where}: unknown key (value {err['input']!r})"
     if err["type"] == "union_tag_invalid":
-        return f"{where}: {msg}"
+        ctx = err.get("ctx", {})
+        return (
+            f"{where}.{ctx.get('discriminator', 'type').strip(chr(39))} = "
+            f"{ctx.get('tag')!r}: must be one of {ctx.get('expected_tags')}"
+        )
     value = err.get("input")
     shown = "" if isinstance(value, dict) else f" = {value!r}"
-    return f"{where}{shown}: {msg}"
+    return f"{where or 'the file'}{shown}: {msg}"
+
+
+def _errors(exc: ValidationError) -> list[str]:
+    """The error lines; a bad `preset` leaves out the keys it would have supplied."""
+    errors = exc.errors(include_url=False)
+    presets = [e["loc"][:-1] for e in errors if e["loc"] and e["loc"][-1] == "preset"]
+    return [
+        _describe(e)
+        for e in errors
+        if not (e["type"] == "missing" and any(e["loc"][: len(t)] == t for t in presets))
+    ]
 
 
 def parse_scenario(data: dict, source: str = "<scenario>", base_dir: str = ".") -> Scenario:
@@ -860,8 +898,7 @@ def validated(model, data: dict, source: str):
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        lines = [_describe(e) for e in exc.errors(include_url=False)]
-        raise ScenarioError(f"{source}: " + "; ".join(lines)) from None
+        raise ScenarioError(f"{source}: " + "; ".join(_errors(exc))) from None
 
 
 def load_scenario(path: str | Path) -> Scenario:

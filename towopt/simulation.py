@@ -72,7 +72,10 @@ class _Stats:
 
     def accepted(self, residuals, tolerance):
         residuals = np.asarray(residuals, float)
-        self.above_tolerance += int(np.sum(residuals > tolerance))
+        # the tolerance is 1e-9 of the force scale (STEP_TOLERANCE), so the round-off of the
+        # residual's sums of forces alone is ~1e-7 of it: a step counts as above it beyond
+        # 1e-6 (the compiled step's own stopping test and this residual differ by that)
+        self.above_tolerance += int(np.sum(residuals > tolerance * (1 + 1e-6)))
         self.max_residual = max(self.max_residual, float(np.max(residuals, initial=0.0)))
 
 

@@ -79,7 +79,7 @@ class SteadyResult(Solved):
 
     @property
     def body_speed_through_water(self) -> float:
-        """[m/s]"""
+        """The body's speed relative to the water around it [m/s]."""
         return float(np.linalg.norm(self.body_velocity - self.current))
 
     @property
