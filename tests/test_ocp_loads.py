@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from towopt import build_system, load_scenario
+from towopt.errors import InputError
 from towopt.ocp import DepthChange, Winch, optimize, resimulate
 
 SHORT = "scenarios/paper/cable125_straight.toml"
@@ -30,6 +31,17 @@ def test_a_tension_bound_slows_the_fastest_rise_and_holds(system):
     # to its positions' 1e-6 m times the top element's stiffness EA / L0 (~6e5 N/m) = 1 N
     sim = resimulate(system, bounded)
     np.testing.assert_allclose(sim.tension_tow_point, bounded.tension_tow_point, atol=1.0)
+
+
+def test_a_depth_change_whose_steady_end_breaks_the_bound_is_refused_before_solving(system):
+    # the new steady tow's own pull is a floor for any plan that ends in it: a bound below
+    # it is refused at once, naming the pull (IPOPT would run its iterations out)
+    free = optimize(system, DepthChange(depth_change=-5.0, intervals=24))
+    below = free.tension_tow_point[-1] - 500.0
+    with pytest.raises(InputError, match="the steady tow at the new depth pulls"):
+        optimize(system, DepthChange(depth_change=-5.0, intervals=24, max_tension=below))
+    with pytest.raises(InputError, match="reaches only"):  # beyond the speed limits
+        optimize(system, DepthChange(depth_change=-500.0, intervals=24))
 
 
 def test_a_winch_replay_reports_the_loads_of_the_cable_length_at_each_sample(system):

@@ -202,9 +202,11 @@ class Problem:
     limits: ShipLimits = field(default_factory=ShipLimits)
     max_tension: float | None = None  # [N] bound on the cable's pull at the tow point
 
-    def warm_start(self, U0: float, depth_at: Callable[[float], float]) -> tuple[float, TowPath]:
+    def warm_start(
+        self, U0: float, steady_at: Callable[[float], SteadyResult]
+    ) -> tuple[float, TowPath]:
         """A feasible manoeuvre from the straight tow at U0 [m/s]: (duration [s], path);
-        depth_at(U): the steady tow's body depth [m] at speed U [m/s]."""
+        steady_at(U): the steady straight tow at speed U [m/s]."""
         raise NotImplementedError
 
     def bound(self, nlp: Transcription):
@@ -258,7 +260,7 @@ class UTurn(Manoeuvre):
     heading_change: float = math.pi
     depth_band: float = 5.0
 
-    def warm_start(self, U0, depth_at):  # 30 s straight, then a turn at half the top rate
+    def warm_start(self, U0, steady_at):  # 30 s straight, then a turn at half the top rate
         rate = 0.5 * self.limits.turn_rate_max
         radius = U0 / rate
         legs = [Leg(U0 * 30.0), Leg(radius * self.heading_change, radius, 1)]
@@ -294,16 +296,26 @@ class DepthChange(Manoeuvre):
     turns: ClassVar[bool] = False
     depth_change: float = 20.0
 
-    def warm_start(self, U0, depth_at):  # a ramp to the speed of the new depth, and on
+    def warm_start(self, U0, steady_at):  # a ramp to the speed of the new depth, and on
         from scipy.optimize import brentq  # here: scipy is slow to import
 
         lim = self.limits
         extreme = lim.speed_min if self.depth_change > 0 else lim.speed_max
-        goal = depth_at(U0) + self.depth_change
-        miss = depth_at(extreme) - goal
-        target = extreme
-        if miss * self.depth_change > 0:  # reachable: the speed whose steady tow is there
-            target = brentq(lambda U: depth_at(U) - goal, extreme, U0, xtol=1e-3)
+        goal = steady_at(U0).depth + self.depth_change
+        reach = steady_at(extreme).depth
+        if (reach - goal) * self.depth_change < 0:  # no plan can end in a steady tow there
+            raise InputError(
+                f"depth_change {self.depth_change:g} m: the steady tow reaches only "
+                f"{reach - goal + self.depth_change:+.1f} m at {extreme / KNOT:g} kn, the "
+                f"speed limit"
+            )
+        target = brentq(lambda U: steady_at(U).depth - goal, extreme, U0, xtol=1e-3)
+        pull = steady_at(target).tension_tow_point
+        if self.max_tension is not None and pull > self.max_tension:
+            raise InputError(
+                f"max_tension {self.max_tension:g} N: the steady tow at the new depth pulls "
+                f"{pull:.0f} N (at {target / KNOT:.2f} kn), so no plan can end in it"
+            )
         ramp = abs(target - U0) / (0.5 * lim.acceleration_max)
         return ramp + 120.0, legs_path([Leg(1e6)], U0, 0.0, ramp, speed_changes=((0.0, target),))
 
@@ -342,7 +354,7 @@ class Winch(Problem):
             z = z - height * exp(-(((x - xc) / width) ** 2))
         return z
 
-    def warm_start(self, U0, depth_at):  # straight on at constant length
+    def warm_start(self, U0, steady_at):  # straight on at constant length
         return self.duration, legs_path([Leg(1e6)], U0, 0.0, 30.0)
 
     def bound(self, nlp):
@@ -373,7 +385,7 @@ class Replay(Problem):
     controls: np.ndarray
     duration: float
 
-    def warm_start(self, U0, depth_at):
+    def warm_start(self, U0, steady_at):
         return self.duration, _controls_path(self.controls, self.duration)
 
     def bound(self, nlp):
@@ -675,10 +687,10 @@ def _warm_start(system, problem, steady: SteadyResult, U0, p):
     """(duration [s], guesses by block [N+1, rows]): the kind's feasible manoeuvre simulated
     on the transcription's grid from the steady tow."""
 
-    def depth_at(U):
-        return solve_steady(system, [U, 0.0, 0.0], p=p, guess=steady.q).depth
+    def steady_at(U):
+        return solve_steady(system, [U, 0.0, 0.0], p=p, guess=steady.q)
 
-    T, path = problem.warm_start(U0, depth_at)
+    T, path = problem.warm_start(U0, steady_at)
     N = problem.intervals
     sim = Simulator(system, path, integrator=Newmark(), output_every=1, p=p)
     initial = (steady.q, system.translation_velocity([U0, 0, 0]), np.zeros(system.nq))
