@@ -429,7 +429,7 @@ class OCPResult(Solved):
 class ProblemFile(BaseModel):
     """An optimal control problem file (TOML): the scenario, the problem and the limits."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
+    model_config = ConfigDict(extra="forbid", strict=True)
     scenario: str
     """The scenario file, relative to the problem file."""
     kind: Literal["uturn", "corridor", "depth", "winch"] = "uturn"

@@ -643,7 +643,9 @@ def _schema_description(path: str, scenario: dict) -> str:
             return ""
         field = model.model_fields[key]
         if i == len(keys) - 1:
-            return field.description or ""
+            from .reference import description
+
+            return description(model, key)
         models = _models(field.annotation)
         node = node.get(key, {}) if isinstance(node, dict) else {}
     return ""

@@ -9,10 +9,15 @@ description. `cli_reference(parser)`: every subcommand with its usage and option
 """
 
 import argparse
+import ast
+import functools
+import inspect
 import re
+import textwrap
 import types
 import typing
 from collections.abc import Iterator
+from itertools import pairwise
 from typing import Annotated, Any, Literal, Union
 
 import annotated_types as at
@@ -134,8 +139,36 @@ def _table_default(field: FieldInfo) -> str:
     return "none" if field.get_default(call_default_factory=True) is None else "optional"
 
 
-def _description(field: FieldInfo) -> str:
-    return " ".join((field.description or "").split())
+@functools.cache
+def docstrings(model: type[BaseModel]) -> dict[str, str]:
+    """A schema's field descriptions, {key: text}: the string under each field in its class
+    (and its bases), read from the source here, so that importing a schema does not parse
+    its source (pydantic's use_attribute_docstrings would, ~40 ms at `import`)."""
+    out: dict[str, str] = {}
+    for cls in reversed(model.__mro__):
+        if not (isinstance(cls, type) and issubclass(cls, BaseModel)) or cls is BaseModel:
+            continue
+        try:
+            tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
+        except (OSError, TypeError):  # no source: nothing to read
+            continue
+        body = tree.body[0].body if tree.body and isinstance(tree.body[0], ast.ClassDef) else []
+        for field, text in pairwise(body):
+            if (
+                isinstance(field, ast.AnnAssign)
+                and isinstance(field.target, ast.Name)
+                and isinstance(text, ast.Expr)
+                and isinstance(text.value, ast.Constant)
+                and isinstance(text.value.value, str)
+            ):
+                out[field.target.id] = inspect.cleandoc(text.value.value)
+    return out
+
+
+def description(model: type[BaseModel], name: str) -> str:
+    """The description of key `name` of the schema table `model`, on one line."""
+    field = model.model_fields[name]
+    return " ".join((field.description or docstrings(model).get(name, "")).split())
 
 
 def _selector(model: type[BaseModel]) -> tuple[str, str] | None:
@@ -178,7 +211,7 @@ def file_reference(model: type[BaseModel], level: int = 3) -> str:
         for name, field in table.model_fields.items():
             if field.exclude:
                 continue
-            text = _description(field)
+            text = description(table, name)
             subs = _models(field.annotation)
             kind = "table" if subs else _type_name(field.annotation)
             # a number's unit; a string (a file, a name) has none, whatever its text says
@@ -203,7 +236,7 @@ def undocumented(model: type[BaseModel]) -> list[str]:
     missing = []
     for heading, table, _ in _tables(model, "", False):
         for name, field in table.model_fields.items():
-            if not field.exclude and not _description(field):
+            if not field.exclude and not description(table, name):
                 missing.append(f"{heading.strip('[]')}.{name}" if heading != "top level" else name)
     return missing
 

@@ -25,9 +25,7 @@ PositiveTriple = Annotated[tuple[Positive, Positive, Positive], Strict(False)]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(
-        extra="forbid", strict=True, frozen=True, use_attribute_docstrings=True
-    )
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
 
 
 class CurrentProfile(_Model):

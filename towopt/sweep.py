@@ -58,7 +58,7 @@ SIM_VARIABLES = {"body_depth": "m", "tension_tow_point": "N", "tension_body": "N
 
 
 class Range(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
+    model_config = ConfigDict(extra="forbid", strict=True)
     start: float
     """First value."""
     stop: float
@@ -71,7 +71,7 @@ class Range(BaseModel):
 
 
 class TurnSettings(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
+    model_config = ConfigDict(extra="forbid", strict=True)
     radius: Annotated[float, Field(gt=0)] = 1000.0
     """Turn radius of steady-turn cases [m]."""
     direction: Literal["starboard", "port"] = "starboard"
@@ -79,7 +79,7 @@ class TurnSettings(BaseModel):
 
 
 class SimulationOutputs(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
+    model_config = ConfigDict(extra="forbid", strict=True)
     duration: Annotated[float, Field(gt=0)] | None = None
     """Simulated time of each case [s]; default the scenario's."""
     dt: Annotated[float, Field(gt=0)] | None = None
@@ -105,7 +105,7 @@ class SimulationOutputs(BaseModel):
 
 
 class Limits(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
+    model_config = ConfigDict(extra="forbid", strict=True)
     max_tension: Annotated[float, Field(gt=0)] | None = None
     """Tension limit shaded in the plots [N]."""
     max_depth: Annotated[float, Field(gt=0)] | None = None
@@ -116,7 +116,7 @@ Value = float | list[float]
 
 
 class SweepFile(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, use_attribute_docstrings=True)
+    model_config = ConfigDict(extra="forbid", strict=True)
     name: str = "sweep"
     """A name for the sweep, shown in outputs."""
     scenario: str
