@@ -19,6 +19,7 @@ from towopt.compile import find_compiler
 from .conftest import BARE
 
 UTURN = "scenarios/paper/cable460_uturn_15kn.toml"
+QUICK = "-O0"  # half the compile time; the module's own program keeps the default -O1 build
 pytestmark = pytest.mark.skipif(
     find_compiler() is None or shutil.which("make") is None, reason="needs a C compiler and make"
 )
@@ -148,7 +149,7 @@ def test_host_tow_states_are_interpolated_to_generalized_alphas_evaluation_time(
     out = tmp_path / "generated"
     generate_program(build_system(sc.model_copy(update={"simulation": settings})), out)
     assert "TOWOPT_ALPHA_F 0.4" in (out / "towopt_data.h").read_text()  # rho_inf 0.8
-    worst, depth = _host_run(build_program(out), tmp_path)
+    worst, depth = _host_run(build_program(out, flags=QUICK), tmp_path)
     assert worst < 1e-9 and depth > 100.0
 
 
@@ -157,7 +158,7 @@ def test_generated_program_carries_the_ship_motion_in_waves(tmp_path):
     # step and tow functions: the program and the Python backend give the same run
     sea = load_scenario("scenarios/examples/sea_state.toml")
     system = build_system(sea)
-    program = build_program(generate_program(system, tmp_path / "sea"))
+    program = build_program(generate_program(system, tmp_path / "sea"), flags=QUICK)
     out = tmp_path / "sea.csv"
     args = [str(program), "--duration", "60", "--every", "2", "--output", str(out)]
     run = subprocess.run(args, capture_output=True, text=True)
@@ -201,7 +202,7 @@ def test_generated_program_carries_the_winch(tmp_path, mode):
         load_scenario("scenarios/examples/payout.toml") if mode == "length" else tension_winch()
     )
     system = build_system(scenario)
-    program = build_program(generate_program(system, tmp_path / mode))
+    program = build_program(generate_program(system, tmp_path / mode), flags=QUICK)
     out = tmp_path / "winch.csv"
     args = [str(program), "--duration", "120", "--output", str(out)]
     run = subprocess.run(args, capture_output=True, text=True)
