@@ -138,4 +138,6 @@ def test_the_winch_problem_follows_the_scenarios_own_bathymetry():
     system = build_system(sc.model_copy(update={"environment": environment}))
     nlp = transcribe(system, Winch(intervals=6, duration=30.0), system.parameters)
     x = ca.DM([-300.0, 0.0, 100.0, 250.0, 900.0]).T
-    np.testing.assert_allclose(np.ravel(nlp.bed(x)), system.seabed_depth(np.ravel(x)), rtol=0)
+    np.testing.assert_allclose(
+        np.array(nlp.bed(x)).ravel(), system.seabed_depth(np.array(x).ravel()), rtol=0
+    )
