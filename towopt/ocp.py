@@ -746,6 +746,23 @@ def tow_states(result: OCPResult) -> np.ndarray:
     )
 
 
+def _winch_schedule(system: System, p: np.ndarray, grid, lengths):
+    """t -> p with the top section's length and payout rate ([n, 2] at `grid` [s]) linear
+    between the samples; None when the length never changes (no winch)."""
+    if np.ptp(lengths[:, 0]) == 0:
+        return None
+    i_len = system.parameter_index("cable.sections.0.length")
+    i_rate = system.parameter_index("cable.payout_rate")
+
+    def schedule(t):
+        pt = p.copy()
+        pt[i_len] = np.interp(t, grid, lengths[:, 0])
+        pt[i_rate] = np.interp(t, grid, lengths[:, 1])
+        return pt
+
+    return schedule
+
+
 def resimulate(system: System, result: OCPResult, *, p: np.ndarray | None = None):
     """The time integrator (Newmark, one step per interval) from the optimizer's node 0,
     driven by its tow point states (interpolated linearly between nodes) and, for the
@@ -754,16 +771,8 @@ def resimulate(system: System, result: OCPResult, *, p: np.ndarray | None = None
     path = sampled_path(result.time, tow_states(result))
     sim = Simulator(system, path, integrator=Newmark(), output_every=1, p=p)
     initial = (result.q[0], result.v[0], result.a[0])
-    schedule = None
-    if np.ptp(result.cable_length) > 0:  # the winch: the top section's length in time
-        i_len = system.parameter_index("cable.sections.0.length")
-        i_rate = system.parameter_index("cable.payout_rate")
-
-        def schedule(t):
-            pt = sim.p.copy()
-            pt[i_len] = np.interp(t, result.time, result.cable_length)
-            pt[i_rate] = np.interp(t, result.time, result.payout_rate)
-            return pt
+    lengths = np.column_stack([result.cable_length, result.payout_rate])
+    schedule = _winch_schedule(system, sim.p, result.time, lengths)
 
     dt = result.final_time / (len(result.time) - 1)
     return sim.run(result.final_time, dt, initial=initial, schedule=schedule)
@@ -792,17 +801,8 @@ def fly(
         lengths = np.vstack([lengths, [lengths[-1, 0], 0.0]])
     path = _controls_path(controls, grid[-1], grid)
     steps = round(grid[-1] / (T / (len(result.time) - 1) / refine))
-    schedule = None
-    if np.ptp(result.cable_length) > 0:  # the winch: the top section's length in time
-        base = system.parameters if p is None else np.asarray(p, float)
-        i_len = system.parameter_index("cable.sections.0.length")
-        i_rate = system.parameter_index("cable.payout_rate")
-
-        def schedule(t):
-            pt = base.copy()
-            pt[i_len] = np.interp(t, grid, lengths[:, 0])
-            pt[i_rate] = np.interp(t, grid, lengths[:, 1])
-            return pt
+    base = system.parameters if p is None else np.asarray(p, float)
+    schedule = _winch_schedule(system, base, grid, lengths)
 
     return simulate(
         system,
