@@ -21,7 +21,7 @@ LAYERS = (
     ("body",),  # the body law (shares the cable's flow regularization)
     ("system", "towpath", "loads", "winch"),  # assembly; the tow path; load checks; the winch
     ("integrators", "steady", "compile"),  # solvers on the assembled model; the C cache
-    ("results",),
+    ("results", "stepper"),  # results; the compiled time stepper
     ("simulation",),
     ("codegen", "sizing", "linear", "calibration", "ocp", "sweep"),  # drivers
     ("plotting",),

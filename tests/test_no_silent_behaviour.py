@@ -79,10 +79,15 @@ def test_a_round_off_newton_step_above_tolerance_is_flagged(monkeypatch, tmp_pat
 
 def test_steps_accepted_above_the_tolerance_are_counted_and_the_rule_is_a_setting(monkeypatch):
     """A step tolerance 1e-13 of the force scale lies below the residual floor (~1e-12 of
-    it): every step then ends on Newton's round-off step, within the default 100x window."""
+    it): every step then ends on Newton's round-off step, within the default 100x window.
+    (A run never sets its tolerance below its round-off floor, `integrators.ROUNDOFF`;
+    here that floor is switched off to provoke it.)"""
+    import towopt.integrators
     import towopt.simulation
 
     monkeypatch.setattr(towopt.simulation, "STEP_TOLERANCE", 1e-13)
+    monkeypatch.setattr(towopt.integrators, "STEP_TOLERANCE", 1e-13)
+    monkeypatch.setattr(towopt.integrators, "ROUNDOFF", 0.0)
     system = build_system(load_scenario(UTURN))
     run = simulate(system, duration=10.0, dt=0.5, backend="vm")
     steps = run.attrs["steps"]

@@ -56,3 +56,18 @@ def test_a_result_that_cannot_be_written_after_the_run_is_rescued(tmp_path, monk
     rescued = str(caught.value).split("saved to ")[1]
     ds = load_result(rescued)
     assert ds["time"].values[-1] == 1.0 and caught.value.result.complete
+
+
+def test_a_run_file_written_without_xarray_reads_back_as_xarray_writes_it(tmp_path):
+    # towopt writes run files with h5netcdf directly (xarray's Dataset costs ~1 s of a short
+    # run); xarray is the reference for the layout: variables, coordinates, units and
+    # every attribute must read back identical to the Dataset xarray itself writes
+    import xarray as xr
+
+    system = build_system(make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 5.0}))
+    run = simulate(system, duration=20.0, dt=0.5, output_every=4, backend="vm")
+    direct = run.write(tmp_path / "direct.nc")
+    reference = tmp_path / "xarray.nc"
+    run.to_dataset().to_netcdf(reference, engine="h5netcdf")
+    xr.testing.assert_identical(load_result(direct), load_result(reference))
+    assert load_result(direct)["body_depth"].attrs["units"] == "m"

@@ -77,16 +77,20 @@ def test_uturn_long_cable_dives_and_runs_inside_the_ship_circle():
 
 
 def test_compiled_backend_matches_the_virtual_machine():
-    # a consistency check, not a validation: the same equations through two evaluators.
-    # Each step converges to 1e-9 of the force scale, so the runs agree to about that
-    # fraction; the tolerances leave 10x for what carries over from step to step.
+    # a consistency check, not a validation: the same equations through two evaluators and
+    # two Newton solvers (exact Newton with CasADi's LU; modified Newton with a banded LU in
+    # C). Each step stops within the Newton tolerance tol [N] of R = 0, the modified one
+    # just under it, the exact one far below: the forces differ by about tol, the
+    # bounds leave 10x for what carries over from step to step.
     system = build_system(load_scenario(UTURN))
     vm = simulate(system, duration=300.0, backend="vm")
     c = simulate(system, duration=300.0, backend="compiled")
     assert c.attrs["backend"] == "compiled"
+    tol = c.attrs["newton_tolerance"]
+    assert tol == vm.attrs["newton_tolerance"]
     np.testing.assert_allclose(c.body_depth, vm.body_depth, rtol=1e-9)
-    np.testing.assert_allclose(c.element_tension, vm.element_tension, rtol=1e-8)
-    np.testing.assert_allclose(c.tow_point_force, vm.tow_point_force, rtol=1e-8, atol=1e-6)
+    np.testing.assert_allclose(c.element_tension, vm.element_tension, rtol=0, atol=10 * tol)
+    np.testing.assert_allclose(c.tow_point_force, vm.tow_point_force, rtol=0, atol=10 * tol)
 
 
 def test_generalized_alpha_runs_the_same_manoeuvre_closely():

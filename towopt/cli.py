@@ -740,6 +740,17 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
+class _Version(argparse.Action):
+    """--version, looked up only when asked for (the package metadata costs ~50 ms)."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, help="show the version and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"towopt {_version()}")
+        parser.exit()
+
+
 def _exit_statuses() -> str:
     return "exit status:\n" + "\n".join(f"  {c}  {m}" for c, m in EXIT_MEANINGS.items())
 
@@ -752,7 +763,7 @@ def parser() -> argparse.ArgumentParser:
         epilog=_exit_statuses(),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    ap.add_argument("--version", action="version", version=f"towopt {_version()}")
+    ap.add_argument("--version", action=_Version)
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND", title="commands")
 
     def command(name, run, help):

@@ -12,18 +12,23 @@ import os
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
 
 from .errors import CompilerError
 
-FLAGS = ("-O1", "-fPIC", "-shared")
-"""-O1: for large straight-line SX code gcc -O2 compiles ~7x slower for little gain."""
-SX_CODEGEN_ELEMENTS = 60
+FLAGS = ("-Og", "-fPIC", "-shared")
+"""-Og: gcc's time grows fast with the size of straight-line SX code (-O2 ~7x -O1). Measured
+on the compiled stepper (studies/benchmarks, by hand): -Og compiles in 2.3 s against -O1's
+3.3 s at 12 elements (2.7 against 3.8 s at 120), and its steps run 5-10 % slower; -O0
+compiles in 1.6 s but runs 1.7-3x slower."""
+SX_CODEGEN_ELEMENTS = 20
 """Models with more elements are generated from the MX map graph (one element Function and
 its derivatives, compiled in seconds at any size) instead of the flat SX expansion, whose
-C grows with the model (10 s of gcc at 50 elements, out of memory near 1000). Not the same
+C grows with the model and gcc's time faster (4 s at 12 elements, 10 s at 24, 32 s at 60;
+out of memory near 1000). Not the same
 threshold as `system.SX_SOLVER_ELEMENTS`, which is about evaluation in CasADi's VM."""
 
 
@@ -54,22 +59,34 @@ def generate_source(functions: list[ca.Function], module: str) -> str:
 
 def compiled(functions: list[ca.Function], module: str = "towopt_model") -> dict:
     """The Functions compiled to C and loaded back, by name (cached on disk)."""
+    library = build_library(generate_source(functions, module), module)
+    return {f.name(): ca.external(f.name(), str(library)) for f in functions}
+
+
+def build_library(source: str, module: str) -> Path:
+    """C source compiled into a shared library in the cache (once per source, flags and
+    CasADi version); returns its path."""
+    return library_for([source], module, lambda: source)
+
+
+def library_for(key: list[str], module: str, source: Callable[[], str]) -> Path:
+    """The shared library cached under `key` (strings that fix the source; the flags and
+    CasADi's version are added), compiled from source() only when it is not there yet."""
     cc = find_compiler()
     if cc is None:
         raise CompilerError(
             "no C compiler found (set CC, or install gcc): needed for the "
             "compiled backend; use backend='vm' instead"
         )
-    source = generate_source(functions, module)
     version = ca.__version__  # type: ignore[attr-defined]  # set at import; casadi.pyi omits it
-    key = hashlib.sha256("\0".join([source, *FLAGS, version]).encode()).hexdigest()[:20]
-    folder = cache_dir() / key
+    digest = hashlib.sha256("\0".join([*key, *FLAGS, version]).encode()).hexdigest()[:20]
+    folder = cache_dir() / digest
     library = folder / f"{module}.so"
     if not library.exists():
         folder.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=folder) as tmp:
             c_file = Path(tmp) / f"{module}.c"
-            c_file.write_text(source)
+            c_file.write_text(source())
             out = Path(tmp) / f"{module}.so"
             run = subprocess.run(
                 [cc, *FLAGS, str(c_file), "-o", str(out), "-lm"], capture_output=True, text=True
@@ -77,4 +94,13 @@ def compiled(functions: list[ca.Function], module: str = "towopt_model") -> dict
             if run.returncode != 0:
                 raise CompilerError(f"compiling {module} failed: {run.stderr[-2000:]}")
             os.replace(out, library)  # atomic: concurrent compiles of one model are safe
-    return {f.name(): ca.external(f.name(), str(library)) for f in functions}
+    return library
+
+
+def package_digest() -> str:
+    """A hash of towopt's own source (its modules and C templates): part of every cache key
+    that is not the generated source itself, so a changed model law is never served an old
+    library."""
+    root = Path(__file__).parent
+    files = sorted([*root.glob("*.py"), *(root / "templates").glob("*")])
+    return hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest()

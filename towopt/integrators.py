@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import TypeAlias
 
 import casadi as ca
+import numpy as np
 
 from .frames import Symbolic
 from .scenario import Simulation
@@ -19,6 +20,12 @@ from .system import System
 STEP_TOLERANCE = 1e-9
 """A step's Newton converges when |R|_inf <= STEP_TOLERANCE x the system's force scale
 (`System.force_scale`: its wet weight plus 1e-6 EA per section) [N]."""
+ROUNDOFF = 32.0
+"""The residual's round-off floor, in eps x (distance from the origin) x (stiffest EA / L0):
+an element's length is the norm of a difference of positions of that size, good to ~2 eps x
+|x|, so its tension to ~2 eps |x| EA / L0 and a node's sum of two to ~4 eps |x| EA / L0; 32
+leaves a factor 8 over that for the rest of the sum. A run's Newton tolerance is never below
+this floor at the farthest position the run reaches (`step_tolerance`)."""
 NEGLIGIBLE_STEP = 1e-14
 """A step's Newton also stops when its update is below this (|da|_inf, m/s^2): round-off."""
 NEWTON_ITERATIONS = 25
@@ -28,6 +35,14 @@ ACCEPT = 100.0
 tolerance ([simulation] accept_factor). Newton also stops on a step below 1e-14 (round-off),
 where double precision can leave the residual a little above the tolerance; every step
 accepted above the tolerance is counted in the result (docs/model.md §7.3)."""
+
+
+def step_tolerance(system: System, p: np.ndarray | None, extent: float) -> float:
+    """A step's Newton tolerance [N] in a run whose positions stay within `extent` [m] of
+    the origin: STEP_TOLERANCE x the force scale, or the residual's round-off floor there
+    (ROUNDOFF) when that is larger (long runs of fine meshes, docs/model.md §7.3)."""
+    floor = ROUNDOFF * np.finfo(float).eps * extent * system.element_stiffness(p)
+    return max(STEP_TOLERANCE * system.force_scale(p), floor)
 
 
 @dataclass(frozen=True)

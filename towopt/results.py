@@ -106,55 +106,58 @@ class SimulationResult(Solved):
             snap_threshold=snap_threshold,
         )
 
+    def _contents(self) -> tuple[dict, dict, dict]:
+        """(variables, coordinates, attributes) of the saved layout: name -> (dims, values,
+        attrs) for the first two (coordinates time [s], node, element, xyz, angle)."""
+        n_nodes = self.nodes.shape[1]
+        values = {
+            "body_position": (("time", "xyz"), self.body_position),
+            "body_depth": (("time",), self.body_depth),
+            "body_euler": (("time", "angle"), np.degrees(self.body_euler)),
+            "body_velocity": (("time", "xyz"), self.body_velocity),
+            "tension_tow_point": (("time",), self.tension_tow_point),
+            "tension_body": (("time",), self.tension_body),
+            "tow_point_force": (("time", "xyz"), self.tow_point_force),
+            "body_force": (("time", "xyz"), self.body_force),
+            "tow_point_declination": (("time",), self.tow_point_angles[0]),
+            "tow_point_azimuth": (("time",), self.tow_point_angles[1]),
+            "element_tension": (("time", "element"), self.element_tension),
+            "node_position": (("time", "node", "xyz"), self.nodes),
+            "tow_point_position": (("time", "xyz"), self.tow_point),
+            "tow_point_velocity": (("time", "xyz"), self.tow_point_velocity),
+            "cable_length": (("time",), self.cable_length),
+            "state_q": (("time", "q"), self.q),
+            "state_v": (("time", "q"), self.v),
+            "state_a": (("time", "q"), self.a),
+        }
+        variables = {
+            k: (d, np.asarray(v, float), {"units": UNITS[k]}) for k, (d, v) in values.items()
+        }
+        coords = {
+            "time": (("time",), np.asarray(self.time, float), {"units": "s"}),
+            "node": (("node",), np.arange(n_nodes), {}),
+            "element": (("element",), np.arange(n_nodes - 1), {}),
+            "xyz": (("xyz",), np.array(["x", "y", "z"], dtype=object), {}),
+            "angle": (("angle",), np.array(["roll", "pitch", "yaw"], dtype=object), {}),
+        }
+        attrs = {
+            "complete": int(self.complete),
+            "status": self.status.value,
+            "message": self.message,
+            "frame": "global: X forward, Y starboard, Z down; start: tow_point_position[0]",
+            **{
+                k: v if isinstance(v, (str, int, float, np.generic)) else json.dumps(v)
+                for k, v in self.attrs.items()
+            },
+        }
+        return variables, coords, attrs
+
     def to_dataset(self) -> "xr.Dataset":
         """xarray Dataset with coordinates time [s], node, element, xyz, angle."""
         import xarray as xr
 
-        n_nodes = self.nodes.shape[1]
-        ds = xr.Dataset(
-            {
-                "body_position": (("time", "xyz"), self.body_position),
-                "body_depth": (("time",), self.body_depth),
-                "body_euler": (("time", "angle"), np.degrees(self.body_euler)),
-                "body_velocity": (("time", "xyz"), self.body_velocity),
-                "tension_tow_point": (("time",), self.tension_tow_point),
-                "tension_body": (("time",), self.tension_body),
-                "tow_point_force": (("time", "xyz"), self.tow_point_force),
-                "body_force": (("time", "xyz"), self.body_force),
-                "tow_point_declination": (("time",), self.tow_point_angles[0]),
-                "tow_point_azimuth": (("time",), self.tow_point_angles[1]),
-                "element_tension": (("time", "element"), self.element_tension),
-                "node_position": (("time", "node", "xyz"), self.nodes),
-                "tow_point_position": (("time", "xyz"), self.tow_point),
-                "tow_point_velocity": (("time", "xyz"), self.tow_point_velocity),
-                "cable_length": (("time",), self.cable_length),
-                "state_q": (("time", "q"), self.q),
-                "state_v": (("time", "q"), self.v),
-                "state_a": (("time", "q"), self.a),
-            },
-            coords={
-                "time": ("time", self.time, {"units": "s"}),
-                "node": np.arange(n_nodes),
-                "element": np.arange(n_nodes - 1),
-                "xyz": ["x", "y", "z"],
-                "angle": ["roll", "pitch", "yaw"],
-            },
-        )
-        for name, unit in UNITS.items():
-            ds[name].attrs["units"] = unit
-        ds.attrs.update(
-            {
-                "complete": int(self.complete),
-                "status": self.status.value,
-                "message": self.message,
-                "frame": "global: X forward, Y starboard, Z down; start: tow_point_position[0]",
-                **{
-                    k: v if isinstance(v, (str, int, float, np.generic)) else json.dumps(v)
-                    for k, v in self.attrs.items()
-                },
-            }
-        )
-        return ds
+        variables, coords, attrs = self._contents()
+        return xr.Dataset(variables, coords=coords, attrs=attrs)
 
     @classmethod
     def from_dataset(cls, ds: "xr.Dataset") -> "SimulationResult":
@@ -235,8 +238,28 @@ class SimulationResult(Solved):
         return whole
 
     def write(self, path: str | Path) -> Path:
-        """Write NetCDF atomically: a temporary file in the same folder, then renamed."""
-        return write_dataset(self.to_dataset(), path)
+        """Write NetCDF atomically: a temporary file in the same folder, then renamed. Written
+        with h5netcdf directly (xarray reads it as `to_dataset`; building the Dataset would
+        cost most of a short run's time: xarray's array-type detection imports dask)."""
+        variables, coords, attrs = self._contents()
+
+        def dump(tmp: Path) -> None:
+            import h5netcdf
+            import h5py
+
+            with h5netcdf.File(tmp, "w") as f:
+                f.dimensions = {"q": self.q.shape[1]} | {
+                    k: len(v) for k, (_, v, _) in coords.items()
+                }
+                for name, (dims, data, meta) in {**coords, **variables}.items():
+                    text = data.dtype == object
+                    kind = h5py.string_dtype() if text else data.dtype
+                    fill = np.nan if data.dtype.kind == "f" else None  # as xarray writes
+                    var = f.create_variable(name, dims, dtype=kind, data=data, fillvalue=fill)
+                    var.attrs.update(meta)
+                f.attrs.update(attrs)
+
+        return _atomic(path, dump)
 
     def save(self, path: str | Path) -> Path:
         """`write`, never losing the result: if `path` cannot be written, the result goes to
@@ -298,11 +321,17 @@ def rescue_path(path: str | Path) -> Path:
 
 
 def write_dataset(ds: "xr.Dataset", path: str | Path) -> Path:
+    """An xarray Dataset written to NetCDF (h5netcdf) atomically."""
+    return _atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+
+
+def _atomic(path: str | Path, dump) -> Path:
+    """dump(tmp) writes a temporary file in path's folder, then renamed to path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.parent / f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp"
     try:
-        ds.to_netcdf(tmp, engine="h5netcdf")
+        dump(tmp)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

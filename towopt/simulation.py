@@ -36,6 +36,7 @@ from .integrators import (
     chunk_function,
     integrator_from,
     step_function,
+    step_tolerance,
 )
 from .loads import SLACK_FRACTION, SNAP_FACTOR, plausibility_warnings, section_loads
 from .results import SimulationResult, observe_samples
@@ -44,11 +45,18 @@ from .sea import SEABED_BLEND
 from .steady import MAX_ITERATIONS as STEADY_MAX_ITERATIONS
 from .steady import TOLERANCE as STEADY_TOLERANCE
 from .steady import YAW_ANCHOR, SteadySolver, solve_steady
+from .stepper import CompiledStepper
 from .system import RIGID_LINK_STIFFNESS, SX_SOLVER_ELEMENTS, System
 from .towpath import TowPath, scenario_tow_path
 from .waves import VARIANCE_KEPT
 from .winch import parameter_path
 
+LONG_TOW_PATH = 2000
+"""The compiled backend compiles a tow path of more SX instructions than this (a sea state's
+ship motion), and evaluates shorter ones in CasADi's VM."""
+BLOCK_STEPS = 500
+"""The compiled backend advances up to this many steps (whole chunks) per call from Python,
+storing every chunk's end state."""
 AUTO_COMPILE_STEPS = 5000
 AUTO_COMPILE_ELEMENTS = 2000
 """backend="auto" compiles runs of at least this many steps of models up to this size:
@@ -107,6 +115,8 @@ class Simulator:
         self.backend = backend
         self._steady: SteadySolver | None = None
         self.p = system.parameters if p is None else np.asarray(p, float)
+        # the Newton tolerance [N]: STEP_TOLERANCE x the force scale; a run raises it to the
+        # round-off floor where it reaches far from the origin (`step_tolerance`)
         self.tolerance = STEP_TOLERANCE * system.force_scale(self.p)
         self.accept_factor = accept_factor
         self.accept = accept_factor * self.tolerance  # [N], see integrators.ACCEPT
@@ -116,23 +126,26 @@ class Simulator:
             system, tow_path.function, integrator, self.tolerance, parameter_path=parameter_path
         )
         self.pitch_index = system.layout.pitch_index
+        self.stepper: CompiledStepper | None = None
+        self.tow_function = tow_path.function
         if backend == "compiled":
-            fast = step_function(
+            # the tow path compiled too when it is long (waves): the stepper's inputs
+            # evaluate it at every step, the outputs at every sample
+            if _instructions(tow_path.function) > LONG_TOW_PATH:
+                built = compiled([tow_path.function], "towopt_tow")
+                self.tow_function = built[tow_path.function.name()]
+            self.stepper = CompiledStepper(
                 system,
-                tow_path.function,
+                self.tow_function,
                 integrator,
                 self.tolerance,
-                method="fast_newton",
+                self.accept,
+                output_every,
                 sx=expand_for(system),
                 parameter_path=parameter_path,
             )
-            chunk = chunk_function(fast, output_every, self.pitch_index)
-            # the tow path too: the outputs evaluate it at every sample (waves make it long)
-            built = compiled([chunk, tow_path.function], "towopt_chunk")
-            self.chunk, self.tow_function = built[chunk.name()], built[tow_path.function.name()]
         else:
             self.chunk = chunk_function(self.step, output_every, self.pitch_index)
-            self.tow_function = tow_path.function
 
     def initial_state(self, steady_solver: SteadySolver | None = None):
         """(q, v, a) of the steady straight tow at the path's t = 0 state (`steady_start`)."""
@@ -207,13 +220,17 @@ class Simulator:
         taking them at its end time; steps then run one by one.
         """
         n_steps = check_run(self.tow_path, duration, dt, t0)
-        k = self.output_every
         if initial is None:
             x = self.initial_state()
         else:
             x = tuple(np.asarray(w, float) for w in initial)
             if len(x) == 2:
                 x = (*x, self.consistent_acceleration(*x, t0))
+        extent = self._extent(x[0], t0, duration)
+        self.tolerance = step_tolerance(self.system, self.p, extent)
+        self.accept = self.accept_factor * self.tolerance
+        if self.stepper is not None:
+            self.stepper.tolerance = (self.tolerance, self.accept)
         times, states = [t0], [x]
         samples_p = [] if schedule is None else [schedule(t0)]
         stats, message, status = _Stats(), "", Status.SUCCESS
@@ -226,26 +243,18 @@ class Simulator:
                 if interrupt.requested:
                     raise KeyboardInterrupt
                 t = t0 + step_i * dt
-                m = min(k, n_steps - step_i)
-                if m == k and schedule is None:
-                    q1, v1, a1, res, pitch = _evaluate(self.chunk, *x, t, dt, self.p)
-                    if self._ok(res, pitch, q1):
-                        stats.accepted(res, self.tolerance)
-                    else:
-                        stats.replayed_chunks += 1
-                        q1, v1, a1 = self._replay(x, t, dt, m, max_halvings, stats)
-                else:
-                    q1, v1, a1 = self._replay(x, t, dt, m, max_halvings, stats, schedule)
-                x = (q1, v1, a1)
-                step_i += m
-                stats.steps += m
-                times.append(t0 + step_i * dt)
-                states.append(x)
-                if schedule is not None:
-                    samples_p.append(self.last_p)
+                samples = self._samples(x, t, dt, n_steps - step_i, max_halvings, stats, schedule)
+                for m, state in samples:
+                    step_i += m
+                    stats.steps += m
+                    times.append(t0 + step_i * dt)
+                    states.append(state)
+                    if schedule is not None:
+                        samples_p.append(self.last_p)
+                x = states[-1]
                 if bar is not None:
                     wall = max(wallclock.perf_counter() - start, 1e-9)
-                    bar.update(m * dt)
+                    bar.update(times[-1] - t0 - bar.n)
                     done = times[-1] - t0
                     bar.set_postfix_str(
                         f"wall {wall:.1f} s, {done / wall:.0f}x real time", refresh=False
@@ -274,6 +283,37 @@ class Simulator:
         if output is not None:
             result.save(output)  # after the run: rescued elsewhere if it cannot be written
         return result.returned(throw)
+
+    def _samples(self, x, t, dt, left, max_halvings, stats, schedule):
+        """The next samples from x at t, (steps, (q, v, a)) pairs: one chunk of output_every
+        steps (fewer at the run's end), or, compiled, a block of chunks in one call
+        (BLOCK_STEPS steps); a chunk with a failed step is replayed, and ends the block."""
+        k = self.output_every
+        if left < k or schedule is not None:
+            m = min(k, left)
+            yield m, self._replay(x, t, dt, m, max_halvings, stats, schedule)
+            return
+        if self.stepper is not None:
+            chunks = max(1, min(BLOCK_STEPS // k, left // k))
+            block = self.stepper.block(*x, t, dt, self.p, chunks)
+        else:
+            block = [np.reshape(w, (1, -1)) for w in _evaluate(self.chunk, *x, t, dt, self.p)]
+        for j, (q1, v1, a1, res, pitch) in enumerate(zip(*block, strict=True)):
+            if not self._ok(res, pitch, q1):
+                stats.replayed_chunks += 1
+                yield k, self._replay(x, t + j * k * dt, dt, k, max_halvings, stats)
+                return
+            stats.accepted(res, self.tolerance)
+            x = (q1, v1, a1)
+            yield k, x
+
+    def _extent(self, q, t0, duration) -> float:
+        """How far from the origin [m] the run's positions can reach: the farthest of the
+        start's and of the tow path's over the run (1000 samples), plus the cable."""
+        times = np.linspace(t0, t0 + duration, 1000)
+        tow = np.array(self.tow_path.function.map(times.size)(times.reshape(1, -1))[0])
+        start = np.abs(q * self.system.layout.position_mask).max(initial=0.0)
+        return max(start, np.abs(tow).max()) + self.system.cable_length(self.p)
 
     def _replay(self, x, t, dt, m, max_halvings, stats, schedule=None):
         for i in range(m):
@@ -500,6 +540,14 @@ def _evaluate(function, *args):
             return [np.array(w).ravel() for w in function(*args)]
     except RuntimeError:
         return [np.full(function.size1_out(i), np.nan) for i in range(function.n_out())]
+
+
+def _instructions(function: ca.Function) -> int:
+    """A Function's SX instruction count (an MX one counts as long)."""
+    try:
+        return int(function.n_instructions()) if function.is_a("SXFunction") else 10**9
+    except RuntimeError:
+        return 10**9
 
 
 def _progress(duration, enabled):

@@ -264,6 +264,14 @@ class System:
             scale += wet * get("length") + 1e-6 * get("axial_stiffness")
         return float(scale + P.get("body.mass", 0.0) * g)
 
+    def element_stiffness(self, p: np.ndarray | None = None) -> float:
+        """The stiffest element's axial stiffness EA / L0 [N/m]."""
+        P = self.view(p)
+        return max(
+            P[f"cable.sections.{s}.axial_stiffness"] * n / P[f"cable.sections.{s}.length"]
+            for s, n in enumerate(self.layout.section_elements)
+        )
+
     def rigid_motion(
         self, q: Symbolic, tow_point: Symbolic, velocity: Symbolic, turn_rate: Symbolic
     ) -> tuple[Symbolic, Symbolic]:

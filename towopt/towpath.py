@@ -114,8 +114,6 @@ def legs_path(
     """The tow point running the legs in order from `origin` at initial `speed` [m/s] and
     `heading` [rad from X towards Y]; the last leg is extended straight for ever.
     speed_changes: (time [s], speed [m/s]) ramps at given times, e.g. a stop and restart."""
-    from scipy.optimize import brentq  # here, not at the top: scipy is slow to import
-
     if ramp_time <= 0:
         raise ValueError("ramp_time must be > 0")
     # geometry by arc length s: start point and heading of each leg
@@ -157,6 +155,8 @@ def legs_path(
         hi = max([r[0] + ramp_time for r in ramps] + [1.0])
         while distance(hi) < s0:
             hi *= 2
+        from scipy.optimize import brentq  # only here: scipy takes ~1 s to import
+
         t0 = 0.0 if s0 == 0 else brentq(lambda t, s0=s0: distance(t) - s0, 0.0, hi, xtol=1e-12)
         du = leg.speed - speed_at(t0 + ramp_time)  # relative to where the ramps were heading
         if du != 0:

@@ -45,7 +45,12 @@ def paper_case(lines):
         wall = median_time(
             lambda sim=sim, x=x: sim.run(2000.0, 0.1, initial=x), repeats=3, warmup=0
         )
-        mean_it, max_it = newton_iterations(sim, res)
+        if sim.stepper is None:
+            mean_it, max_it = newton_iterations(sim, res)
+        else:  # the stepper's own count (modified Newton: a refreshed Jacobian now and then)
+            sim.stepper.stats[:] = 0
+            sim.run(2000.0, 0.1, initial=x)
+            mean_it, max_it = sim.stepper.stats[0] / 20000, "modified Newton"
         rows.append((backend, setup, wall, wall / 20000 * 1e6, mean_it, max_it, res))
     lines += [
         "## 460 m paper cable, U-turn R = 1000 m at 15 kn, 2000 s simulated, dt = 0.1 s",
@@ -64,8 +69,10 @@ def paper_case(lines):
     before = res.time < 200
     lines += [
         "",
-        "`setup` is building the step Functions (for `compiled`: C generation and, on first use,",
-        "compilation with cc -O1; later runs load the cached library). Compiled and VM results",
+        "`setup` is building the step Functions (for `compiled`: on first use C generation and",
+        "compilation with cc -O1, later runs load the cached library). Newton iterations: the VM's",
+        "re-counted on 60 sampled steps; the compiled stepper's own count over the run (its",
+        "Jacobian kept across steps, docs/model.md §7.4). Compiled and VM results",
         f"agree to {np.max(np.abs(rows[1][-1].body_depth - d)):.1e} m in depth.",
         "",
         "| quantity | before the turn | min in the run | max in the run |",

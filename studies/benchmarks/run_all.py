@@ -1,9 +1,11 @@
 """The benchmark suite, one command: python studies/benchmarks/run_all.py [--quick]
 
-Runs the start-up (import, CLI), steady, sea (sheared current, 3-hour irregular sea), simulation (Python VM and compiled backends, scaling 12 -> 1000 elements),
-sweep and optimal-control benchmarks and, when MoorDyn is installed (`pip install -e
-".[peers]"`), the equal-accuracy comparison with it, all in this one run on this machine,
-and writes studies/benchmarks/RESULTS.md from their tables.
+Runs the start-up (import, CLI), steady, sea (sheared current, 3-hour irregular sea),
+simulation (Python VM and compiled backends, scaling 12 -> 1000 elements), Newton-iteration
+(against a flop estimate), sweep and optimal-control benchmarks and, when MoorDyn is
+installed (`pip install -e ".[peers]"`), the whole-process comparison with it at 12 to 240
+elements and the equal-accuracy comparison, all in this one run on this machine, and
+writes studies/benchmarks/RESULTS.md from their tables.
 """
 
 import importlib.util
@@ -43,6 +45,8 @@ def main():
     sys.argv = [sys.argv[0]] + (["--quick"] if quick else [])
     _load(HERE / "bench_simulate.py").main()
     parts.append((HERE / "simulate.md").read_text())
+    _load(HERE / "bench_newton.py").main()
+    parts.append((HERE / "newton.md").read_text())
     sys.argv = [sys.argv[0], "200" if quick else "1000"]
     _load(HERE / "bench_sweep.py").main()
     parts.append((HERE / "sweep.md").read_text())
@@ -56,6 +60,9 @@ def main():
             '## MoorDyn comparison\n\nSkipped: `pip install -e ".[peers]"` to include it.\n'
         )
     else:
+        sys.argv = [sys.argv[0]] + (["--quick"] if quick else ["--fine"])
+        _load(HERE / "bench_whole.py").main()
+        parts.append((HERE / "whole.md").read_text())
         lines = []
         _load(ROOT / "studies/peers/moordyn/compare.py").accuracy_and_speed(lines)
         parts.append("\n".join(lines) + "\n")

@@ -1,0 +1,117 @@
+"""Per-step and per-Newton-iteration cost of the compiled stepper against a flop estimate:
+python studies/benchmarks/bench_newton.py [--quick]
+
+The 2000 s U-turn of the 460 m cable at 10 kn (point body, crossflow drag) at dt = 1 s,
+12 to 240 elements, compiled backend (built before timing). The stepper's own counters
+(stepper.CompiledStepper.stats, clock_gettime around each call in C) split the time into
+residual evaluations, Jacobian evaluations and factorizations. The estimate counts the
+operations: CasADi's SX instruction count of the step residual and of its Jacobian (the
+same expressions the C evaluates, before gcc's optimization; for the models compiled from
+the MX graph the SX expansion is counted), and 2 n kl (kl + ku) flops for the band LU,
+at one operation per clock cycle. Writes newton.md.
+"""
+
+import sys
+import time
+from pathlib import Path
+
+import casadi as ca
+from timing import machine
+
+HERE = Path(__file__).parent
+sys.path.insert(0, str(HERE.parents[1] / "studies/peers/moordyn"))
+
+from translate import peer_scenario_data  # noqa: E402
+
+from towopt.compile import expand_for  # noqa: E402
+from towopt.integrators import Newmark, step_residual  # noqa: E402
+from towopt.scenario import parse_scenario  # noqa: E402
+from towopt.simulation import Simulator  # noqa: E402
+from towopt.stepper import band_of  # noqa: E402
+from towopt.system import build_system  # noqa: E402
+from towopt.towpath import build_tow_path  # noqa: E402
+
+UTURN = {"type": "uturn", "speed_knots": 10.0, "radius": 1000.0, "turn_start": 200.0}
+FACTORS = (1, 5, 10, 20)
+DT, DURATION = 1.0, 2000.0
+
+
+def clock_hz() -> float:
+    """The CPU clock [Hz] Linux reports (the first core's 'cpu MHz')."""
+    for line in Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("cpu MHz"):
+            return float(line.split(":")[1]) * 1e6
+    return 2.0e9
+
+
+def operations(system) -> tuple[int, int, int, int]:
+    """(SX instructions of the step residual, of its Jacobian with it, kl, ku)."""
+    g = step_residual(system, None, Newmark(), True)
+    a1, params = ca.SX.sym("a1", g.size1_in(0)), ca.SX.sym("params", g.size1_in(1))
+    R = g(a1, params)
+    J = ca.jacobian(R, a1)
+    kl, ku = band_of(J.sparsity(), int(system.layout.winch))
+    res = ca.Function("g", [a1, params], [R]).n_instructions()
+    jac = ca.Function("jg", [a1, params], [J, R]).n_instructions()
+    return res, jac, kl, ku
+
+
+def main():
+    factors = FACTORS[:2] if "--quick" in sys.argv else FACTORS
+    hz = clock_hz()
+    lines = [
+        "## Newton iterations of the compiled stepper against a flop estimate",
+        "",
+        f"Machine: {machine()}; clock {hz / 1e9:.2f} GHz (/proc/cpuinfo). 2000 s U-turn of",
+        "the 460 m cable at 10 kn, point body, dt = 1 s, compiled backend. Times from the",
+        "stepper's counters in C; estimate: SX operations at one per cycle, band LU",
+        "2 n kl (kl + ku) flops (see bench_newton.py). 'residual iteration': one residual",
+        "and one band solve (modified Newton); 'Jacobian': its evaluation with the residual,",
+        "then the factorization.",
+        "",
+        "| elements | C from | unknowns n | kl, ku | replayed chunks | wall per step [us] |"
+        " iterations / step | Jacobians / step | residual [us] | estimate [us] | ratio |"
+        " Jacobian + LU [us] | estimate [us] | ratio | wall per iteration [us] |"
+        " estimate [us] | ratio |",
+        "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for factor in factors:
+        sc = parse_scenario(peer_scenario_data(335.0, 9, 10.0, UTURN, refine=factor))
+        system = build_system(sc)
+        sim = Simulator(system, build_tow_path(sc.tow), integrator=Newmark(), backend="compiled")
+        start = sim.initial_state()
+        sim.stepper.stats[:] = 0
+        clock = time.perf_counter()
+        run = sim.run(DURATION, DT, initial=start)
+        wall = time.perf_counter() - clock
+        iterations, jacobians, residuals, t_jac, t_res, t_lu = sim.stepper.stats
+        steps = run.attrs["steps"]
+        res_ops, jac_ops, kl, ku = operations(system)
+        n = system.nq
+        lu = 2 * n * kl * (kl + ku)
+        est_res, est_jac = res_ops / hz * 1e6, (jac_ops + lu) / hz * 1e6
+        per_res, per_jac = 1e6 * t_res / residuals, 1e6 * (t_jac + t_lu) / jacobians
+        per_iteration = 1e6 * wall / iterations  # everything: Python, solves, outputs
+        est_iteration = (jacobians * est_jac + residuals * est_res) / iterations
+        lines.append(
+            f"| {system.layout.n_elements} | {'SX' if expand_for(system) else 'MX graph'} | {n} |"
+            f" {kl}, {ku} | {run.attrs['replayed_chunks']} | {1e6 * wall / steps:.0f} |"
+            f" {iterations / steps:.2f} | {jacobians / steps:.2f} | {per_res:.1f} |"
+            f" {est_res:.1f} | {per_res / est_res:.1f} | {per_jac:.0f} | {est_jac:.0f} |"
+            f" {per_jac / est_jac:.1f} | {per_iteration:.0f} | {est_iteration:.0f} |"
+            f" {per_iteration / est_iteration:.1f} |"
+        )
+        print(lines[-1], flush=True)
+    lines += [
+        "",
+        "'wall per iteration': the run's wall time over its Newton iterations (residual",
+        "evaluations, Jacobians, solves, the Python driver, the outputs); its estimate: the",
+        "operations of the run's Jacobians and residuals over its iterations. A replayed",
+        "chunk is one the virtual machine redid step by step (its time is in the wall time).",
+    ]
+    (HERE / "newton.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,111 @@
+"""The compiled stepper (docs/model.md §7.4): its banded factorization solves what a dense
+solver solves, every step it accepts satisfies the step equation as CasADi's own
+evaluation of it says, one library serves every tow path of a model, and the residual's
+round-off floor that sets a run's tolerance is where the theory puts it."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from towopt.integrators import ROUNDOFF, STEP_TOLERANCE, Newmark, step_residual, step_tolerance
+from towopt.scenario import parse_scenario
+from towopt.simulation import Simulator
+from towopt.stepper import CompiledStepper
+from towopt.system import build_system
+from towopt.towpath import scenario_tow_path
+
+from .conftest import BARE, FAIRING, scenario_dict
+
+UTURN = {"type": "uturn", "speed_knots": 10.0, "radius": 300.0, "turn_start": 20.0}
+TENSION_WINCH = {"mode": "tension", "target_tension": 6.0e4, "max_rate": 1.0, "band": 0.1}
+
+
+def step_jacobian(system):
+    """The step equation g(a1, params) with the tow state an input, and its exact Jacobian
+    in a1, from CasADi's SX evaluation (not the C code)."""
+    g = step_residual(system, None, Newmark(), True)
+    a1, params = ca.SX.sym("a1", g.size1_in(0)), ca.SX.sym("params", g.size1_in(1))
+    return g, ca.Function("jacobian", [a1, params], [ca.jacobian(g(a1, params), a1)])
+
+
+@pytest.mark.parametrize("winch", [None, TENSION_WINCH], ids=["rigid body", "tension winch"])
+def test_the_banded_factorization_solves_what_a_dense_solver_solves(winch):
+    # the rigid body's six unknowns close the band; a tension winch's length couples to
+    # every element of the top section and is the border (Schur complement). LU with
+    # partial pivoting is backward stable: the relative error of x is below a small
+    # multiple of n eps cond(J); 10 n eps cond(J) is the bound here.
+    extra = {"winch": winch} if winch else {}
+    system = build_system(parse_scenario(scenario_dict(**extra, tow=UTURN)))
+    g, jacobian = step_jacobian(system)
+    rng = np.random.default_rng(7)
+    n = system.nq
+    q, v, a = Simulator(system, scenario_tow_path(system.scenario)).initial_state()
+    state = [q, v + rng.normal(0, 0.5, n), a + rng.normal(0, 0.1, n)]
+    tow = np.concatenate([np.zeros(3), [5.0, 0.0, 0.0], np.zeros(3)])
+    params = np.concatenate([*state, tow, [0.5], system.parameters])
+    J = jacobian(state[2], params)
+    dense = np.array(ca.densify(J))
+    b = rng.normal(size=n)
+    stepper = CompiledStepper(system, None, Newmark(), 1.0, 1.0, 1, sx=True)
+    x = stepper.solve(np.array(J.nonzeros()), b)
+    exact = np.linalg.solve(dense, b)
+    bound = 10 * n * np.finfo(float).eps * np.linalg.cond(dense)
+    assert np.linalg.norm(x - exact) / np.linalg.norm(exact) < bound
+    assert bound < 1e-6  # a meaningful check: the matrix is far from singular
+
+
+def test_every_step_the_compiled_stepper_accepts_satisfies_the_step_equation():
+    # the C stepper's modified Newton stops when |R| <= tol; CasADi's evaluation of the
+    # step equation, at each step's start state and returned end acceleration, with the
+    # tow state from the path here, must agree (the two evaluations differ only by
+    # round-off, far below tol)
+    system = build_system(parse_scenario(scenario_dict(tow=UTURN)))
+    path = scenario_tow_path(system.scenario)
+    sim = Simulator(system, path, output_every=1, backend="compiled")
+    run = sim.run(60.0, 0.5)
+    g, _ = step_jacobian(system)
+    tol = run.attrs["newton_tolerance"]
+    worst = 0.0
+    for i in range(len(run.time) - 1):
+        t0, t1 = run.time[i], run.time[i + 1]
+        tow = np.concatenate(path.state(t1))  # Newmark: the step's end (alpha_f = 0)
+        params = np.concatenate([run.q[i], run.v[i], run.a[i], tow, [t1 - t0], system.parameters])
+        worst = max(worst, float(np.abs(np.array(g(run.a[i + 1], params))).max()))
+    assert run.attrs["steps_above_tolerance"] == 0 and run.attrs["replayed_chunks"] == 0
+    assert worst <= tol * (1 + 1e-6)
+    assert sim.stepper.stats[1] < 0.5 * sim.stepper.stats[0]  # Jacobians kept across iterations
+
+
+def test_one_compiled_library_serves_every_tow_path_of_a_model(tmp_path, monkeypatch):
+    monkeypatch.setenv("TOWOPT_CACHE", str(tmp_path))
+    for tow in (UTURN, {"type": "straight", "speed_knots": 4.0}):
+        system = build_system(parse_scenario(scenario_dict(tow=tow)))
+        Simulator(system, scenario_tow_path(system.scenario), backend="compiled")
+    steppers = list(tmp_path.glob("*/towopt_stepper.so"))
+    assert len(steppers) == 1
+
+
+def test_the_residual_round_off_floor_is_where_the_tolerance_puts_it():
+    # R depends on differences of positions only (no seabed here): the whole system moved
+    # by X along the track has the same residual in exact arithmetic; in floating point it
+    # changes by round-off, which the tolerance's floor ROUNDOFF eps X EA/L0 must cover,
+    # and, at X = 1e6 m, exceeds what 1e-9 of the force scale could absorb
+    fine = scenario_dict(
+        cable={"sections": [{**BARE, "elements": 90}, {**FAIRING, "elements": 30}]}, tow=UTURN
+    )
+    system = build_system(parse_scenario(fine))
+    g, _ = step_jacobian(system)
+    sim = Simulator(system, scenario_tow_path(system.scenario), backend="vm")
+    q, v, a = sim.initial_state()
+    tow = np.concatenate([np.zeros(3), [5.144, 0.0, 0.0], np.zeros(3)])
+    base = STEP_TOLERANCE * system.force_scale()
+    for X in (1e3, 1e4, 1e5, 1e6):
+        moved = q + system.layout.translated([X, 0.0, 0.0])
+        tow_moved = tow + np.r_[X, 0.0, 0.0, np.zeros(6)]
+        r0 = np.array(g(a, np.concatenate([q, v, a, tow, [0.5], system.parameters]))).ravel()
+        r1 = np.array(g(a, np.concatenate([moved, v, a, tow_moved, [0.5], system.parameters])))
+        change = np.abs(r1.ravel() - r0).max()
+        floor = ROUNDOFF * np.finfo(float).eps * X * system.element_stiffness()
+        assert change <= floor
+        assert step_tolerance(system, None, X) == max(base, floor)
+    assert floor > base  # at 1000 km, 1e-9 of the force scale is below round-off

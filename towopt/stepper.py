@@ -1,0 +1,218 @@
+"""The compiled time stepper (docs/model.md §7.4, §11.2): the step equation generated as C by
+CasADi, driven by hand-written C (templates/stepper.c) that solves it by Newton with a banded
+factorization of the Jacobian, kept across iterations and steps while it still contracts
+(modified Newton), and loaded with ctypes.
+
+The simulator's compiled backend steps through `CompiledStepper`, which has the call of a
+chunk Function: (q, v, a, t0, dt, p) -> (q1, v1, a1, residual [steps], pitch [steps]).
+"""
+
+import ctypes
+import weakref
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .compile import generate_source, library_for, package_digest
+from .integrators import NEGLIGIBLE_STEP, NEWTON_ITERATIONS, Integrator, step_residual
+from .system import SymbolClass, System, structure_key
+
+SOURCE = Path(__file__).parent / "templates" / "stepper.c"
+THETA = 0.5
+"""The factorized Jacobian is refreshed when an iteration contracts |R|_inf by less than
+this factor (a fresh one then restarts the iteration, exact Newton)."""
+
+_double = ctypes.POINTER(ctypes.c_double)
+
+
+def band_of(sparsity: ca.Sparsity, border: int) -> tuple[int, int]:
+    """(lower, upper) bandwidth of the leading block of a square sparsity, the last
+    `border` rows and columns left out."""
+    rows, cols = (np.array(x) for x in sparsity.get_triplet())
+    nb = sparsity.size1() - border
+    inside = (rows < nb) & (cols < nb)
+    d = rows[inside] - cols[inside]
+    return int(max(d.max(initial=0), 0)), int(max(-d.min(initial=0), 0))
+
+
+def jacobian_places(sparsity: ca.Sparsity, border: int, kl: int, ku: int) -> np.ndarray:
+    """Where each structural nonzero of the Jacobian (CasADi's order) goes in stepper.c's
+    matrix: the band in LAPACK's layout, then the border's blocks B, C, D."""
+    rows, cols = (np.array(x) for x in sparsity.get_triplet())
+    nb, m = sparsity.size1() - border, border
+    ldab = 2 * kl + ku + 1
+    band, b0 = kl + ku + rows - cols + cols * ldab, ldab * nb
+    places = np.where(
+        cols < nb,
+        np.where(rows < nb, band, b0 + nb * m + (rows - nb) * nb + cols),
+        np.where(
+            rows < nb, b0 + (cols - nb) * nb + rows, b0 + 2 * nb * m + (rows - nb) * m + cols - nb
+        ),
+    )
+    return places.astype(int)
+
+
+def stepper_source(system: System, integrator: Integrator, sx: bool) -> str:
+    """The C of the stepper for a system's structure: its generated step equation (the tow
+    state and the parameters as inputs), the constants, stepper.c."""
+    g = step_residual(system, None, integrator, sx)
+    S: SymbolClass = ca.SX if sx else ca.MX
+    a1, params = S.sym("a1", g.size1_in(0)), S.sym("params", g.size1_in(1))
+    R = g(a1, params)
+    J = ca.jacobian(R, a1)
+    functions = [
+        ca.Function("towopt_g", [a1, params], [R]),
+        ca.Function("towopt_jg", [a1, params], [J, R]),
+    ]
+    border = int(system.layout.winch)
+    kl, ku = band_of(J.sparsity(), border)
+    places = jacobian_places(J.sparsity(), border, kl, ku)
+    pitch = system.layout.pitch_index
+    _, _, beta, gamma = integrator.coefficients
+    constants = [
+        f"#define TOWOPT_NQ {system.nq}",
+        f"#define TOWOPT_NP {system.parameters.size}",
+        f"#define TOWOPT_BORDER {border}",
+        f"#define TOWOPT_KL {kl}",
+        f"#define TOWOPT_KU {ku}",
+        f"#define TOWOPT_BETA {beta!r}",
+        f"#define TOWOPT_GAMMA {gamma!r}",
+        f"#define TOWOPT_PITCH_INDEX {-1 if pitch is None else pitch}",
+        f"#define TOWOPT_JAC_NNZ {len(places)}",
+        f"static const int TOWOPT_JAC_PLACE[] = {{{', '.join(map(str, places))}, 0}};",
+    ]
+    return "\n".join([generate_source(functions, "towopt_stepper"), *constants, SOURCE.read_text()])
+
+
+class CompiledStepper:
+    """Chunks of `steps` fixed steps in compiled C (see the module's docstring), called as a
+    chunk Function: (q, v, a, t0, dt, p) -> (q1, v1, a1, residual [steps], pitch [steps]).
+    The tow point's states (and, with a parameter_path, the parameters) of the steps are
+    evaluated here, for many chunks at once, and passed in. `stats` accumulates [Newton
+    iterations, Jacobians, residual-only evaluations, seconds in Jacobians, in residuals,
+    in factorizations]."""
+
+    BLOCK = 200
+    """Chunks whose tow states are evaluated in one call of the tow path."""
+
+    def __init__(
+        self,
+        system: System,
+        tow_path: ca.Function,
+        integrator: Integrator,
+        tolerance: float,
+        accept: float,
+        steps: int,
+        *,
+        sx: bool,
+        parameter_path: ca.Function | None = None,
+        theta: float = THETA,
+    ):
+        key = [
+            "stepper",
+            structure_key(system.scenario),
+            repr((integrator.coefficients, sx)),
+            package_digest(),
+        ]  # the model's structure, not its numbers: the source is generated only to compile
+        source = lambda: stepper_source(system, integrator, sx)  # noqa: E731
+        self.library = library_for(key, "towopt_stepper", source)
+        lib = ctypes.CDLL(str(self.library))
+        lib.towopt_stepper_new.restype = ctypes.c_void_p
+        lib.towopt_stepper_free.argtypes = [ctypes.c_void_p]
+        lib.towopt_stepper_block.restype = ctypes.c_int
+        address = ctypes.c_void_p  # of a float64 array: `.ctypes.data` (the quickest to pass)
+        lib.towopt_stepper_block.argtypes = [
+            ctypes.c_void_p,
+            *[address] * 4,
+            ctypes.c_double,
+            address,
+            *[ctypes.c_int] * 3,
+            *[ctypes.c_double] * 3,
+            ctypes.c_int,
+            ctypes.c_double,
+            *[address] * 6,
+        ]
+        lib.towopt_stepper_solve.argtypes = [ctypes.c_void_p, _double, _double]
+        self._solve = lib.towopt_stepper_solve
+        self._state = lib.towopt_stepper_new()
+        if not self._state:
+            raise MemoryError("the compiled stepper could not allocate its work memory")
+        weakref.finalize(self, lib.towopt_stepper_free, self._state)
+        self._run = lib.towopt_stepper_block
+        self.nq, self.steps = system.nq, steps
+        am, af, _, _ = integrator.coefficients
+        self._weight = np.array([af] * 6 + [am] * 3)  # of the step's start, as step_residual
+        self._alpha_f = af
+        self._tow_path, self._parameter_path = tow_path, parameter_path
+        self._p = np.zeros(0)  # the parameters the block's parameter path was evaluated with
+        self._block: tuple = (None, None, 0, None, None)  # (t0, dt, steps, tow, p)
+        self.tolerance = (tolerance, accept)  # [N]: Newton's, and the accepted residual
+        self.settings = (NEGLIGIBLE_STEP, NEWTON_ITERATIONS, theta)
+        self.stats = np.zeros(6)
+
+    def _inputs(self, t0: float, dt: float, p: np.ndarray, steps: int):
+        """The tow states [steps, 9] and parameters [steps, n_p] (or [n_p]) of `steps` steps
+        from t0, from the block evaluated last or a new one."""
+        start, step, count, tow, params = self._block
+        i = 0 if start is None else int(round((t0 - start) / dt))
+        if (
+            start is None
+            or step != dt
+            or abs(start + i * dt - t0) > 1e-9 * max(1.0, abs(t0))
+            or not 0 <= i <= count - steps
+            or (self._parameter_path is not None and not np.array_equal(self._p, p))
+        ):
+            count, i = max(self.BLOCK * self.steps, steps), 0
+            times = t0 + dt * np.arange(count + 1)
+            states = np.vstack(
+                [np.array(w) for w in self._tow_path.map(count + 1)(times.reshape(1, -1))]
+            ).T
+            tow = np.ascontiguousarray((1 - self._weight) * states[1:] + self._weight * states[:-1])
+            params = np.ascontiguousarray(p, float)
+            if self._parameter_path is not None:  # averaged with alpha_f, as step_residual
+                path = np.array(self._parameter_path.map(count + 1)(times.reshape(1, -1), p)).T
+                params = np.ascontiguousarray(
+                    (1 - self._alpha_f) * path[1:] + self._alpha_f * path[:-1]
+                )
+                self._p = np.array(p, float)
+            self._block = (t0, dt, count, tow, params)
+        if params.ndim == 2:
+            return tow[i : i + steps], params[i : i + steps]
+        return tow[i : i + steps], np.ascontiguousarray(p, float)
+
+    def block(self, q, v, a, t0, dt, p, chunks: int):
+        """`chunks` chunks in one call: the states after each [chunks, nq] (q, v, a), the
+        residuals and pitch after each step [chunks, steps] (inf and 0 past a failed
+        step, after which the block stops)."""
+        n, k = self.nq, self.steps
+        tow, params = self._inputs(float(t0), float(dt), p, chunks * k)
+        x = [np.ascontiguousarray(w, float) for w in (q, v, a)]
+        Q, V, A = (np.zeros((chunks, n)) for _ in range(3))
+        residual, pitch = np.full((chunks, k), np.inf), np.zeros((chunks, k))
+        self._run(
+            self._state,
+            *(w.ctypes.data for w in (*x, tow)),
+            float(dt),
+            params.ctypes.data,
+            params.shape[1] if params.ndim == 2 else 0,
+            chunks,
+            k,
+            *self.tolerance,
+            *self.settings,
+            *(w.ctypes.data for w in (Q, V, A, residual, pitch, self.stats)),
+        )
+        return Q, V, A, residual, pitch
+
+    def __call__(self, q, v, a, t0, dt, p):
+        """One chunk: (q1, v1, a1, residual [steps], pitch [steps])."""
+        Q, V, A, residual, pitch = self.block(q, v, a, t0, dt, p, 1)
+        return Q[0], V[0], A[0], residual[0], pitch[0]
+
+    def solve(self, jacobian_nonzeros, rhs) -> np.ndarray:
+        """J^-1 rhs by the stepper's factorization, J given by its nonzeros (for tests)."""
+        jac = np.ascontiguousarray(jacobian_nonzeros, float)
+        x = np.array(rhs, float)
+        if self._solve(self._state, jac.ctypes.data_as(_double), x.ctypes.data_as(_double)):
+            raise ZeroDivisionError("the stepper's factorization met a zero pivot")
+        return x
