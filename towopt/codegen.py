@@ -128,7 +128,7 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
         "#endif\n",
     ]
     (out / "towopt_data.h").write_text("".join(data))
-    for name in ("towopt_api.h", "towopt_api.c", "main.c", "Makefile"):
+    for name in ("towopt_api.h", "towopt_api.c", "towopt_work.h", "main.c", "Makefile"):
         shutil.copyfile(TEMPLATES / name, out / name)
     return out
 

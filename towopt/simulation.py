@@ -30,6 +30,7 @@ from .integrators import (
     ACCEPT,
     NEGLIGIBLE_STEP,
     NEWTON_ITERATIONS,
+    ROUNDOFF,
     STEP_TOLERANCE,
     GeneralizedAlpha,
     Newmark,
@@ -45,7 +46,7 @@ from .sea import SEABED_BLEND
 from .steady import MAX_ITERATIONS as STEADY_MAX_ITERATIONS
 from .steady import TOLERANCE as STEADY_TOLERANCE
 from .steady import YAW_ANCHOR, SteadySolver, solve_steady
-from .stepper import CompiledStepper
+from .stepper import THETA, CompiledStepper
 from .system import RIGID_LINK_STIFFNESS, SX_SOLVER_ELEMENTS, System
 from .towpath import TowPath, scenario_tow_path
 from .waves import VARIANCE_KEPT
@@ -477,6 +478,8 @@ def model_settings(scenario: Scenario) -> dict:
         "yaw_anchor_stiffness": YAW_ANCHOR,
         "step_tolerance": STEP_TOLERANCE,
         "step_negligible": NEGLIGIBLE_STEP,
+        "step_roundoff": ROUNDOFF,
+        "stepper_refresh": THETA,
         "step_newton_iterations": NEWTON_ITERATIONS,
         "accept_factor": scenario.simulation.accept_factor,
         "pitch_limit_deg": math.degrees(PITCH_LIMIT),

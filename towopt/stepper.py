@@ -18,7 +18,7 @@ from .compile import generate_source, library_for, package_digest
 from .integrators import NEGLIGIBLE_STEP, NEWTON_ITERATIONS, Integrator, step_residual
 from .system import SymbolClass, System, structure_key
 
-SOURCE = Path(__file__).parent / "templates" / "stepper.c"
+TEMPLATES = Path(__file__).parent / "templates"
 THETA = 0.5
 """The factorized Jacobian is refreshed when an iteration contracts |R|_inf by less than
 this factor (a fresh one then restarts the iteration, exact Newton)."""
@@ -82,7 +82,8 @@ def stepper_source(system: System, integrator: Integrator, sx: bool) -> str:
         f"#define TOWOPT_JAC_NNZ {len(places)}",
         f"static const int TOWOPT_JAC_PLACE[] = {{{', '.join(map(str, places))}, 0}};",
     ]
-    return "\n".join([generate_source(functions, "towopt_stepper"), *constants, SOURCE.read_text()])
+    templates = [(TEMPLATES / name).read_text() for name in ("towopt_work.h", "stepper.c")]
+    return "\n".join([generate_source(functions, "towopt_stepper"), *constants, *templates])
 
 
 class CompiledStepper:

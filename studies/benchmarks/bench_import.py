@@ -2,7 +2,8 @@
 fresh Python process, alternating in one run (median and spread of the repeats).
 
 Run: python studies/benchmarks/bench_import.py [repeats]  -> studies/benchmarks/import.md
-Goal (issue "one architecture"): both within 2x of `import casadi, numpy`.
+Goals: `import towopt` and `towopt --help` within 2x of `import casadi, numpy` (issue "one
+architecture"), `towopt steady` of a shipped scenario within 2.5x (issue "speed").
 """
 
 import shutil
@@ -24,6 +25,11 @@ COMMANDS = {
         "-c",
         "import towopt; towopt.build_system(towopt.load_scenario("
         "'scenarios/paper/cable460_straight.toml'))",
+    ],
+    "towopt steady (paper 460 m)": [
+        shutil.which("towopt") or "towopt",
+        "steady",
+        "scenarios/paper/cable460_straight.toml",
     ],
 }
 

@@ -12,7 +12,7 @@ all: towopt_sim libtowopt.a
 towopt_model.o: towopt_model.c towopt_model.h
 	$(CC) $(CFLAGS) $(MODEL_WARN) -c towopt_model.c -o $@
 
-towopt_api.o: towopt_api.c towopt_api.h towopt_data.h towopt_model.h
+towopt_api.o: towopt_api.c towopt_api.h towopt_data.h towopt_model.h towopt_work.h
 	$(CC) $(CFLAGS) $(WARN) -c towopt_api.c -o $@
 
 main.o: main.c towopt_api.h towopt_data.h

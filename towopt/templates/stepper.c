@@ -32,10 +32,7 @@ typedef struct {
   int factored;  /* a factorization is held ... */
   double dt; /* ... for this step */
   double params[NPARAMS], a1[TOWOPT_NQ], last[TOWOPT_NQ], best[TOWOPT_NQ], dir[TOWOPT_NQ], r[TOWOPT_NQ], jac[TOWOPT_JAC_NNZ + 1];
-  const casadi_real **arg;
-  casadi_real **res;
-  casadi_int *iw;
-  casadi_real *w;
+  towopt_work m;
   double stats[6]; /* iterations, Jacobians, residuals, s in Jacobians, in residuals, in LU */
 } towopt_stepper;
 
@@ -45,38 +42,18 @@ static double now(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-typedef int (*work_fn)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
-
-static void grow(work_fn f, casadi_int sz[4]) {
-  casadi_int a, r, i, w;
-  f(&a, &r, &i, &w);
-  if (a > sz[0]) sz[0] = a;
-  if (r > sz[1]) sz[1] = r;
-  if (i > sz[2]) sz[2] = i;
-  if (w > sz[3]) sz[3] = w;
-}
-
 CASADI_SYMBOL_EXPORT void towopt_stepper_free(towopt_stepper *s) {
   if (!s) return;
-  free(s->arg);
-  free(s->res);
-  free(s->iw);
-  free(s->w);
+  towopt_work_free(&s->m);
   free(s);
 }
 
 CASADI_SYMBOL_EXPORT towopt_stepper *towopt_stepper_new(void) {
-  casadi_int sz[4] = {0, 0, 0, 0};
+  static const towopt_work_fn work[] = {towopt_g_work, towopt_jg_work};
   towopt_stepper *s = calloc(1, sizeof(towopt_stepper));
   if (!s) return NULL;
-  grow(towopt_g_work, sz);
-  grow(towopt_jg_work, sz);
-  s->arg = calloc((size_t)sz[0] + 1, sizeof(*s->arg));
-  s->res = calloc((size_t)sz[1] + 1, sizeof(*s->res));
-  s->iw = calloc((size_t)sz[2] + 1, sizeof(*s->iw));
-  s->w = calloc((size_t)sz[3] + 1, sizeof(*s->w));
-  if (!s->arg || !s->res || !s->iw || !s->w) {
-    towopt_stepper_free(s);
+  if (towopt_work_alloc(&s->m, work, 2)) {
+    free(s);
     return NULL;
   }
   return s;
@@ -200,19 +177,19 @@ static double norm_inf(const double *x, int n) {
 /* R at s->a1 into s->r; with the Jacobian (and its factorization) when `jacobian`. */
 static double evaluate(towopt_stepper *s, int jacobian) {
   double t0 = now();
-  s->arg[0] = s->a1;
-  s->arg[1] = s->params;
+  s->m.arg[0] = s->a1;
+  s->m.arg[1] = s->params;
   if (jacobian) {
-    s->res[0] = s->jac;
-    s->res[1] = s->r;
-    towopt_jg(s->arg, s->res, s->iw, s->w, 0);
+    s->m.res[0] = s->jac;
+    s->m.res[1] = s->r;
+    towopt_jg(s->m.arg, s->m.res, s->m.iw, s->m.w, 0);
     double t1 = now();
     s->stats[1] += 1, s->stats[3] += t1 - t0;
     s->factored = !factor(s);
     s->stats[5] += now() - t1;
   } else {
-    s->res[0] = s->r;
-    towopt_g(s->arg, s->res, s->iw, s->w, 0);
+    s->m.res[0] = s->r;
+    towopt_g(s->m.arg, s->m.res, s->m.iw, s->m.w, 0);
     s->stats[2] += 1, s->stats[4] += now() - t0;
   }
   return norm_inf(s->r, TOWOPT_NQ);

@@ -7,42 +7,22 @@
 #include "towopt_api.h"
 #include "towopt_data.h"
 #include "towopt_model.h"
+#include "towopt_work.h"
 
 struct towopt_sim {
   double t, t_carry; /* time [s], summed with Kahan's compensation: after n steps of dt it
                        equals n * dt correctly rounded, as the Python driver's time does */
   double q[TOWOPT_NQ], v[TOWOPT_NQ], a[TOWOPT_NQ], tow[9], residual;
-  const casadi_real **arg;
-  casadi_real **res;
-  casadi_int *iw;
-  casadi_real *w;
+  towopt_work m;
 };
 
-typedef int (*work_fn)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
-
-static void grow(work_fn f, casadi_int sz[4]) {
-  casadi_int a, r, i, w;
-  f(&a, &r, &i, &w);
-  if (a > sz[0]) sz[0] = a;
-  if (r > sz[1]) sz[1] = r;
-  if (i > sz[2]) sz[2] = i;
-  if (w > sz[3]) sz[3] = w;
-}
-
 towopt_sim *towopt_alloc(void) {
-  casadi_int sz[4] = {0, 0, 0, 0};
+  static const towopt_work_fn work[] = {towopt_model_step_work, towopt_model_step_tow_work,
+                                        towopt_model_observe_work, towopt_model_tow_work};
   towopt_sim *s = calloc(1, sizeof(towopt_sim));
   if (!s) return NULL;
-  grow(towopt_model_step_work, sz);
-  grow(towopt_model_step_tow_work, sz);
-  grow(towopt_model_observe_work, sz);
-  grow(towopt_model_tow_work, sz);
-  s->arg = calloc((size_t)sz[0] + 1, sizeof(*s->arg));
-  s->res = calloc((size_t)sz[1] + 1, sizeof(*s->res));
-  s->iw = calloc((size_t)sz[2] + 1, sizeof(*s->iw));
-  s->w = calloc((size_t)sz[3] + 1, sizeof(*s->w));
-  if (!s->arg || !s->res || !s->iw || !s->w) {
-    towopt_free(s);
+  if (towopt_work_alloc(&s->m, work, 4)) {
+    free(s);
     return NULL;
   }
   towopt_init_steady(s);
@@ -51,10 +31,7 @@ towopt_sim *towopt_alloc(void) {
 
 void towopt_free(towopt_sim *s) {
   if (!s) return;
-  free(s->arg);
-  free(s->res);
-  free(s->iw);
-  free(s->w);
+  towopt_work_free(&s->m);
   free(s);
 }
 
@@ -95,20 +72,20 @@ static void advance(towopt_sim *s, double dt) {
 /* One attempt from the current state; on success the state moves to t + dt. */
 static int attempt(towopt_sim *s, double dt, const double *time_or_tow, int host) {
   double q1[TOWOPT_NQ], v1[TOWOPT_NQ], a1[TOWOPT_NQ], r = 0.0;
-  s->arg[0] = s->q;
-  s->arg[1] = s->v;
-  s->arg[2] = s->a;
-  s->arg[3] = time_or_tow;
-  s->arg[4] = &dt;
-  s->arg[5] = TOWOPT_P;
-  s->res[0] = q1;
-  s->res[1] = v1;
-  s->res[2] = a1;
-  s->res[3] = &r;
+  s->m.arg[0] = s->q;
+  s->m.arg[1] = s->v;
+  s->m.arg[2] = s->a;
+  s->m.arg[3] = time_or_tow;
+  s->m.arg[4] = &dt;
+  s->m.arg[5] = TOWOPT_P;
+  s->m.res[0] = q1;
+  s->m.res[1] = v1;
+  s->m.res[2] = a1;
+  s->m.res[3] = &r;
   if (host)
-    towopt_model_step_tow(s->arg, s->res, s->iw, s->w, 0);
+    towopt_model_step_tow(s->m.arg, s->m.res, s->m.iw, s->m.w, 0);
   else
-    towopt_model_step(s->arg, s->res, s->iw, s->w, 0);
+    towopt_model_step(s->m.arg, s->m.res, s->m.iw, s->m.w, 0);
   s->residual = r;
   if (!(r <= TOWOPT_ACCEPT_RESIDUAL) || !finite_state(q1, v1)) return TOWOPT_NOT_CONVERGED;
   if (TOWOPT_PITCH_INDEX >= 0 && fabs(q1[TOWOPT_PITCH_INDEX]) >= TOWOPT_PITCH_LIMIT_RAD)
@@ -165,12 +142,12 @@ double towopt_time(const towopt_sim *s) { return s->t; }
 double towopt_residual(const towopt_sim *s) { return s->residual; }
 
 void towopt_outputs(const towopt_sim *s, double out[TOWOPT_N_OUTPUTS]) {
-  s->arg[0] = s->q;
-  s->arg[1] = s->v;
-  s->arg[2] = s->a;
-  s->arg[3] = s->tow;
-  s->arg[4] = TOWOPT_P;
-  s->arg[5] = &s->t; /* parameters prescribed in time (a winch's length) are taken at t */
-  s->res[0] = out;
-  towopt_model_observe(s->arg, s->res, s->iw, s->w, 0);
+  s->m.arg[0] = s->q;
+  s->m.arg[1] = s->v;
+  s->m.arg[2] = s->a;
+  s->m.arg[3] = s->tow;
+  s->m.arg[4] = TOWOPT_P;
+  s->m.arg[5] = &s->t; /* parameters prescribed in time (a winch's length) are taken at t */
+  s->m.res[0] = out;
+  towopt_model_observe(s->m.arg, s->m.res, s->m.iw, s->m.w, 0);
 }
