@@ -173,6 +173,7 @@ def test_hostile_names_never_reach_generated_code_unescaped(tmp_path):
             "towopt_api.h",
             "towopt_data.h",
             "towopt_model.c",
+            "towopt_work.h",
             "towopt_model.h",
         ]
     )

@@ -70,7 +70,7 @@ def paper_case(lines):
     lines += [
         "",
         "`setup` is building the step Functions (for `compiled`: on first use C generation and",
-        "compilation with cc -O1, later runs load the cached library). Newton iterations: the VM's",
+        "compilation with cc -Og, later runs load the cached library). Newton iterations: the VM's",
         "re-counted on 60 sampled steps; the compiled stepper's own count over the run (its",
         "Jacobian kept across steps, docs/model.md §7.4). Compiled and VM results",
         f"agree to {np.max(np.abs(rows[1][-1].body_depth - d)):.1e} m in depth.",
