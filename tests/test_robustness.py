@@ -169,12 +169,15 @@ def test_hostile_names_never_reach_generated_code_unescaped(tmp_path):
         [
             "Makefile",
             "main.c",
+            "stepper.c",
             "towopt_api.c",
             "towopt_api.h",
             "towopt_data.h",
             "towopt_model.c",
-            "towopt_work.h",
             "towopt_model.h",
+            "towopt_stepper.h",
+            "towopt_stepper_data.h",
+            "towopt_work.h",
         ]
     )
     assert not os.path.exists("/tmp/towopt_pwned")

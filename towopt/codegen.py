@@ -16,8 +16,9 @@ import casadi as ca
 from .body import PITCH_LIMIT
 from .compile import expand_for, find_compiler
 from .errors import CompilerError
-from .integrators import STEP_TOLERANCE, integrator_from, step_function
+from .integrators import NEGLIGIBLE_STEP, NEWTON_ITERATIONS, STEP_TOLERANCE, integrator_from
 from .simulation import steady_start
+from .stepper import THETA, stepper_model
 from .system import System
 from .towpath import scenario_tow_path
 from .winch import parameter_path
@@ -52,22 +53,11 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
     q0, v_init, a_init = steady_start(system, tow_path)
 
     sx = expand_for(system)
-    winch = parameter_path(system)  # a length winch's schedule, in both steps
-    step, step_tow = (
-        step_function(
-            system,
-            path,
-            integrator,
-            tolerance,
-            method="fast_newton",
-            sx=sx,
-            name=name,
-            parameter_path=winch,
-        )
-        for path, name in (
-            (tow_path.function, "towopt_model_step"),
-            (None, "towopt_model_step_tow"),
-        )
+    winch = parameter_path(system)  # a length winch's schedule, (t, p) -> p
+    functions, constants = stepper_model(system, integrator, sx)
+    t_p, p_sym = ca.SX.sym("t"), ca.SX.sym("p", system.parameters.size)
+    params = ca.Function(
+        "towopt_model_params", [t_p, p_sym], [p_sym if winch is None else winch(t_p, p_sym)]
     )
     q, v, a = (ca.MX.sym(s, system.nq) for s in "qva")
     tow, p = ca.MX.sym("tow", 9), ca.MX.sym("p", system.parameters.size)
@@ -99,7 +89,7 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
     path = ca.Function("towopt_model_tow", [t], [ca.densify(e) for e in tow_path.function(t)])
 
     cg = ca.CodeGenerator("towopt_model.c", {"with_header": True})
-    for f in (step, step_tow, observe, path):
+    for f in (*functions, params, observe, path):
         cg.add(f)
     cg.generate(str(out) + "/")
 
@@ -115,7 +105,11 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
         f"#define TOWOPT_DT {settings.dt!r}\n#define TOWOPT_DURATION {settings.duration!r}\n",
         f"#define TOWOPT_OUTPUT_EVERY {settings.output_every}\n",
         f"#define TOWOPT_MAX_HALVINGS {settings.max_halvings}\n",
+        f"#define TOWOPT_TOLERANCE {tolerance!r} /* [N] */\n",
         f"#define TOWOPT_ACCEPT_RESIDUAL {settings.accept_factor * tolerance!r} /* [N] */\n",
+        f"#define TOWOPT_NEGLIGIBLE_STEP {NEGLIGIBLE_STEP!r}\n",
+        f"#define TOWOPT_NEWTON_ITERATIONS {NEWTON_ITERATIONS}\n",
+        f"#define TOWOPT_REFRESH {THETA!r}\n",
         f"#define TOWOPT_PITCH_INDEX {pitch_index}\n",
         f"#define TOWOPT_PITCH_LIMIT_RAD {PITCH_LIMIT!r}\n",
         f"#define TOWOPT_ALPHA_F {integrator.coefficients[1]!r}\n",
@@ -128,7 +122,11 @@ def generate_program(system: System, out_dir: str | Path, tow_path=None, integra
         "#endif\n",
     ]
     (out / "towopt_data.h").write_text("".join(data))
-    for name in ("towopt_api.h", "towopt_api.c", "towopt_work.h", "main.c", "Makefile"):
+    (out / "towopt_stepper_data.h").write_text(
+        f"/* towopt generated: the stepper's model */\n{constants}"
+    )
+    templates = ("towopt_api.h", "towopt_api.c", "towopt_work.h", "towopt_stepper.h", "stepper.c")
+    for name in (*templates, "main.c", "Makefile"):
         shutil.copyfile(TEMPLATES / name, out / name)
     return out
 

@@ -53,9 +53,11 @@ def jacobian_places(sparsity: ca.Sparsity, border: int, kl: int, ku: int) -> np.
     return places.astype(int)
 
 
-def stepper_source(system: System, integrator: Integrator, sx: bool) -> str:
-    """The C of the stepper for a system's structure: its generated step equation (the tow
-    state and the parameters as inputs), the constants, stepper.c."""
+def stepper_model(
+    system: System, integrator: Integrator, sx: bool
+) -> tuple[list[ca.Function], str]:
+    """The step equation towopt_g (a1, params) -> R and towopt_jg -> (dR/da1, R), params =
+    [q0; v0; a0; tow (9); dt; p], and the C constants stepper.c takes them with."""
     g = step_residual(system, None, integrator, sx)
     S: SymbolClass = ca.SX if sx else ca.MX
     a1, params = S.sym("a1", g.size1_in(0)), S.sym("params", g.size1_in(1))
@@ -82,8 +84,15 @@ def stepper_source(system: System, integrator: Integrator, sx: bool) -> str:
         f"#define TOWOPT_JAC_NNZ {len(places)}",
         f"static const int TOWOPT_JAC_PLACE[] = {{{', '.join(map(str, places))}, 0}};",
     ]
+    return functions, "\n".join(constants) + "\n"
+
+
+def stepper_source(system: System, integrator: Integrator, sx: bool) -> str:
+    """The C of the stepper for a system's structure, one file: its generated step equation
+    (the tow state and the parameters as inputs), the constants, the templates."""
+    functions, constants = stepper_model(system, integrator, sx)
     templates = [(TEMPLATES / name).read_text() for name in ("towopt_work.h", "stepper.c")]
-    return "\n".join([generate_source(functions, "towopt_stepper"), *constants, *templates])
+    return "\n".join([generate_source(functions, "towopt_stepper"), constants, *templates])
 
 
 class CompiledStepper:

@@ -17,6 +17,16 @@
 #include <string.h>
 #include <time.h>
 
+#ifdef TOWOPT_STANDALONE /* `towopt codegen`'s program: the model and its constants in headers */
+#include "towopt_model.h"
+#include "towopt_stepper.h"
+#include "towopt_stepper_data.h"
+#include "towopt_work.h"
+#endif
+#ifndef CASADI_SYMBOL_EXPORT
+#define CASADI_SYMBOL_EXPORT
+#endif
+
 #define NB (TOWOPT_NQ - TOWOPT_BORDER)
 #define KV (TOWOPT_KL + TOWOPT_KU)
 #define LDAB (2 * TOWOPT_KL + TOWOPT_KU + 1)
@@ -24,7 +34,9 @@
 #define LINE_SEARCH 12 /* halvings of a Newton step at most */
 #define AB(i, j) ab[KV + (i) - (j) + (j) * LDAB] /* A(i, j) of the band (LAPACK's layout) */
 
-typedef struct {
+typedef struct towopt_stepper towopt_stepper;
+
+struct towopt_stepper {
   double mat[LDAB * NB + 2 * NB * TOWOPT_BORDER + TOWOPT_BORDER * TOWOPT_BORDER + 1];
   double y[NB * TOWOPT_BORDER + 1];          /* A^-1 B, by column */
   double s[TOWOPT_BORDER * TOWOPT_BORDER + 1]; /* D - C A^-1 B, LU-factorized */
@@ -34,7 +46,7 @@ typedef struct {
   double params[NPARAMS], a1[TOWOPT_NQ], last[TOWOPT_NQ], best[TOWOPT_NQ], dir[TOWOPT_NQ], r[TOWOPT_NQ], jac[TOWOPT_JAC_NNZ + 1];
   towopt_work m;
   double stats[6]; /* iterations, Jacobians, residuals, s in Jacobians, in residuals, in LU */
-} towopt_stepper;
+};
 
 static double now(void) {
   struct timespec ts;

@@ -1,5 +1,5 @@
-/* towopt embedding API (see towopt_api.h): state, work memory, checks and retries around
- * the CasADi-generated functions of towopt_model.c. */
+/* towopt embedding API (see towopt_api.h): state, checks and retries around towopt's
+ * stepper (stepper.c) on the CasADi-generated functions of towopt_model.c. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -7,21 +7,26 @@
 #include "towopt_api.h"
 #include "towopt_data.h"
 #include "towopt_model.h"
+#include "towopt_stepper.h"
 #include "towopt_work.h"
 
 struct towopt_sim {
   double t, t_carry; /* time [s], summed with Kahan's compensation: after n steps of dt it
                        equals n * dt correctly rounded, as the Python driver's time does */
   double q[TOWOPT_NQ], v[TOWOPT_NQ], a[TOWOPT_NQ], tow[9], residual;
+  double stats[6]; /* the stepper's counters (stepper.c) */
   towopt_work m;
+  towopt_stepper *stepper;
 };
 
 towopt_sim *towopt_alloc(void) {
-  static const towopt_work_fn work[] = {towopt_model_step_work, towopt_model_step_tow_work,
-                                        towopt_model_observe_work, towopt_model_tow_work};
+  static const towopt_work_fn work[] = {towopt_model_params_work, towopt_model_observe_work,
+                                        towopt_model_tow_work};
   towopt_sim *s = calloc(1, sizeof(towopt_sim));
   if (!s) return NULL;
-  if (towopt_work_alloc(&s->m, work, 4)) {
+  s->stepper = towopt_stepper_new();
+  if (!s->stepper || towopt_work_alloc(&s->m, work, 3)) {
+    towopt_stepper_free(s->stepper);
     free(s);
     return NULL;
   }
@@ -32,6 +37,7 @@ towopt_sim *towopt_alloc(void) {
 void towopt_free(towopt_sim *s) {
   if (!s) return;
   towopt_work_free(&s->m);
+  towopt_stepper_free(s->stepper);
   free(s);
 }
 
@@ -69,23 +75,31 @@ static void advance(towopt_sim *s, double dt) {
   s->t = t;
 }
 
-/* One attempt from the current state; on success the state moves to t + dt. */
-static int attempt(towopt_sim *s, double dt, const double *time_or_tow, int host) {
-  double q1[TOWOPT_NQ], v1[TOWOPT_NQ], a1[TOWOPT_NQ], r = 0.0;
-  s->m.arg[0] = s->q;
-  s->m.arg[1] = s->v;
-  s->m.arg[2] = s->a;
-  s->m.arg[3] = time_or_tow;
-  s->m.arg[4] = &dt;
-  s->m.arg[5] = TOWOPT_P;
-  s->m.res[0] = q1;
-  s->m.res[1] = v1;
-  s->m.res[2] = a1;
-  s->m.res[3] = &r;
-  if (host)
-    towopt_model_step_tow(s->m.arg, s->m.res, s->m.iw, s->m.w, 0);
-  else
-    towopt_model_step(s->m.arg, s->m.res, s->m.iw, s->m.w, 0);
+/* The parameters at time t (a winch's schedule, else the fixed ones). */
+static void params_at(towopt_sim *s, double t, double *p) {
+  s->m.arg[0] = &t;
+  s->m.arg[1] = TOWOPT_P;
+  s->m.res[0] = p;
+  towopt_model_params(s->m.arg, s->m.res, s->m.iw, s->m.w, 0);
+}
+
+/* One attempt from the current state to the tow state `end` at t + dt; on success the state
+ * moves there. The step takes the tow state and the parameters averaged over the step as
+ * the integrator weighs it (docs/model.md §7.1): x, v and p with alpha_f, a with alpha_m. */
+static int attempt(towopt_sim *s, double dt, const double end[9]) {
+  double q1[TOWOPT_NQ], v1[TOWOPT_NQ], a1[TOWOPT_NQ], r = 0.0, pitch = 0.0;
+  double mid[9], p0[TOWOPT_NP], p1[TOWOPT_NP];
+  int i;
+  for (i = 0; i < 9; ++i) {
+    double w = i < 6 ? TOWOPT_ALPHA_F : TOWOPT_ALPHA_M;
+    mid[i] = (1.0 - w) * end[i] + w * s->tow[i];
+  }
+  params_at(s, s->t, p0);
+  params_at(s, s->t + dt, p1);
+  for (i = 0; i < TOWOPT_NP; ++i) p1[i] = (1.0 - TOWOPT_ALPHA_F) * p1[i] + TOWOPT_ALPHA_F * p0[i];
+  towopt_stepper_block(s->stepper, s->q, s->v, s->a, mid, dt, p1, 0, 1, 1, TOWOPT_TOLERANCE,
+                       TOWOPT_ACCEPT_RESIDUAL, TOWOPT_NEGLIGIBLE_STEP, TOWOPT_NEWTON_ITERATIONS,
+                       TOWOPT_REFRESH, q1, v1, a1, &r, &pitch, s->stats);
   s->residual = r;
   if (!(r <= TOWOPT_ACCEPT_RESIDUAL) || !finite_state(q1, v1)) return TOWOPT_NOT_CONVERGED;
   if (TOWOPT_PITCH_INDEX >= 0 && fabs(q1[TOWOPT_PITCH_INDEX]) >= TOWOPT_PITCH_LIMIT_RAD)
@@ -93,13 +107,16 @@ static int attempt(towopt_sim *s, double dt, const double *time_or_tow, int host
   memcpy(s->q, q1, sizeof q1);
   memcpy(s->v, v1, sizeof v1);
   memcpy(s->a, a1, sizeof a1);
+  memcpy(s->tow, end, sizeof s->tow);
   advance(s, dt);
   return TOWOPT_OK;
 }
 
 static int step_halving(towopt_sim *s, double dt, int halvings) {
-  double t0 = s->t;
-  int status = attempt(s, dt, &t0, 0);
+  double end[9];
+  int status;
+  towopt_tow_state(s->t + dt, end);
+  status = attempt(s, dt, end);
   if (status != TOWOPT_NOT_CONVERGED || halvings <= 0) return status;
   status = step_halving(s, dt / 2, halvings - 1);
   if (status != TOWOPT_OK) return status;
@@ -125,16 +142,7 @@ int towopt_step(towopt_sim *s, double dt) {
 }
 
 int towopt_step_with_tow(towopt_sim *s, double dt, const double tow[9]) {
-  double mid[10]; /* the averaged tow state, then the step's start time (a winch schedule) */
-  int i, status;
-  for (i = 0; i < 9; ++i) { /* averaged as the nodes are: x, v with alpha_f, a with alpha_m */
-    double w = i < 6 ? TOWOPT_ALPHA_F : TOWOPT_ALPHA_M;
-    mid[i] = (1.0 - w) * tow[i] + w * s->tow[i];
-  }
-  mid[9] = s->t;
-  status = attempt(s, dt, mid, 1);
-  if (status == TOWOPT_OK) memcpy(s->tow, tow, sizeof s->tow);
-  return status;
+  return attempt(s, dt, tow);
 }
 
 double towopt_time(const towopt_sim *s) { return s->t; }
