@@ -44,14 +44,20 @@ def test_the_banded_factorization_solves_what_a_dense_solver_solves(winch):
     tow = np.concatenate([np.zeros(3), [5.0, 0.0, 0.0], np.zeros(3)])
     params = np.concatenate([*state, tow, [0.5], system.parameters])
     J = jacobian(state[2], params)
-    dense = np.array(ca.densify(J))
     b = rng.normal(size=n)
     stepper = CompiledStepper(system, None, Newmark(), 1.0, 1.0, 1, sx=True)
-    x = stepper.solve(np.array(J.nonzeros()), b)
-    exact = np.linalg.solve(dense, b)
-    bound = 10 * n * np.finfo(float).eps * np.linalg.cond(dense)
-    assert np.linalg.norm(x - exact) / np.linalg.norm(exact) < bound
-    assert bound < 1e-6  # a meaningful check: the matrix is far from singular
+    rows, cols = (np.array(w) for w in J.sparsity().get_triplet())
+    # the step's own Jacobian (diagonally dominant: pivoting may never swap), and random
+    # values on its pattern with a diagonal 1000x smaller (partial pivoting must swap rows)
+    shuffled = rng.normal(size=rows.size) * np.where(rows == cols, 1e-3, 1.0)
+    for values in (np.array(J.nonzeros()), shuffled):
+        dense = np.zeros((n, n))
+        dense[rows, cols] = values
+        x = stepper.solve(values, b)
+        exact = np.linalg.solve(dense, b)
+        bound = 10 * n * np.finfo(float).eps * np.linalg.cond(dense)
+        assert np.linalg.norm(x - exact) / np.linalg.norm(exact) < bound
+        assert bound < 1e-6  # a meaningful check: the matrix is far from singular
 
 
 def test_every_step_the_compiled_stepper_accepts_satisfies_the_step_equation():

@@ -169,7 +169,7 @@ class CompiledStepper:
         if (
             start is None
             or step != dt
-            or abs(start + i * dt - t0) > 1e-9 * max(1.0, abs(t0))
+            or abs(start + i * dt - t0) > min(1e-9 * max(1.0, abs(t0)), 1e-6 * dt)
             or not 0 <= i <= count - steps
             or (self._parameter_path is not None and not np.array_equal(self._p, p))
         ):
@@ -179,7 +179,7 @@ class CompiledStepper:
                 [np.array(w) for w in self._tow_path.map(count + 1)(times.reshape(1, -1))]
             ).T
             tow = np.ascontiguousarray((1 - self._weight) * states[1:] + self._weight * states[:-1])
-            params = np.ascontiguousarray(p, float)
+            params = np.ascontiguousarray(np.ravel(p), float)
             if self._parameter_path is not None:  # averaged with alpha_f, as step_residual
                 path = np.array(self._parameter_path.map(count + 1)(times.reshape(1, -1), p)).T
                 params = np.ascontiguousarray(
@@ -189,7 +189,7 @@ class CompiledStepper:
             self._block = (t0, dt, count, tow, params)
         if params.ndim == 2:
             return tow[i : i + steps], params[i : i + steps]
-        return tow[i : i + steps], np.ascontiguousarray(p, float)
+        return tow[i : i + steps], np.ascontiguousarray(np.ravel(p), float)
 
     def block(self, q, v, a, t0, dt, p, chunks: int):
         """`chunks` chunks in one call: the states after each [chunks, nq] (q, v, a), the

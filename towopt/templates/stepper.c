@@ -2,13 +2,15 @@
  * each solved for the end acceleration a1 by Newton on g(a1, params) = 0, the step equation
  * that CasADi generated above this file (towopt_g: residual; towopt_jg: its Jacobian and
  * residual), which depends on the model's structure only: the tow point's state and the
- * parameters of every step come from the caller, so one library serves every tow path. The Jacobian is banded (each node couples to its neighbours; the body to the
- * last node) but for a border of TOWOPT_BORDER trailing unknowns (a tension winch's length,
+ * parameters of every step come from the caller, so one library serves every tow path.
+ * The Jacobian is banded (each node couples to its neighbours; the body to the last node)
+ * but for a border of TOWOPT_BORDER trailing unknowns (a tension winch's length,
  * coupled to every element of the top section): it is factorized as a band with partial
  * pivoting plus a Schur complement on the border. The factorization is kept across
  * iterations and steps (modified Newton) and refreshed when an iteration contracts the
- * residual by less than `theta`, when dt or the parameters change, or when an iterate
- * diverges (then Newton restarts from the last good iterate with a fresh Jacobian).
+ * residual by less than `theta` (from the better of the last two iterates if the last
+ * diverged), or when dt changes; an iteration with a fresh Jacobian that does not reduce
+ * the residual backtracks along its direction.
  * Convergence is the same test as elsewhere: |R|_inf <= tol, or an update below
  * `negligible`; a step that does not converge in max_iter iterations is reported by its
  * residual, and the caller replays it. */
@@ -141,8 +143,8 @@ static int factor(towopt_stepper *s) {
     int p = j;
     for (int i = j + 1; i < TOWOPT_BORDER; ++i)
       if (fabs(s->s[i * TOWOPT_BORDER + j]) > fabs(s->s[p * TOWOPT_BORDER + j])) p = i;
-    s->spiv[j] = p;
-    for (int c = 0; c < TOWOPT_BORDER; ++c) {
+    s->spiv[j] = p; /* swapped from column j on: solve() applies the swaps as it goes */
+    for (int c = j; c < TOWOPT_BORDER; ++c) {
       double t = s->s[j * TOWOPT_BORDER + c];
       s->s[j * TOWOPT_BORDER + c] = s->s[p * TOWOPT_BORDER + c];
       s->s[p * TOWOPT_BORDER + c] = t;
@@ -216,11 +218,12 @@ static double newton(towopt_stepper *s, double tol, double accept, double neglig
                      int max_iter, double theta) {
   memcpy(s->a1, s->params + 2 * TOWOPT_NQ, TOWOPT_NQ * sizeof(double));
   int fresh = !s->factored;
-  double norm = evaluate(s, fresh), previous = INFINITY, best = norm;
+  double norm = evaluate(s, fresh), previous = INFINITY;
+  double best = isnan(norm) ? INFINITY : norm; /* a NaN start is no iterate to return */
   memcpy(s->best, s->a1, sizeof s->a1);
   for (int it = 0; it < max_iter && !(norm <= tol); ++it) {
     if (!fresh && !(norm <= theta * previous)) { /* slow or diverging: refresh */
-      if (!(norm <= previous)) memcpy(s->a1, s->last, sizeof s->a1); /* from the better */
+      if (it > 0 && !(norm <= previous)) memcpy(s->a1, s->last, sizeof s->a1); /* the better */
       norm = evaluate(s, 1), fresh = 1;
       if (norm <= tol) break;
     }
@@ -230,12 +233,13 @@ static double newton(towopt_stepper *s, double tol, double accept, double neglig
     memcpy(s->dir, s->r, sizeof s->dir);
     s->stats[0] += 1;
     double step = norm_inf(s->dir, TOWOPT_NQ), alpha = 1.0;
+    if (isnan(step)) break; /* a NaN in the factorization: the step failed */
     previous = norm;
     for (int k = 0;; ++k) {
       for (int i = 0; i < TOWOPT_NQ; ++i) s->a1[i] = s->last[i] - alpha * s->dir[i];
       norm = evaluate(s, 0);
       if (norm < best) best = norm, memcpy(s->best, s->a1, sizeof s->a1);
-      if (!fresh || norm < previous || best <= accept || k == LINE_SEARCH) break;
+      if (!fresh || norm < previous || norm <= accept || k == LINE_SEARCH) break;
       alpha *= 0.5;
     }
     if (fresh && !(norm < previous)) break; /* no progress along Newton's direction */
@@ -318,6 +322,7 @@ CASADI_SYMBOL_EXPORT int towopt_stepper_block(towopt_stepper *s, const double *q
                                               double theta, double *q1, double *v1, double *a1,
                                               double *residual, double *pitch, double *stats) {
   int done = 0;
+  if (every <= 0) return 0;
   for (int c = 0; c < chunks; ++c) {
     const int n = TOWOPT_NQ * c;
     const double *q0 = c ? q1 + n - TOWOPT_NQ : q, *v0 = c ? v1 + n - TOWOPT_NQ : v,
