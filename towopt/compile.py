@@ -59,14 +59,9 @@ def generate_source(functions: list[ca.Function], module: str) -> str:
 
 def compiled(functions: list[ca.Function], module: str = "towopt_model") -> dict:
     """The Functions compiled to C and loaded back, by name (cached on disk)."""
-    library = build_library(generate_source(functions, module), module)
+    source = generate_source(functions, module)
+    library = library_for([source], module, lambda: source)
     return {f.name(): ca.external(f.name(), str(library)) for f in functions}
-
-
-def build_library(source: str, module: str) -> Path:
-    """C source compiled into a shared library in the cache (once per source, flags and
-    CasADi version); returns its path."""
-    return library_for([source], module, lambda: source)
 
 
 def library_for(key: list[str], module: str, source: Callable[[], str]) -> Path:

@@ -142,19 +142,19 @@ def step_residual(
 
 
 def newton_solver(
-    g: ca.Function, tolerance: float, method: str = "newton", max_iter: int = NEWTON_ITERATIONS
+    g: ca.Function, tolerance: float, max_iter: int = NEWTON_ITERATIONS
 ) -> ca.Function:
-    """Rootfinder on g (a1, params). method "newton": CasADi's Newton with a sparse LU
-    (csparse) in CasADi's virtual machine; "fast_newton": the same exact-Jacobian iteration
-    with CasADi's sparse QR, exportable as C (it reports nothing on failure)."""
+    """Rootfinder on g (a1, params): CasADi's Newton with a sparse LU (csparse) and its line
+    search, in CasADi's virtual machine (compiled runs use towopt.stepper instead)."""
     options: dict[str, float | str | bool] = {
         "abstol": tolerance,
         "abstolStep": NEGLIGIBLE_STEP,
         "max_iter": max_iter,
+        "linear_solver": "csparse",
+        "error_on_fail": False,
+        "show_eval_warnings": False,
     }
-    if method == "newton":
-        options |= {"linear_solver": "csparse", "error_on_fail": False, "show_eval_warnings": False}
-    return ca.rootfinder("newton_step", method, g, options)
+    return ca.rootfinder("newton_step", "newton", g, options)
 
 
 def step_function(
@@ -163,7 +163,6 @@ def step_function(
     integrator: Integrator,
     tolerance: float,
     max_iter: int = NEWTON_ITERATIONS,
-    method: str = "newton",
     name: str = "step",
     sx: bool = True,
     parameter_path: ca.Function | None = None,
@@ -174,7 +173,7 @@ def step_function(
     Newton failures are not raised: the caller checks the residual."""
     am, af, beta, gamma = integrator.coefficients
     g = step_residual(system, tow_path, integrator, sx, parameter_path)
-    newton = newton_solver(g, tolerance, method, max_iter)
+    newton = newton_solver(g, tolerance, max_iter)
     n, n_p = system.nq, system.parameters.size
     M = [ca.MX.sym(s, n) for s in ("q0", "v0", "a0")]
     host = 9 if parameter_path is None else 10  # the tow state [9] (and t0) from the host

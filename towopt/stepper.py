@@ -3,8 +3,8 @@ CasADi, driven by hand-written C (templates/stepper.c) that solves it by Newton 
 factorization of the Jacobian, kept across iterations and steps while it still contracts
 (modified Newton), and loaded with ctypes.
 
-The simulator's compiled backend steps through `CompiledStepper`, which has the call of a
-chunk Function: (q, v, a, t0, dt, p) -> (q1, v1, a1, residual [steps], pitch [steps]).
+The simulator's compiled backend steps through `CompiledStepper.block`: (q, v, a, t0, dt, p,
+chunks) -> the state after each chunk, and each step's residual and pitch.
 """
 
 import ctypes
@@ -96,12 +96,11 @@ def stepper_source(system: System, integrator: Integrator, sx: bool) -> str:
 
 
 class CompiledStepper:
-    """Chunks of `steps` fixed steps in compiled C (see the module's docstring), called as a
-    chunk Function: (q, v, a, t0, dt, p) -> (q1, v1, a1, residual [steps], pitch [steps]).
-    The tow point's states (and, with a parameter_path, the parameters) of the steps are
-    evaluated here, for many chunks at once, and passed in. `stats` accumulates [Newton
-    iterations, Jacobians, residual-only evaluations, seconds in Jacobians, in residuals,
-    in factorizations]."""
+    """Chunks of `steps` fixed steps in compiled C (see the module's docstring), run a block
+    of chunks per call (`block`). The tow point's states (and, with a parameter_path, the
+    parameters) of the steps are evaluated here, for many chunks at once, and passed in.
+    `stats` accumulates [Newton iterations, Jacobians, residual-only evaluations, seconds in
+    Jacobians, in residuals, in factorizations]."""
 
     BLOCK = 200
     """Chunks whose tow states are evaluated in one call of the tow path."""
@@ -213,11 +212,6 @@ class CompiledStepper:
             *(w.ctypes.data for w in (Q, V, A, residual, pitch, self.stats)),
         )
         return Q, V, A, residual, pitch
-
-    def __call__(self, q, v, a, t0, dt, p):
-        """One chunk: (q1, v1, a1, residual [steps], pitch [steps])."""
-        Q, V, A, residual, pitch = self.block(q, v, a, t0, dt, p, 1)
-        return Q[0], V[0], A[0], residual[0], pitch[0]
 
     def solve(self, jacobian_nonzeros, rhs) -> np.ndarray:
         """J^-1 rhs by the stepper's factorization, J given by its nonzeros (for tests)."""
