@@ -24,6 +24,7 @@ LAYERS = (
     ("results", "stepper"),  # results; the compiled time stepper
     ("simulation",),
     ("codegen", "sizing", "linear", "calibration", "ocp", "sweep"),  # drivers
+    ("control",),  # feedback control: a plant, and controllers on linearize and ocp
     ("plotting",),
     ("cli", "__init__"),
 )

@@ -54,6 +54,7 @@ class DecisionVector:
         self._upper: dict[str, np.ndarray] = {}
         self._guess: dict[str, np.ndarray] = {}
         self._scalars: set[str] = set()
+        self._nodal: set[str] = set()
 
     def _declare(self, name: str, rows: int, columns: int) -> ca.MX:
         sym = ca.MX.sym(name, rows, columns)
@@ -79,6 +80,7 @@ class DecisionVector:
 
     def nodal(self, name: str, rows: int) -> ca.MX:
         """`rows` unknowns at every node: a rows x nodes MX, unbounded, guess 0."""
+        self._nodal.add(name)
         return self._declare(name, rows, self.nodes)
 
     def bound(self, name: str, lower=-np.inf, upper=np.inf, *, row=None, node=None):
@@ -100,6 +102,14 @@ class DecisionVector:
     def guess(self, name: str, values):
         """The initial guess of a block, node-major: one per row, or [nodes, rows]."""
         self._guess[name].T[:] = values
+
+    def guess_shifted(self, solution, nodes: int):
+        """The guess from a solution vector `nodes` nodes on (a receding horizon's next
+        start): every nodal block shifted, its last node repeated; the rest as solved."""
+        for name, values in self.unpack(solution).items():
+            if name in self._nodal:
+                values = np.vstack([values[nodes:], np.repeat(values[-1:], nodes, axis=0)])
+            self._guess[name].T[:] = values
 
     def _stack(self, parts: dict[str, np.ndarray]) -> np.ndarray:
         return np.concatenate([parts[name].ravel(order="F") for name in self.symbols])
@@ -166,6 +176,7 @@ class Transcription:
     lbg: list = field(default_factory=list)
     ubg: list = field(default_factory=list)
     f: ca.MX | None = None
+    _expanded: dict | None = None
 
     @property
     def h(self) -> ca.MX:
@@ -183,6 +194,24 @@ class Transcription:
     @property
     def body_x(self) -> ca.MX:
         return self.q[self.x_index, :]  # body (CG or end node) global X [m]
+
+    def functions(self, expand: bool = False) -> dict[str, Any]:
+        """The NLP as nlpsol takes it: x, f, g, in MX or (expand) SX, expanded once."""
+        if not expand:
+            return {"x": self.x.x, "f": self.f, "g": ca.vertcat(*self.g)}
+        if self._expanded is None:
+            x = self.x.x
+            outputs: list[Any] = [self.f, ca.vertcat(*self.g)]
+            f = ca.Function("nlp", [x], outputs).expand()
+            xs = ca.SX.sym("x", x.numel())
+            self._expanded = dict(zip("xfg", (xs, *f(xs)), strict=True))
+        return self._expanded
+
+    @property
+    def bounds(self) -> dict[str, np.ndarray]:
+        """IPOPT's lbx, ubx, lbg, ubg as they stand."""
+        x = self.x
+        return {"lbx": x.lbx, "ubx": x.ubx, "lbg": np.array(self.lbg), "ubg": np.array(self.ubg)}
 
     def subject_to(self, expr, lower=0.0, upper=0.0):
         """lower <= expr <= upper, elementwise (bounds broadcast over the elements)."""
@@ -345,6 +374,7 @@ class Winch(Problem):
     payout_max: float = 1.0
     length_bounds: tuple[float, float] = (50.0, 1000.0)
     optimize_speed: bool = False
+    clearance_penalty: float | None = None  # None: hard; else w [m], see `constrain`
 
     def seabed(self, x):
         """Seabed depth [m] under global X = x [m] (numbers or CasADi symbols)."""
@@ -366,14 +396,32 @@ class Winch(Problem):
         x.bound("winch", *self.length_bounds, row=0)
         x.bound("winch", -self.payout_max, self.payout_max, row=1)
 
+        x.scalar("depth_trim", 0.0, 0.0)  # 0 in a plan; a receding horizon's integral action
+        if self.clearance_penalty is not None:
+            x.nodal("clearance_slack", 1)
+            x.bound("clearance_slack", 0.0, np.inf)
+
     def constrain(self, nlp):
+        """The body at least `clearance` [m] above the seabed; with a `clearance_penalty` w
+        [m], closer by a slack s_k >= 0 at a cost w h sum(s_k) in the objective: an exact
+        penalty, so the hard constraint's optimum whenever that is feasible and w exceeds
+        its multiplier (a receding horizon whose model cannot keep the clearance from a
+        measured state still has a solution)."""
         seabed = nlp.bed or self.seabed  # the scenario's seabed, if it has one
-        nlp.subject_to(seabed(nlp.body_x) - nlp.depth, self.clearance, np.inf)
+        slack = nlp.x.symbols.get("clearance_slack", 0.0)
+        nlp.subject_to(seabed(nlp.body_x) - nlp.depth + slack, self.clearance, np.inf)
 
     def objective(self, nlp):
+        """The squared miss of the target depth (seabed - altitude + `depth_trim` [m], + deeper:
+        0 but in `control.ModelPredictiveController`) integrated in time, plus 10 x the
+        squared payout rate integrated (docs/model.md §10.4)."""
         seabed = nlp.bed or self.seabed
-        miss = nlp.depth - (seabed(nlp.body_x) - self.altitude)
-        return nlp.h * ca.sumsqr(miss) + 10.0 * nlp.h * ca.sumsqr(nlp.winch[1, :])
+        trim = nlp.x.symbols["depth_trim"]
+        miss = nlp.depth - (seabed(nlp.body_x) - self.altitude + trim)
+        f = nlp.h * ca.sumsqr(miss) + 10.0 * nlp.h * ca.sumsqr(nlp.winch[1, :])
+        if self.clearance_penalty is not None:
+            f += self.clearance_penalty * nlp.h * ca.sum2(nlp.x.symbols["clearance_slack"])
+        return f
 
 
 @dataclass(kw_only=True)
@@ -591,14 +639,71 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
         nlp.subject_to(_trapezoid(L[0, :], h, L[1, :]))
     problem.constrain(nlp)
     nlp.f = problem.objective(nlp)
-    x.fix("q", steady.q, node=0)
-    x.fix("v", system.translation_velocity([U0, 0.0, 0.0]), node=0)
-    x.fix("a", 0.0, node=0)
-    x.fix("ship", 0.0, node=0)
-    x.fix("controls", [U0, 0.0], node=0)
-    x.fix("tow_acceleration", 0.0, node=0)
-    x.fix("winch", [p[i_len], 0.0], node=0)
+    fix_start(
+        nlp,
+        q=steady.q,
+        v=system.translation_velocity([U0, 0.0, 0.0]),
+        a=np.zeros(n),
+        ship=np.zeros(3),
+        controls=[U0, 0.0],
+        tow_acceleration=np.zeros(2),
+        winch=[p[i_len], 0.0],
+    )
     return nlp
+
+
+def fix_start(nlp: Transcription, **state):
+    """Fix node 0 of the transcription's blocks to `state` (q, v, a [nq]; ship X, Y [m],
+    heading [rad]; controls U [m/s], r [rad/s]; tow_acceleration [m/s^2]; winch length [m],
+    rate [m/s]): the start of the manoeuvre, or a receding horizon's measured state."""
+    for name, value in state.items():
+        nlp.x.fix(name, value, node=0)
+
+
+WARM_MU = 1e-5
+"""IPOPT's initial barrier parameter in warm starts (`ipopt_solver`)."""
+PIVOT_ORDER = 5
+"""MUMPS' fill-reducing ordering of IPOPT's KKT matrix (ICNTL(7)): 5, METIS. Its default
+(7, automatic) picks one that made a 24-interval tracking problem 3.3x slower (2.8 s against
+0.84 s, 13 iterations; studies/optimization)."""
+
+
+def ipopt_solver(
+    nlp: Transcription,
+    *,
+    print_level: int = 0,
+    max_iter: int = 300,
+    strategy: str = "monotone",
+    tol: float = 1e-8,
+    expand: bool = False,
+    warm: bool = False,
+) -> ca.Function:
+    """IPOPT on the transcription's NLP (docs/model.md §10.3): exact Hessian, MUMPS without
+    its permuting and scaling, METIS ordering, no banner (a command's stdout is its result).
+    expand: the NLP's functions expanded to SX, slower to build (4 s at 24 intervals of the
+    12-element model) but 4x faster to evaluate (for solvers built once and called often).
+    warm: IPOPT starts near the optimum, at barrier parameter WARM_MU, from the given
+    multipliers (a receding horizon's previous solution)."""
+    options: dict[str, Any] = {
+        "ipopt.print_level": print_level,
+        "ipopt.sb": "yes",
+        "print_time": False,
+        "ipopt.mumps_permuting_scaling": 0,
+        "ipopt.mumps_scaling": 0,
+        "ipopt.mumps_pivot_order": PIVOT_ORDER,
+        "ipopt.max_iter": max_iter,
+        "ipopt.tol": tol,
+        "ipopt.mu_strategy": strategy,
+        "expand": expand,
+    }
+    if warm:  # from a nearby solution and its multipliers (lam_x0, lam_g0): near the end
+        options |= {
+            "ipopt.warm_start_init_point": "yes",
+            "ipopt.mu_init": WARM_MU,
+            "ipopt.warm_start_bound_push": WARM_MU / 10,
+            "ipopt.warm_start_mult_bound_push": WARM_MU / 10,
+        }
+    return ca.nlpsol("ship_ocp", "ipopt", nlp.functions(expand), options)
 
 
 BARRIER_STRATEGIES = ("monotone", "adaptive")
@@ -622,23 +727,11 @@ def optimize(
     p = system.parameters if p is None else np.asarray(p, float)
     nlp = transcribe(system, problem, p)
     x = nlp.x
-    nlp_functions: dict = {"x": x.x, "f": nlp.f, "g": ca.vertcat(*nlp.g)}
     wall, iterations = 0.0, 0
     for strategy in BARRIER_STRATEGIES:
-        options: dict[str, Any] = {
-            "ipopt.print_level": print_level,
-            "ipopt.sb": "yes",  # no banner: a command's stdout is its result
-            "print_time": False,
-            "ipopt.mumps_permuting_scaling": 0,
-            "ipopt.mumps_scaling": 0,
-            "ipopt.max_iter": max_iter,
-            "ipopt.tol": 1e-8,
-            "ipopt.mu_strategy": strategy,
-        }
-        solver = ca.nlpsol("ship_ocp", "ipopt", nlp_functions, options)
+        solver = ipopt_solver(nlp, print_level=print_level, max_iter=max_iter, strategy=strategy)
         t0 = time.perf_counter()
-        bounds = {"lbx": x.lbx, "ubx": x.ubx, "lbg": np.array(nlp.lbg), "ubg": np.array(nlp.ubg)}
-        sol = solver(x0=x.x0, **bounds)
+        sol = solver(x0=x.x0, **nlp.bounds)
         wall += time.perf_counter() - t0
         stats = solver.stats()
         iterations += int(stats.get("iter_count", 0))
