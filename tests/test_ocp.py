@@ -61,6 +61,17 @@ def test_with_the_controls_fixed_the_transcription_is_a_simulation(system):
         assert res.ship[-1, 2] == pytest.approx(np.radians(0.5) * (120.0 - 15.0), rel=1e-6)
 
 
+def test_the_shipped_short_cable_uturn_replays_without_halvings(system):
+    # at its 5.3 s intervals two steps need more than the runs' 25 Newton iterations from the
+    # last acceleration; halved, they would take the tow point between nodes (3.4 cm off):
+    # the replay allows REPLAY_NEWTON, so it reproduces the plan to the solvers' tolerances
+    _, problem = load_problem("scenarios/optimization/fastest_uturn_short_cable.toml")
+    res = optimize(system, problem)
+    sim = resimulate(system, res)
+    assert sim.attrs["halvings"] == 0
+    assert np.abs(sim.body_depth - res.body_depth).max() < 1e-6
+
+
 def assert_settled(system, res, problem):
     """Every position row of the plan's last state within settle_distance of the steady tow
     at its final speed and course (solved by the steady solver with the tow point where the

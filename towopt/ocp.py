@@ -856,13 +856,23 @@ def _winch_schedule(system: System, p: np.ndarray, grid, lengths):
     return schedule
 
 
+REPLAY_NEWTON = 200
+"""Newton iterations a replay's step may take (runs: `integrators.NEWTON_ITERATIONS`). A
+replay steps at the plan's interval, where a start from the last acceleration can be far
+from the step's solution: on the 125 m U-turn (5.3 s intervals) two steps needed more than
+25, so they were halved, and the halves took the tow point between nodes, which the plan
+never sees (3.4 cm of depth). With 200 none is halved."""
+
+
 def resimulate(system: System, result: OCPResult, *, p: np.ndarray | None = None):
     """The time integrator (Newmark, one step per interval) from the optimizer's node 0,
     driven by its tow point states (interpolated linearly between nodes) and, for the
     winch, its top-section length; agrees with the optimizer to the solvers' tolerances
-    (docs/model.md §10.6)."""
+    (docs/model.md §10.6) unless a step is halved (`attrs["halvings"]`)."""
     path = sampled_path(result.time, tow_states(result))
-    sim = Simulator(system, path, integrator=Newmark(), output_every=1, p=p)
+    sim = Simulator(
+        system, path, integrator=Newmark(), output_every=1, p=p, newton_iterations=REPLAY_NEWTON
+    )
     initial = (result.q[0], result.v[0], result.a[0])
     lengths = np.column_stack([result.cable_length, result.payout_rate])
     schedule = _winch_schedule(system, sim.p, result.time, lengths)

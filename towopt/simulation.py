@@ -94,6 +94,8 @@ class Simulator:
     backend "vm": steps evaluated in CasADi's virtual machine; "compiled": the chunk of
     `output_every` steps generated as C, compiled (cached on disk) and loaded. Failed steps
     are always replayed with the virtual-machine Newton (sparse LU), a different solver.
+    newton_iterations: at most this many per step before the step counts as failed (and is
+    halved).
     """
 
     def __init__(
@@ -107,6 +109,7 @@ class Simulator:
         backend: str = "vm",
         accept_factor: float = ACCEPT,
         parameter_path: ca.Function | None = None,
+        newton_iterations: int = NEWTON_ITERATIONS,
     ):
         if not (isinstance(output_every, int) and output_every >= 1):
             raise InputError(f"output_every = {output_every!r}: must be a whole number >= 1")
@@ -124,7 +127,12 @@ class Simulator:
         self.output_every = output_every
         self.parameter_path = parameter_path  # (t, p) -> p: a winch's length in time
         self.step = step_function(
-            system, tow_path.function, integrator, self.tolerance, parameter_path=parameter_path
+            system,
+            tow_path.function,
+            integrator,
+            self.tolerance,
+            newton_iterations,
+            parameter_path=parameter_path,
         )
         self.pitch_index = system.layout.pitch_index
         self.stepper: CompiledStepper | None = None
@@ -144,6 +152,7 @@ class Simulator:
                 output_every,
                 sx=expand_for(system),
                 parameter_path=parameter_path,
+                max_iter=newton_iterations,
             )
         else:
             self.chunk = chunk_function(self.step, output_every, self.pitch_index)

@@ -117,6 +117,7 @@ class CompiledStepper:
         sx: bool,
         parameter_path: ca.Function | None = None,
         theta: float = THETA,
+        max_iter: int = NEWTON_ITERATIONS,
     ):
         key = [
             "stepper",
@@ -157,7 +158,7 @@ class CompiledStepper:
         self._p = np.zeros(0)  # the parameters the block's parameter path was evaluated with
         self._block: tuple = (None, None, 0, None, None)  # (t0, dt, steps, tow, p)
         self.tolerance = (tolerance, accept)  # [N]: Newton's, and the accepted residual
-        self.settings = (NEGLIGIBLE_STEP, NEWTON_ITERATIONS, theta)
+        self.settings = (NEGLIGIBLE_STEP, max_iter, theta)
         self.stats = np.zeros(6)
 
     def _inputs(self, t0: float, dt: float, p: np.ndarray, steps: int):

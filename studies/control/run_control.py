@@ -9,9 +9,14 @@ Writes studies/control/REPORT.md and figures/.
 """
 
 import dataclasses
+import os
 import sys
 import time
 from pathlib import Path
+
+# one BLAS thread for MUMPS: on this 2-core machine a second only spun (system time), the
+# solves' wall time the same (3.4 s against 3.6 s on a 24-interval problem)
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import matplotlib
 
@@ -273,7 +278,8 @@ def main():
         f"Every number below was measured by `run_control.py` in one run, {towopt_source()}.",
         "The plant is towopt's simulator (`towopt.control.Plant`): Newmark steps under the",
         "commanded ship speed, turn rate and winch rate, with parameters the controllers do",
-        "not see. Times are wall-clock on this machine; one controller at a time.",
+        "not see. Times are wall-clock on this machine, one controller at a time, with one",
+        "BLAS thread (`OMP_NUM_THREADS=1`, set by the script).",
         "",
     ]
     figures: list[str] = []
