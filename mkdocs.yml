@@ -54,6 +54,7 @@ nav:
       - A U-turn in time: gallery/uturn.md
       - A design envelope: gallery/sweep-envelope.md
       - The fastest U-turn: gallery/optimal-uturn.md
+      - Feedback control: gallery/feedback-control.md
       - Generated C: gallery/generated-c.md
       - Currents, waves and the winch: gallery/sea-and-operations.md
   - Reference:

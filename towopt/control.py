@@ -48,6 +48,10 @@ class Command:
     turn_rate: np.ndarray
     payout_rate: np.ndarray
 
+    def __post_init__(self):
+        for name in ("time", "speed", "turn_rate", "payout_rate"):
+            setattr(self, name, np.atleast_1d(np.asarray(getattr(self, name), float)))
+
     def at(self, t: float) -> np.ndarray:
         """[U, r, payout rate] at time t [s]."""
         return np.array(
