@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from towopt import build_system, linearize, load_scenario, solve_steady
+from towopt import build_system, linearize, load_scenario, parse_scenario, solve_steady
 from towopt.control import (
     Command,
     DepthKeeper,
@@ -18,6 +18,7 @@ from towopt.control import (
     current_change,
 )
 from towopt.ocp import Winch
+from towopt.scenario import read_toml
 from towopt.steady import solve_steady_turn
 
 SCENARIO = "scenarios/paper/cable125_straight.toml"
@@ -30,10 +31,14 @@ def system():
     return build_system(load_scenario(SCENARIO))
 
 
+MARGIN = 10.0
+"""A transient's slowest mode may carry more than the disturbance's size (participation),
+and the plant is nonlinear: what is left of it is bounded by MARGIN x e^(-rate t)."""
+
+
 def decay_bound(rate: float, elapsed: float) -> float:
-    """What is left of a unit transient after `elapsed` [s] at decay `rate` [1/s], times 10
-    for the modes' participation and the nonlinearity (the margin)."""
-    return 10.0 * math.exp(-rate * elapsed)
+    """What is left of a unit transient after `elapsed` [s] at decay `rate` [1/s]."""
+    return MARGIN * math.exp(-rate * elapsed)
 
 
 def test_a_plant_turning_at_a_constant_rate_settles_into_the_steady_turn(system):
@@ -70,18 +75,23 @@ def test_the_depth_keeper_removes_an_unknown_currents_offset(system):
     restores the old speed through the water (Galilean invariance); held at the old speed,
     the same plant ends off the target by the steady tows' difference."""
     disturbance = current_change(system, [CURRENT, 0, 0], ONSET, RAMP)
-    keeper = DepthKeeper(system, linearize(system), update=1.0, integral_time=20.0)
+    model = linearize(system)
+    keeper = DepthKeeper(system, model, update=1.0, integral_time=20.0)
     rate = -np.max(keeper.closed_loop_eigenvalues.real)
     assert rate > 0
     duration = ONSET + RAMP + 8.0 / rate
     run = closed_loop(Plant(system, dt=0.5, disturbance=disturbance), keeper, duration)
     z0, U0 = run.body_depth[0], np.linalg.norm(run.tow_point_velocity[0])
     left = decay_bound(rate, duration - ONSET - RAMP)
+    # held at the old speed, the plant settles as its open-loop modes decay (the heading's
+    # zero eigenvalue aside) into the steady tow in the current
+    free = np.sort(-model.eigenvalues.real)
     held = Plant(system, dt=0.5, disturbance=disturbance)
-    held.advance(Command(np.array([0.0]), np.array([U0]), np.zeros(1), np.zeros(1)), duration)
+    held.advance(Command([0.0], [U0], [0.0], [0.0]), duration)
     offset = solve_steady(system, p=disturbance(duration, system.parameters)).depth - z0
     assert abs(offset) > 0.5  # the current matters
-    assert held.body_position[2] - z0 == pytest.approx(offset, abs=left * abs(offset))
+    settled = decay_bound(free[free > 1e-9][0], duration - ONSET - RAMP)
+    assert held.body_position[2] - z0 == pytest.approx(offset, abs=settled * abs(offset))
     assert abs(run.body_depth[-1] - z0) < left * abs(offset)
     speed = np.linalg.norm(run.tow_point_velocity[-1])
     assert speed == pytest.approx(U0 + CURRENT, abs=left * abs(CURRENT))
@@ -143,6 +153,21 @@ def test_the_mpc_with_integral_action_removes_the_offset_that_without_it_stays(s
     # depth, >= 1/2 here (alone the MPC leaves 20 % of the offset)
     left = decay_bound(0.5 / integral_time, duration - ONSET - RAMP)
     assert abs(trimmed.body_depth[-1] - z0) < left * abs(offset)
-    assert abs(plain.body_depth[-1] - z0) > 10 * left * abs(offset)  # without, it stays
+    # without it an offset stays, still as large 50 s earlier (settled, not decaying)
+    stays = plain.body_depth[-1] - z0
+    before = np.interp(duration - 50.0, plain.time, plain.body_depth) - z0
+    assert abs(stays) > 0.01 * abs(offset) and stays == pytest.approx(before, rel=0.01)
     speed = np.linalg.norm(trimmed.tow_point_velocity[-1])
     assert speed == pytest.approx(U0 + CURRENT, abs=left * abs(CURRENT))
+
+
+def test_the_mpc_tracks_the_scenarios_own_seabed_when_it_has_one():
+    """A scenario's [environment.seabed] replaces the problem's flat depth and hills (as in
+    plans, §10.4): the target under any X is that seabed's depth less the altitude."""
+    data = read_toml(SCENARIO, "[cable], [body], [tow]")
+    data["environment"] = {**data.get("environment", {}), "seabed": {"depth": 200.0}}
+    system = build_system(parse_scenario(data, "bed", "scenarios/paper"))
+    problem = Winch(duration=10.0, intervals=2, hills=((0.0, 80.0, 300.0),), altitude=30.0)
+    mpc = ModelPredictiveController(system, problem, update=5.0)
+    for x in (-100.0, 0.0, 500.0):
+        assert mpc.target_depth(x) == pytest.approx(200.0 - 30.0, rel=1e-12)

@@ -15,20 +15,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SimulationError, Status
+from .body import PITCH_LIMIT
+from .errors import InputError, SimulationError, Status
 from .integrators import ACCEPT, Integrator, Newmark, step_function, step_tolerance
 from .linear import LinearModel
 from .ocp import OCPResult, ShipLimits, Winch, fix_start, ipopt_solver, transcribe
 from .results import SimulationResult, observe_samples
-from .sea import ENVIRONMENT_PARAMETERS
 from .steady import solve_steady
 from .system import System
 from .towpath import sampled_path, ship_heading, start_velocity
 
 SOFT_CLEARANCE = 1.0e3
 """[m] the exact-penalty weight of the clearance in a receding horizon (`ocp.Winch`'s
-`clearance_penalty`): its multiplier is about the objective's slope, 2 h x the depth miss,
-~100 m for misses of 10 m at h = 5 s."""
+`clearance_penalty`). The penalty is exact when w h exceeds the constraint's multiplier,
+about the objective's slope there, 2 h x the depth miss: w > 2 x the miss, so 1000 m
+covers misses up to 500 m."""
 INTEGRAL_BAND = 2.0
 """[m] a receding horizon's integral action runs only while the depth error is within
 this: a larger error is a transient's, which the horizon handles (anti-windup)."""
@@ -67,7 +68,7 @@ class Command:
 def current_change(system: System, current, start: float, ramp: float = 30.0):
     """A disturbance (t, p) -> p: the uniform current [m/s, global] goes from the scenario's
     to `current` over `ramp` [s] from `start` [s] (a smoothstep)."""
-    rows = [ENVIRONMENT_PARAMETERS.index(f"current_{c}") for c in "xyz"]
+    rows = system.parameter_slice("environment.current")
     new = np.asarray(current, float)
 
     def disturbance(t: float, p: np.ndarray) -> np.ndarray:
@@ -99,6 +100,7 @@ class Plant:
         max_halvings: int = 4,
     ):
         self.system, self.dt, self.max_halvings = system, dt, max_halvings
+        self.integrator = integrator
         self.p = system.parameters if p is None else np.asarray(p, float)
         self.disturbance = disturbance or (lambda t, p: p)
         self.tolerance = step_tolerance(system, self.p, REACH + system.cable_length(self.p))
@@ -170,20 +172,27 @@ class Plant:
         end = np.array([*ship[:2], self.tow_height, U1 * c1, U1 * s1, 0, *acc, 0])
         tow = (1 - self._weight) * end + self._weight * self.tow
         length = self.cable_length + dt / 2 * (l0 + l1)
-        p = (1 - self._af) * self._params(t1, length, l1) + self._af * self._params(
-            t0, self.cable_length, l0
-        )
+        p1 = self._params(t1, length, l1)
+        p = (1 - self._af) * p1 + self._af * self._params(t0, self.cable_length, l0)
         q1, v1, a1, r = (np.array(w).ravel() for w in self.step(self.q, self.v, self.a, tow, dt, p))
         if not (np.all(np.isfinite(q1)) and r[0] <= self.accept):
             if halvings <= 0:
                 self._fail(t0, float(r[0]), dt)
             self._step(command, dt / 2, halvings - 1)
             self._step(command, dt / 2, halvings - 1)
-            return
+            return  # (the samples stay at dt: the halves' end is the step's)
         self.time, self.q, self.v, self.a = t1, q1, v1, a1
         self.ship, self.controls, self.tow_acceleration = ship, np.array([U1, r1, l1]), acc
         self.cable_length = length
-        self._last_p = self._params(t1, length, l1)
+        self._last_p = p1
+        pitch = self.system.layout.pitch_index
+        if pitch is not None and abs(q1[pitch]) >= PITCH_LIMIT:
+            self._record(p1)
+            message = (
+                f"plant stopped: body pitch reached {math.degrees(q1[pitch]):.1f} deg at t = "
+                f"{t1:.3f} s (the Euler-angle body is singular at 90 deg)"
+            )
+            raise SimulationError(message, self.result(Status.PITCH_LIMIT, message))
 
     def _fail(self, t, residual, dt):
         message = (
@@ -261,6 +270,7 @@ class DepthKeeper:
         self.log: dict[str, list] = {"time": [], "speed": [], "integral": []}
 
     def update(self, plant: Plant) -> Command:
+        """The speed command until the next update, from the plant's state now."""
         lay, n = self.system.layout, self.system.nq
         z = np.concatenate(
             [plant.q - lay.translated(plant.tow[:3]), plant.v - lay.translated(plant.tow[3:6])]
@@ -274,8 +284,7 @@ class DepthKeeper:
         U_cmd = float(np.clip(U, low, high))
         if U_cmd == U:  # anti-windup: integrate only while the command is free
             self.integral += dt * float(plant.q[self.depth_index] - self.depth_target)
-        for key, value in zip(self.log, (plant.time, U_cmd, self.integral), strict=True):
-            self.log[key].append(value)
+        _append(self.log, (plant.time, U_cmd, self.integral))
         t = plant.time
         return Command(np.array([t, t + dt]), np.array([U_now, U_cmd]), np.zeros(2), np.zeros(2))
 
@@ -313,7 +322,8 @@ class ModelPredictiveController:
             raise ValueError(f"update {update:g} s must be a whole number of intervals {h:g} s")
         self.update_interval, self.h = update, h
         self.integral_time = integral_time
-        self.nlp = transcribe(system, problem, system.parameters if p is None else p)
+        self.p = system.parameters if p is None else np.asarray(p, float)
+        self.nlp = transcribe(system, problem, self.p)
         self.solvers = tuple(
             ipopt_solver(self.nlp, max_iter=max_iter, tol=tol, expand=True, warm=warm)
             for warm in (False, True)
@@ -328,11 +338,18 @@ class ModelPredictiveController:
 
     def target_depth(self, x: float) -> float:
         """The depth [m] the problem asks for under global X = x [m] (no trim)."""
-        bed = self.nlp.bed
-        depth = float(bed(np.array([x]))) if bed is not None else self.problem.seabed(x)
+        bed = self.system.seabed_depth([x], self.p)  # the scenario's seabed, if it has one
+        depth = float(bed[0]) if bed is not None else self.problem.seabed(x)
         return depth - self.problem.altitude
 
     def update(self, plant: Plant) -> Command:
+        """The command until the next update, from the plant's state now (its log grows by
+        one row)."""
+        if not isinstance(plant.integrator, Newmark) or plant.tow_height != 0.0:
+            raise InputError(
+                "the receding horizon's transcription is Newmark's with the tow point at "
+                "Z = 0 (docs/model.md §10.3): the plant must be too"
+            )
         nlp, x = self.nlp, self.nlp.x
         body = plant.body_position
         error = body[2] - self.target_depth(float(body[0]))
@@ -342,8 +359,8 @@ class ModelPredictiveController:
             and abs(error) < INTEGRAL_BAND
         ):
             self.trim -= error * self.update_interval / self.integral_time
-        if self.previous is not None:
-            x.guess_shifted(self.previous, self.shift)
+        if self.previous is not None:  # what is past the old horizon: moving on as it ends
+            x.guess_shifted(self.previous, self.shift, extrapolate=("q", "ship"))
         x.fix("depth_trim", self.trim)
         fix_start(
             nlp,
@@ -361,26 +378,34 @@ class ModelPredictiveController:
         wall = wallclock.perf_counter() - t0
         stats = solver.stats()
         success = bool(stats.get("success"))
-        solution = np.array(sol["x"]).ravel() if success or self.previous is None else x.x0
+        times = plant.time + self.h * np.arange(self.shift + 1)
+        if not success and self.previous is None:  # no plan yet: hold the controls
+            self._record(plant.time, wall, stats, success, np.nan, np.nan)
+            U, r, rate = plant.controls
+            n = times.size
+            return Command(times, np.full(n, U), np.full(n, r), np.full(n, rate))
+        solution = np.array(sol["x"]).ravel() if success else x.x0
         self.previous = solution
         if success:
             self._multipliers = {"lam_x0": sol["lam_x"], "lam_g0": sol["lam_g"]}
         s = x.unpack(solution)
         k = slice(0, self.shift + 1)
-        times = plant.time + self.h * np.arange(self.shift + 1)
-        values = (
-            plant.time,
-            wall,
-            int(stats.get("iter_count", 0)),
-            success,
-            str(stats.get("return_status")),
-            self.trim,
-            float(sol["f"]),
-            float(s["q"][self.shift, nlp.depth_index]),
+        objective = float(sol["f"]) if success else np.nan
+        self._record(
+            plant.time, wall, stats, success, objective, s["q"][self.shift, nlp.depth_index]
         )
-        for key, value in zip(self.log, values, strict=True):
-            self.log[key].append(value)
         return Command(times, s["controls"][k, 0], s["controls"][k, 1], s["winch"][k, 1])
+
+    def _record(self, t, wall, stats, success, objective, predicted):
+        values = (t, wall, int(stats.get("iter_count", 0)), success)
+        values += (str(stats.get("return_status")), self.trim, objective, float(predicted))
+        _append(self.log, values)
+
+
+def _append(log: dict[str, list], values):
+    """One row more in a controller's log (its keys in order)."""
+    for key, value in zip(log, values, strict=True):
+        log[key].append(value)
 
 
 def closed_loop(plant: Plant, controller, duration: float) -> SimulationResult:
