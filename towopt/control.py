@@ -359,8 +359,8 @@ class ModelPredictiveController:
             and abs(error) < INTEGRAL_BAND
         ):
             self.trim -= error * self.update_interval / self.integral_time
-        if self.previous is not None:  # what is past the old horizon: moving on as it ends
-            x.guess_shifted(self.previous, self.shift, extrapolate=("q", "ship"))
+        if self.previous is not None:
+            x.guess_shifted(self.previous, self.shift)
         x.fix("depth_trim", self.trim)
         fix_start(
             nlp,

@@ -103,15 +103,12 @@ class DecisionVector:
         """The initial guess of a block, node-major: one per row, or [nodes, rows]."""
         self._guess[name].T[:] = values
 
-    def guess_shifted(self, solution, nodes: int, extrapolate=()):
+    def guess_shifted(self, solution, nodes: int):
         """The guess from a solution vector `nodes` nodes on (a receding horizon's next
-        start): every nodal block shifted, its last node repeated, or for the blocks named
-        in `extrapolate` continued at its last rate (positions); the rest as solved."""
+        start): every nodal block shifted, its last node repeated; the rest as solved."""
         for name, values in self.unpack(solution).items():
             if name in self._nodal:
-                step = values[-1] - values[-2] if name in extrapolate else 0.0
-                ahead = values[-1] + np.outer(np.arange(1, nodes + 1), step)
-                values = np.vstack([values[nodes:], ahead])
+                values = np.vstack([values[nodes:], np.repeat(values[-1:], nodes, axis=0)])
             self._guess[name].T[:] = values
 
     def _stack(self, parts: dict[str, np.ndarray]) -> np.ndarray:
