@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from towopt import build_system, load_scenario
+from towopt import build_system, load_scenario, solve_steady
 from towopt.errors import InputError
-from towopt.ocp import DepthChange, Winch, optimize, resimulate
+from towopt.ocp import DepthChange, UTurn, Winch, optimize, resimulate
 
 SHORT = "scenarios/paper/cable125_straight.toml"
 
@@ -55,3 +55,23 @@ def test_a_winch_replay_reports_the_loads_of_the_cable_length_at_each_sample(sys
     sim = resimulate(system, res)
     assert sim.attrs["halvings"] == 0  # the same steps as the transcription's
     np.testing.assert_allclose(sim.tension_tow_point, res.tension_tow_point, atol=1.0)
+
+
+def test_a_uturn_whose_every_steady_end_breaks_the_bound_is_refused_before_solving(system):
+    # a U-turn ends in a steady tow with its body in the depth band: by a scan of steady tows
+    # (independent of the check's root finding), the least pull among those is a floor
+    problem = UTurn(intervals=24, depth_band=2.0)
+    U0 = solve_steady(system).speed
+    z0 = solve_steady(system).depth
+    speeds = np.linspace(problem.limits.speed_min, problem.limits.speed_max, 200)
+    tows = [solve_steady(system, [U, 0.0, 0.0]) for U in speeds]
+    floor = min(t.tension_tow_point for t in tows if abs(t.depth - z0) <= problem.depth_band)
+    step = np.max(np.diff([t.tension_tow_point for t in tows]))  # the scan's resolution
+    with pytest.raises(InputError, match="every steady tow with the body in the depth band"):
+        optimize(system, UTurn(intervals=24, depth_band=2.0, max_tension=floor - 2 * step))
+
+    def steady_at(U):
+        return solve_steady(system, [U, 0.0, 0.0])
+
+    bounded = UTurn(intervals=24, depth_band=2.0, max_tension=floor + step)
+    assert bounded.warm_start(U0, steady_at)[0] > 0  # above the floor: on to IPOPT

@@ -23,7 +23,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from .body import PITCH_LIMIT
-from .errors import InputError, OptimizationError, Solved, Status
+from .errors import InputError, OptimizationError, Solved, Status, SteadyError
 from .frames import KNOT
 from .integrators import Newmark, newmark_update
 from .sea import ENVIRONMENT_PARAMETERS
@@ -290,10 +290,40 @@ class UTurn(Manoeuvre):
     depth_band: float = 5.0
 
     def warm_start(self, U0, steady_at):  # 30 s straight, then a turn at half the top rate
+        if self.max_tension is not None:
+            self._check_end_pull(U0, steady_at)
         rate = 0.5 * self.limits.turn_rate_max
         radius = U0 / rate
         legs = [Leg(U0 * 30.0), Leg(radius * self.heading_change, radius, 1)]
         return self.heading_change / rate + 60.0, legs_path(legs, U0, 0.0, 30.0)
+
+    def _check_end_pull(self, U0, steady_at):
+        """Refuse a `max_tension` below every steady tow the turn may end in (IPOPT would run
+        its iterations out): that tow has its body in the band, so (the body sinking as the
+        tow slows, the pull growing with speed) it is no slower than the tow whose body is
+        `depth_band` deeper, or than `speed_min`, and pulls at least as much as that one."""
+        from scipy.optimize import brentq  # here: scipy is slow to import
+
+        lim = self.limits
+        try:
+            goal = steady_at(U0).depth + self.depth_band
+
+            def deeper(U):
+                return steady_at(U).depth - goal
+
+            slowest = lim.speed_min
+            if deeper(lim.speed_min) > 0:
+                slowest = brentq(deeper, lim.speed_min, U0, xtol=1e-3)
+            pull = steady_at(slowest).tension_tow_point
+        except SteadyError:  # no steady tow to judge by: IPOPT decides
+            return
+        assert self.max_tension is not None
+        if pull > self.max_tension:
+            raise InputError(
+                f"max_tension {self.max_tension:g} N: every steady tow with the body in the "
+                f"depth band pulls at least {pull:.0f} N (at {slowest / KNOT:.2f} kn), so no "
+                "U-turn can end in one"
+            )
 
     def constrain(self, nlp):
         super().constrain(nlp)
