@@ -127,10 +127,14 @@ class Plant:
     @property
     def tow(self) -> np.ndarray:
         """The tow point's state now: x [3], v [3], a [3], global."""
-        U, psi = self.controls[0], self.ship[2]
-        c, s = math.cos(psi), math.sin(psi)
-        x, a = (*self.ship[:2], self.tow_height), (*self.tow_acceleration, 0)
-        return np.array([*x, U * c, U * s, 0, *a])
+        return self._tow_state(self.ship, self.controls[0], self.tow_acceleration)
+
+    def _tow_state(self, ship, speed, acceleration) -> np.ndarray:
+        """x [3], v [3], a [3] of the tow point: the ship's X, Y, heading [m, m, rad], its
+        speed [m/s] and horizontal acceleration [m/s^2]."""
+        c, s = math.cos(ship[2]), math.sin(ship[2])
+        x, a = (*ship[:2], self.tow_height), (*acceleration, 0)
+        return np.array([*x, speed * c, speed * s, 0, *a])
 
     @property
     def body_position(self) -> np.ndarray:
@@ -169,11 +173,11 @@ class Plant:
         )
         dU = (U1 - U0) / dt  # the tow point's acceleration: along the course, and turning
         acc = np.array([dU * c1 - U1 * r1 * s1, dU * s1 + U1 * r1 * c1])
-        end = np.array([*ship[:2], self.tow_height, U1 * c1, U1 * s1, 0, *acc, 0])
-        tow = (1 - self._weight) * end + self._weight * self.tow
+        tow = (1 - self._weight) * self._tow_state(ship, U1, acc) + self._weight * self.tow
         length = self.cable_length + dt / 2 * (l0 + l1)
-        p1 = self._params(t1, length, l1)
-        p = (1 - self._af) * p1 + self._af * self._params(t0, self.cable_length, l0)
+        p = p1 = self._params(t1, length, l1)
+        if self._af != 0:  # generalized-alpha: averaged as the nodes' positions
+            p = (1 - self._af) * p1 + self._af * self._params(t0, self.cable_length, l0)
         q1, v1, a1, r = (np.array(w).ravel() for w in self.step(self.q, self.v, self.a, tow, dt, p))
         if not (np.all(np.isfinite(q1)) and r[0] <= self.accept):
             if halvings <= 0:
@@ -319,7 +323,10 @@ class ModelPredictiveController:
         h = problem.duration / problem.intervals
         self.shift = round(update / h)
         if self.shift < 1 or abs(self.shift * h - update) > 1e-9 * update:
-            raise ValueError(f"update {update:g} s must be a whole number of intervals {h:g} s")
+            raise InputError(
+                f"update = {update:g} s: must be a whole number of the horizon's intervals "
+                f"({h:g} s)"
+            )
         self.update_interval, self.h = update, h
         self.integral_time = integral_time
         self.p = system.parameters if p is None else np.asarray(p, float)

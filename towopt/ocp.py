@@ -307,14 +307,11 @@ class UTurn(Manoeuvre):
         lim = self.limits
         try:
             goal = steady_at(U0).depth + self.depth_band
-
-            def deeper(U):
-                return steady_at(U).depth - goal
-
-            slowest = lim.speed_min
-            if deeper(lim.speed_min) > 0:
-                slowest = brentq(deeper, lim.speed_min, U0, xtol=1e-3)
-            pull = steady_at(slowest).tension_tow_point
+            slowest, tow = lim.speed_min, steady_at(lim.speed_min)
+            if tow.depth > goal:  # below the band at the least speed: where it leaves it
+                slowest = brentq(lambda U: steady_at(U).depth - goal, slowest, U0, xtol=1e-3)
+                tow = steady_at(slowest)
+            pull = tow.tension_tow_point
         except SteadyError:  # no steady tow to judge by: IPOPT decides
             return
         assert self.max_tension is not None
