@@ -153,6 +153,9 @@ def depth_keeping(system, lines, figures):
         )
     lines += [
         "",
+        "Depth: the body's CG, + down, from the same plant in every row; the ground speed is"
+        " the tow point's.",
+        "",
         f"A uniform current changes only the speed through the water, so a controller that"
         f" removes the offset must end at the ground speed that restores it: {U0:.4f}"
         f" {CURRENT[0]:+.1f} = {expected:.4f} m/s.",
@@ -229,7 +232,16 @@ def terrain(lines, figures):
             f"| {name} | {m['max']:.3f} | {m['rms']:.3f} | {rms_flat:.3f} | {altitude.min():.2f} |"
             f" {run.tension_tow_point.max() / 1e3:.1f} |"
         )
-    lines += ["", *[f"- {name}: {solve_line(log, UPDATE)}." for name, log in logs.items()], ""]
+    lines += [
+        "",
+        "Altitude: the seabed's depth under the body's CG less the CG's depth. Tension: the"
+        " magnitude of the cable's end force on the tow point (docs/model.md §8.3), not the"
+        " top element's tension. Every run is the same plant, so the rows compare like with"
+        " like.",
+        "",
+        *[f"- {name}: {solve_line(log, UPDATE)}." for name, log in logs.items()],
+        "",
+    ]
     fig, axes = plt.subplots(2, 1, figsize=(9, 7))
     x = np.linspace(
         min(r.body_position[0, 0] for r in runs.values()),
