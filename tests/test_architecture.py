@@ -23,7 +23,7 @@ LAYERS = (
     ("integrators", "steady", "compile"),  # solvers on the assembled model; the C cache
     ("results", "stepper"),  # results; the compiled time stepper
     ("simulation",),
-    ("codegen", "sizing", "linear", "calibration", "ocp", "sweep"),  # drivers
+    ("codegen", "sizing", "linear", "calibration", "ocp", "sweep", "moordyn"),  # drivers; I/O
     ("control",),  # feedback control: a plant, and controllers on linearize and ocp
     ("plotting",),
     ("cli", "__init__"),

@@ -104,8 +104,11 @@ def test_top_level_help_lists_every_command_on_one_line_with_the_exit_statuses(m
     lines = out.stdout.splitlines()
     listed = {a.dest: a.help for a in _subcommands(parser())._choices_actions}
     assert set(listed) == set(commands(parser()))
+    width = max(map(len, listed)) + 2
     for name, help in listed.items():
-        assert f"    {name:<10}{help}" in lines, f"`{name}` is not listed on one line of its own"
+        assert f"    {name:<{width}}{help}" in lines, (
+            f"`{name}` is not listed on one line of its own"
+        )
     for code, meaning in EXIT_MEANINGS.items():
         assert f"  {code}  {meaning}" in lines
     assert {code for _, code in EXIT_CODES} <= set(EXIT_MEANINGS)

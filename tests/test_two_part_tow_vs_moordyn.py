@@ -7,7 +7,9 @@ The system: the tow point moves at 2 m/s along +X in still, deep water; a 300 m 
 pennant (12 elements) to a near-neutral point body. MoorDyn: the same two lines, line 1 from
 the depressor (a free point, end A) up to the tow point (a coupled point, end B), line 2 from
 the body (a free point) up to the depressor; its water surface 1 m above the tow point, so
-that no segment is partly out of the water (studies/peers/moordyn/REPORT.md, (a)).
+that no segment is partly out of the water (studies/peers/moordyn/REPORT.md, (a)). The input
+file is towopt's own translation (`towopt.moordyn.moordyn_input`, what `towopt export-moordyn`
+writes), so this test also checks the export's physics.
 
 Conventions, matched term by term (MoorDyn source: Line.cpp `Line::getStateDeriv`, Point.cpp
 `Point::doRHS`, read at v2.7.1; run with 2.7.2):
@@ -51,6 +53,7 @@ import numpy as np
 import pytest
 
 from towopt import KNOT, build_system, parse_scenario, solve_steady
+from towopt.moordyn import moordyn_input
 
 moordyn = pytest.importorskip("moordyn", reason="MoorDyn is the reference (towopt[peers])")
 
@@ -116,69 +119,9 @@ def scenario(refine=1, drag_factor=(1.0, 1.0)):
 
 
 def _flip(v):
-    """towopt (Z down) <-> MoorDyn (z up)."""
+    """towopt (Z down) <-> MoorDyn (z up), for vectors."""
     v = np.asarray(v, float)
     return np.array([v[0], v[1], -v[2]])
-
-
-def _words(*values):
-    return " ".join(repr(float(v)) for v in values)
-
-
-def moordyn_input(sc, res, dtm):
-    """MoorDyn v2 input text: the scenario's lines and point masses, the free points at
-    towopt's steady positions."""
-    env, body = sc.environment, sc.body
-    (att,) = sc.cable.attachments
-    (k,) = sc.cable.attachment_nodes()
-
-    def where(x):  # towopt position -> MoorDyn's, CLEARANCE below its surface
-        return _words(*(_flip(x) - [0.0, 0.0, CLEARANCE]))
-
-    types = [
-        f"{s.name} {_words(s.diameter, s.mass_per_length, s.axial_stiffness, -DAMPING_RATIO)} 0 "
-        f"{_words(s.drag.normal, s.added_mass_coefficient, s.drag.tangential / math.pi)} 0"
-        for s in sc.cable.sections
-    ]
-    points = [
-        f"1 Coupled {where(res.nodes[0])} 0 0 0 0",
-        f"2 Free {where(res.nodes[k])} "
-        f"{_words(att.mass, att.volume, att.drag_area, att.added_mass / (RHO * att.volume))}",
-        f"3 Free {where(res.nodes[-1])} "
-        f"{_words(body.mass, body.volume, body.drag_area, body.added_mass / (RHO * body.volume))}",
-    ]
-    main, pennant = sc.cable.sections
-    return "\n".join(
-        [
-            "--------------------- MoorDyn Input File ------------------------------------",
-            "towopt two-part tow",
-            "---------------------- LINE TYPES ----------------------------------------------",
-            "TypeName Diam Mass/m EA BA/-zeta EI Cd Ca CdAx CaAx",
-            "(name) (m) (kg/m) (N) (N-s/-) (N-m^2) (-) (-) (-) (-)",
-            *types,
-            "---------------------- POINTS ---------------------------------------------------",
-            "ID Attachment X Y Z Mass Volume CdA Ca",
-            "(#) (word/ID) (m) (m) (m) (kg) (m^3) (m^2) (-)",
-            *points,
-            "---------------------- LINES ----------------------------------------------------",
-            "ID LineType AttachA AttachB UnstrLen NumSegs LineOutputs",
-            "(#) (name) (ID) (ID) (m) (-) (-)",
-            f"1 {main.name} 2 1 {main.length!r} {main.elements} -",
-            f"2 {pennant.name} 3 2 {pennant.length!r} {pennant.elements} -",
-            "---------------------- OPTIONS --------------------------------------------------",
-            f"{dtm!r} dtM",
-            "rk2 tScheme",
-            f"{env.gravity!r} g",
-            f"{env.water_density!r} rho",
-            "6000.0 WtrDpth",
-            "0 writeLog",
-            "1 disableOutput",
-            "1 disableOutTime",
-            "---------------------- OUTPUTS --------------------------------------------------",
-            "---------------------- END ------------------------------------------------------",
-            "",
-        ]
-    )
 
 
 def towopt_quantities(sc, res):
@@ -222,7 +165,8 @@ def moordyn_steady(folder, refine):
     sc = scenario(refine)
     res = solve_steady(build_system(sc))
     path = Path(folder) / f"two_part_{refine}.txt"
-    path.write_text(moordyn_input(sc, res, DTM[refine]))
+    text = moordyn_input(sc, res.nodes, DTM[refine], CLEARANCE, damping_ratio=DAMPING_RATIO)
+    path.write_text(text)
     system = moordyn.Create(str(path))
     x0, velocity = _flip(res.nodes[0]) - [0.0, 0.0, CLEARANCE], np.array([SPEED, 0.0, 0.0])
     steps = int(round(SETTLE / COUPLING))

@@ -724,6 +724,46 @@ def _cmd_codegen(args) -> int:
     return 0
 
 
+def _cmd_export_moordyn(args) -> int:
+    from .moordyn import export_moordyn
+    from .results import check_output_folder
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    check_output_folder(args.output, "-o")
+    written = export_moordyn(scenario, args.output, args.clearance, source=args.scenario)
+    print(f"wrote {scenario.name} for MoorDyn v2 (its frame: z up, the system "
+          f"{args.clearance:g} m below its surface):")  # fmt: skip
+    for path in written:
+        print(f"  {path}")
+    print(f"run it: pip install moordyn; python {written[-1]}")
+    return 0
+
+
+def _cmd_import_moordyn(args) -> int:
+    import tomli_w
+
+    from .moordyn import import_moordyn
+    from .results import check_output_file, write_text
+    from .scenario import parse_scenario
+
+    check_output_file(args.output, "-o", inputs=(args.input,), suffixes=(".toml",))
+    data = import_moordyn(args.input, clearance=args.clearance)
+    parse_scenario(data, source=args.input)  # what was read makes a valid scenario
+    header = (
+        f"# towopt scenario imported from the MoorDyn input {args.input}\n"
+        "# [tow] holds the tow point where MoorDyn's coupled point starts: a MoorDyn input\n"
+        "# file does not say how it moves. Give the ship's track there\n"
+        "# (docs/reference/scenario.md).\n"
+    )
+    write_text(args.output, header + tomli_w.dumps(data))
+    cable = data["cable"]
+    print(f"wrote {args.output}: {len(cable['sections'])} section(s), "
+          f"{len(cable['attachments'])} attachment(s), body {data['body']['type']}, tow point "
+          "held fixed (edit [tow] for the ship's track)")  # fmt: skip
+    return 0
+
+
 STRICT_HELP = "fail (exit status 4) when the result carries warnings"
 SUMMARY = """Dynamics, design and optimal control of underwater cable-towed-body systems.
 `towopt COMMAND --help` gives a command's options. Tables print tensions in kN; --json
@@ -755,13 +795,23 @@ def _exit_statuses() -> str:
     return "exit status:\n" + "\n".join(f"  {c}  {m}" for c, m in EXIT_MEANINGS.items())
 
 
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    """argparse's layout, with room for the longest command and its help on one line
+    (argparse measures the commands one indent short of where it prints them)."""
+
+    def add_argument(self, action):
+        super().add_argument(action)
+        if action.help is not argparse.SUPPRESS and action.choices and action.nargs == "A...":
+            self._action_max_length += self._indent_increment
+
+
 def parser() -> argparse.ArgumentParser:
     """The command line's parser: one subparser per command, each described by its help."""
     ap = argparse.ArgumentParser(
         prog="towopt",
         description=SUMMARY,
         epilog=_exit_statuses(),
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        formatter_class=_Formatter,
     )
     ap.add_argument("--version", action=_Version)
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND", title="commands")
@@ -813,9 +863,7 @@ def parser() -> argparse.ArgumentParser:
         "--resume", action="store_true", help="continue the interrupted run saved in the -o file"
     )
     rn.add_argument("--strict", action="store_true", help=STRICT_HELP)
-    de = command(
-        "design", _cmd_design, "length or speed for a target body depth, layback or tension"
-    )
+    de = command("design", _cmd_design, "length or speed for a target depth, layback or tension")
     de.add_argument("scenario", help="scenario TOML file")
     de.add_argument("--target-depth", type=_positive("--target-depth"), help="body depth [m]")
     de.add_argument("--target-layback", type=_positive("--target-layback"), help="body layback [m]")
@@ -860,6 +908,21 @@ def parser() -> argparse.ArgumentParser:
     sw.add_argument("--scheduler", help="Dask scheduler address (or 'local' for an in-process one)")
     sw.add_argument("--resume", action="store_true", help="compute only cases missing in -o")
     sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    ex = command("export-moordyn", _cmd_export_moordyn, "the scenario as a MoorDyn v2 input")
+    ex.add_argument("scenario", help="scenario TOML file (point body, crossflow drag, calm sea)")
+    ex.add_argument("-o", "--output", required=True, help="folder for the MoorDyn files")
+    clearance = "the system this far below MoorDyn's water surface [m] (default 1)"
+    ex.add_argument("--clearance", type=float, default=1.0, help=clearance)
+    im = command("import-moordyn", _cmd_import_moordyn, "a scenario from a MoorDyn v2 input")
+    im.add_argument("input", help="MoorDyn v2 input file: one chain of lines and points")
+    im.add_argument("-o", "--output", required=True, help="the scenario TOML file to write")
+    im.add_argument(
+        "--clearance",
+        type=float,
+        default=0.0,
+        help="the MoorDyn system this far below its surface relative to towopt's [m] (that of "
+        "the export; default 0)",
+    )
     pl = command("plot", _cmd_plot, "figures of a saved run or sweep")
     pl.add_argument("results", help="results NetCDF file from `towopt run` or `towopt sweep`")
     pl.add_argument("--out", help="folder for the figures (default: next to the file)")

@@ -325,6 +325,11 @@ def write_dataset(ds: "xr.Dataset", path: str | Path) -> Path:
     return _atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
 
 
+def write_text(path: str | Path, text: str) -> Path:
+    """A text file written atomically (never left half written)."""
+    return _atomic(path, lambda tmp: Path(tmp).write_text(text))
+
+
 def _atomic(path: str | Path, dump) -> Path:
     """dump(tmp) writes a temporary file in path's folder, then renamed to path."""
     path = Path(path)

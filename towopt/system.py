@@ -133,11 +133,13 @@ class Layout:
         stay), e.g. the generalized velocity of the system translating at u."""
         triples = (self.nq - int(self.winch)) // 3
         E = np.vstack([np.tile(np.eye(3), (triples, 1)), np.zeros((int(self.winch), 3))])
-        return self.position_mask[:, None] * E
+        moved: np.ndarray = self.position_mask[:, None] * E
+        return moved
 
     def translated(self, vector: npt.ArrayLike) -> np.ndarray:
         """The generalized vector of every position row moved by `vector` [3]."""
-        return self.translation_matrix() @ np.asarray(vector, np.float64)
+        moved: np.ndarray = self.translation_matrix() @ np.asarray(vector, np.float64)
+        return moved
 
     def body_velocity(self, v: np.ndarray) -> np.ndarray:
         """The body's velocity [m/s, global] (CG, or end node; zero when anchored) from

@@ -9,7 +9,6 @@ Alternating repeats (towopt, MoorDyn, towopt, ...); medians with the spread. Wri
 whole.md.
 """
 
-import json
 import os
 import subprocess
 import sys
@@ -18,6 +17,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import tomli_w
 from timing import machine
 
 HERE = Path(__file__).parent
@@ -25,8 +25,9 @@ ROOT = HERE.parents[1]
 sys.path.insert(0, str(ROOT / "studies/peers/moordyn"))
 
 from compare import spun_up  # noqa: E402
-from translate import moordyn_input, peer_scenario_data  # noqa: E402
+from translate import peer_scenario_data  # noqa: E402
 
+from towopt.moordyn import moordyn_input  # noqa: E402
 from towopt.scenario import parse_scenario  # noqa: E402
 from towopt.towpath import build_tow_path  # noqa: E402
 
@@ -61,20 +62,6 @@ if not np.all(np.isfinite(depth)) or max(np.abs(depth)) > 1e5:
 """
 
 
-def toml(data: dict, prefix: str = "") -> str:
-    """A scenario mapping as TOML (tables, arrays of tables, numbers, strings)."""
-    scalars, tables = [], []
-    for key, value in data.items():
-        name = f"{prefix}.{key}" if prefix else key
-        if isinstance(value, dict):
-            tables.append(f"\n[{name}]\n" + toml(value, name))
-        elif isinstance(value, list) and value and isinstance(value[0], dict):
-            tables += [f"\n[[{name}]]\n" + toml(item, name) for item in value]
-        else:
-            scalars.append(f"{key} = {json.dumps(value)}")
-    return "\n".join(scalars) + "".join(tables)
-
-
 def transit(sc) -> float:
     """The shortest axial wave transit of a segment [s]."""
     return min(
@@ -86,7 +73,7 @@ def transit(sc) -> float:
 def write_case(folder: Path, factor: int) -> tuple[Path, object, Path]:
     data = peer_scenario_data(335.0, 9, 10.0, UTURN, refine=factor)
     scenario_file = folder / f"uturn_{factor}.toml"
-    scenario_file.write_text(toml(data) + "\n")
+    scenario_file.write_text(tomli_w.dumps(data))
     sc = parse_scenario(data)
     state = spun_up(build_tow_path(sc.tow), RAMP)
     times = np.arange(int(round(DURATION / COUPLING))) * COUPLING
@@ -105,7 +92,7 @@ def moordyn_run(driver: Path, folder: Path, sc, tow: Path, dtm: float, simulated
     steps = str(int(round(simulated / COUPLING)))
     while True:
         md_input = folder / "moordyn.txt"
-        md_input.write_text(moordyn_input(sc, dt=dtm))
+        md_input.write_text(moordyn_input(sc, dt=dtm, clearance=0.0))
         command = [sys.executable, str(driver), str(md_input), str(tow), str(COUPLING), steps]
         try:
             return timed(command), dtm

@@ -29,7 +29,7 @@ import moordyn  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
-from translate import moordyn_input, peer_scenario_data  # noqa: E402
+from translate import peer_scenario_data  # noqa: E402
 
 from towopt import (  # noqa: E402
     KNOT,
@@ -40,6 +40,7 @@ from towopt import (  # noqa: E402
     parse_scenario,
     solve_steady,
 )
+from towopt.moordyn import moordyn_input  # noqa: E402
 from towopt.system import section_element  # noqa: E402
 from towopt.towpath import Leg, build_tow_path, legs_path  # noqa: E402
 
@@ -98,7 +99,7 @@ class MoorDynModel:
         self.clearance = SURFACE_CLEARANCE if clearance is None else clearance
         self.folder = tempfile.TemporaryDirectory()  # the input file; MoorDyn writes there too
         path = Path(self.folder.name) / "lines.txt"
-        path.write_text(moordyn_input(scenario, dt=dtm))
+        path.write_text(moordyn_input(scenario, dt=dtm, clearance=self.clearance))
         self.system = moordyn.Create(str(path))
         n = len(scenario.cable.sections)
         self.lines = [moordyn.GetLine(self.system, i + 1) for i in range(n)]  # top first

@@ -1,0 +1,293 @@
+"""MoorDyn v2 input files both ways (docs/model.md §8.8): the translation's conventions, a
+round trip that keeps the physics, MoorDyn itself running an export, and clear refusals of
+what the other side cannot express. MoorDyn is optional (towopt[peers]); the steady-tow
+agreement with it is tests/test_two_part_tow_vs_moordyn.py, on the same translation."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from towopt import build_system, parse_scenario, solve_steady
+from towopt.cli import main
+from towopt.errors import ScenarioError
+from towopt.moordyn import export_moordyn, from_moordyn, import_moordyn, moordyn_input
+
+CLEARANCE = 1.0  # [m]
+
+
+def scenario_data(environment=None, tow=None) -> dict:
+    """A bare wire over a faired section, a clump inside the faired one, a point body."""
+    wire = {"name": "wire", "length": 300.0, "elements": 6, "diameter": 0.0411}
+    wire |= {"mass_per_length": 5.2, "axial_stiffness": 2.625e7, "added_mass_coefficient": 1.0}
+    wire |= {"drag": {"law": "crossflow", "normal": 1.8, "tangential": 0.0106}}
+    faired = {"name": "faired section", "length": 60.0, "elements": 3, "diameter": 0.08}
+    faired |= {"mass_per_length": 8.3, "axial_stiffness": 2.0e7, "added_mass_coefficient": 0.25}
+    faired |= {"drag": {"law": "crossflow", "normal": 0.15, "tangential": 0.041}}
+    clump = {"name": "clump", "position": 320.0, "mass": 300.0, "volume": 0.03}
+    clump |= {"drag_area": 0.2, "added_mass": 25.0}
+    return {
+        "name": "two sections and a clump",
+        "environment": environment or {},
+        "cable": {
+            "damping": {"stiffness": 0.01},
+            "sections": [wire, faired],
+            "attachments": [clump],
+        },
+        "body": {"type": "point", "mass": 900.0, "volume": 0.2, "drag_area": 0.5},
+        "tow": tow or {"type": "straight", "speed_knots": 6.0},
+        "simulation": {"duration": 20.0, "dt": 1.0},
+    }
+
+
+def _table(text, header):
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if header in line) + 3
+    rows = []
+    for line in lines[start:]:
+        if line.startswith("---"):
+            break
+        rows.append(line.split())
+    return rows
+
+
+def test_the_translation_converts_drag_damping_added_mass_and_axes():
+    sc = parse_scenario(scenario_data())
+    text = moordyn_input(sc, clearance=CLEARANCE)
+    types = {row[0]: row for row in _table(text, "LINE TYPES")}
+    assert list(types) == ["wire", "faired_section"]  # the sections' names, as one word
+    d, w, ea, ba, ei, cd, ca, cdax, caax = (float(v) for v in types["wire"][1:])
+    assert (d, w, ea, ei) == (0.0411, 5.2, 2.625e7, 0.0)
+    assert cd == 1.8  # normal drag per d l: the same number
+    assert cdax == pytest.approx(0.0106 / math.pi, rel=1e-15)  # axial drag per pi d l
+    assert ba == pytest.approx(0.01 * 2.625e7, rel=1e-15)  # c EA: force per strain rate
+    assert (ca, caax) == (1.0, 0.0)  # normal added mass; towopt has no axial one
+    points = _table(text, "POINTS")
+    assert points[0][1] == "Coupled" and float(points[0][4]) == -CLEARANCE  # z up, below 0
+    assert all(float(p[4]) < -CLEARANCE for p in points[1:])  # hanging below it
+    clump = [float(v) for v in points[2][5:]]  # the clump: a free point splitting the section
+    assert points[2][1] == "Free" and clump == pytest.approx([300.0, 0.03, 0.2, 25 / 1025 / 0.03])
+    body = [float(v) for v in points[3][5:]]
+    assert body == [900.0, 0.2, 0.5, 0.0]
+    lines = _table(text, "LINES")
+    # each line from the point below (end A) up to the one above (end B), top down; the
+    # faired section split at the clump, 20 m below its top: 1 and 2 of its 3 segments
+    assert [row[1:4] for row in lines] == [
+        ["wire", "2", "1"],
+        ["faired_section", "3", "2"],
+        ["faired_section", "4", "3"],
+    ]
+    assert [(float(r[4]), int(r[5])) for r in lines] == [(300.0, 6), (20.0, 1), (40.0, 2)]
+
+
+def _elements(sc):
+    """Every element's properties, top down: what the model is built from."""
+    rows = []
+    for s in sc.cable.sections:
+        props = (s.length / s.elements, s.diameter, s.mass_per_length, s.axial_stiffness)
+        props += (s.added_mass_coefficient, s.drag.normal, s.drag.tangential)
+        rows += [props] * s.elements
+    return np.array(rows)
+
+
+ENVIRONMENTS = {
+    "uniform current, flat seabed": {
+        "current": [0.3, -0.4, 0.0],
+        "seabed": {"depth": 400.0, "stiffness": 2e5, "damping_ratio": 0.3},
+    },
+    # scaled, not rotated: the rows are written rotated, and the monotone interpolation
+    # between them (docs/model.md §2.7) is per component, so does not commute with a rotation
+    "sheared current, scaled": {
+        "current_profile": {
+            "depth": [5.0, 80.0, 250.0],
+            "speed": [0.8, 0.4, 0.1],
+            "towards_deg": [20.0, 60.0, 100.0],
+            "scale": 1.2,
+        }
+    },
+}
+
+
+@pytest.mark.parametrize("environment", list(ENVIRONMENTS))
+def test_a_round_trip_through_moordyn_keeps_the_physics(tmp_path, environment):
+    data = scenario_data(ENVIRONMENTS[environment])
+    sc = parse_scenario(data)
+    export_moordyn(sc, tmp_path, clearance=CLEARANCE)
+    back = import_moordyn(tmp_path / "lines.txt", clearance=CLEARANCE)
+    assert back["tow"] == {"type": "fixed", "position": [0.0, 0.0, 0.0]}  # where it starts
+    back["tow"] = data["tow"]  # a MoorDyn input file does not say how it moves
+    sc2 = parse_scenario(back)
+    # node by node the same cable (the faired section comes back split at the clump)
+    assert sc2.cable.node_positions() == pytest.approx(sc.cable.node_positions(), rel=1e-14)
+    np.testing.assert_allclose(_elements(sc2), _elements(sc), rtol=1e-14)
+    assert sc2.cable.attachment_nodes() == sc.cable.attachment_nodes()
+    (a,), (b,) = sc.cable.attachments, sc2.cable.attachments
+    for field in ("mass", "volume", "drag_area", "added_mass"):
+        assert getattr(b, field) == pytest.approx(getattr(a, field), rel=1e-14), field
+    assert sc2.body == sc.body and sc2.cable.damping == sc.cable.damping
+    bed, bed2 = sc.environment.seabed, sc2.environment.seabed
+    if bed is not None:  # per unit area (MoorDyn) <-> per unit length (towopt), and back
+        assert bed2.depth == bed.depth and bed2.stiffness == pytest.approx(bed.stiffness)
+        assert bed2.damping_ratio == pytest.approx(bed.damping_ratio)
+    # the current, as a steady tow feels it: the same equilibrium (to Newton's tolerance;
+    # a current 1 % off would move the body by metres)
+    one, two = (solve_steady(build_system(s)) for s in (sc, sc2))
+    np.testing.assert_allclose(two.nodes, one.nodes, atol=1e-6)
+
+
+def test_moordyn_runs_the_export_from_towopt_equilibrium_and_stays_there(tmp_path):
+    """A clump on 50 m of wire hanging from a fixed point in a 0.5 m/s current: MoorDyn, run
+    by the exported driver from towopt's equilibrium, stays there. The codes' agreement is
+    tested to 0.37 % in test_two_part_tow_vs_moordyn.py; here the check is that the export
+    (current file, frames, signs, fixed tow point) reaches MoorDyn: a current missing, of the
+    wrong sign or at the wrong depths would move the clump by its whole offset (7 m), so a
+    5 % bound on the offset cannot pass by accident."""
+    pytest.importorskip("moordyn")
+    wire = {"name": "wire", "length": 50.0, "elements": 10, "diameter": 0.03}
+    wire |= {"mass_per_length": 2.0, "axial_stiffness": 1.0e6}
+    wire |= {"drag": {"law": "crossflow", "normal": 1.2, "tangential": 0.03}}
+    data = {
+        "environment": {"current": [0.5, 0.2, 0.0]},
+        "cable": {"damping": {"stiffness": 0.005}, "sections": [wire]},
+        "body": {"type": "point", "mass": 100.0, "volume": 0.01, "drag_area": 0.3},
+        "tow": {"type": "fixed"},
+        "simulation": {"duration": 150.0, "dt": 1.0},
+    }
+    sc = parse_scenario(data)
+    res = solve_steady(build_system(sc))
+    written = export_moordyn(sc, tmp_path, clearance=CLEARANCE)
+    assert (tmp_path / "current_profile.txt") in written
+    subprocess.run(
+        [sys.executable, "run_moordyn.py"], cwd=tmp_path, check=True, capture_output=True
+    )
+    last = np.loadtxt(tmp_path / "moordyn_results.csv", delimiter=",", skiprows=1)[-1]
+    end = from_moordyn(last[2:5], CLEARANCE)
+    offset = res.nodes[-1] - res.nodes[0]
+    assert np.hypot(*offset[:2]) > 5.0  # the current swings the clump out
+    assert np.linalg.norm(end - res.nodes[-1]) < 0.05 * np.linalg.norm(offset)
+    # the top segment's tension against the top element's (a missing current: 2 % lower)
+    assert last[1] == pytest.approx(res.element_tension[0], rel=0.05)
+
+
+MOORDYN_FILE = """--------------------- MoorDyn Input File ------------------------------------
+A clump and a sensor (written by hand, MoorDyn's own aliases)
+---------------------- LINE DICTIONARY ---------------------------------------
+LineType Diam MassDenInAir EA BA/-zeta EI Cd Ca CdAx CaAx
+(-) (m) (kg/m) (N) (Pa-s/-) (n-m^2) (-) (-) (-) (-)
+wire 0.02 1.5 5.0e6 -0.8 0 1.2 1.0 0.01 0
+---------------------- POINT PROPERTIES ----------------------------------
+ID Type X Y Z Mass Volume CdA Ca
+(-) (-) (m) (m) (m) (kg) (m^3) (m^2) (-)
+1 Vessel 0 0 -2 0 0 0 0
+2 Connect -50 5 -80 200 0.02 0.3 1.0
+3 Point -90 8 -150 500 0.1 0 0 0 0.5 0.5
+---------------------- LINE PROPERTIES -------------------------------------
+ID LineType AttachA AttachB UnstrLen NumSegs Outputs
+(-) (-) (-) (-) (m) (-) (-)
+1 wire 1 2 100 10 -
+2 wire 3 2 80 8 -
+---------------------- SOLVER OPTIONS -----------------------------------------
+0.001 dtM
+rk2 tScheme
+9.80665 gravity
+1025 WtrDnsty
+2000 WtrDpth
+---------------------- OUTPUTS -----------------------------------------
+FairTen1
+------------------------- need this line --------------------------------------
+"""
+
+
+def test_a_moordyn_file_written_by_hand_imports_with_its_aliases(tmp_path):
+    path = tmp_path / "lines.txt"
+    path.write_text(MOORDYN_FILE)
+    data = import_moordyn(path)
+    (wire, lower) = data["cable"]["sections"]
+    assert (wire["length"], wire["elements"], lower["length"], lower["elements"]) == (
+        100.0,
+        10,
+        80.0,
+        8,
+    )
+    assert wire["drag"] == {"law": "crossflow", "normal": 1.2, "tangential": math.pi * 0.01}
+    # BA = -0.8: 0.8 of each segment's critical damping l sqrt(EA w) (MoorDyn's Line.cpp),
+    # as Rayleigh stiffness damping c = BA / EA
+    assert data["cable"]["damping"]["stiffness"] == pytest.approx(0.8 * 10.0 * math.sqrt(1.5 / 5e6))
+    (clump,) = data["cable"]["attachments"]
+    assert clump["position"] == 100.0 and clump["mass"] == 200.0
+    assert clump["added_mass"] == pytest.approx(1.0 * 1025 * 0.02)
+    body = data["body"]  # the 12-column point: its (zero) constant force read and dropped
+    assert body == {"type": "point", "mass": 500.0, "volume": 0.1, "drag_area": 0.5,
+                    "added_mass": pytest.approx(0.5 * 1025 * 0.1)}  # fmt: skip
+    assert data["tow"] == {"type": "fixed", "position": [0.0, 0.0, 2.0]}  # z up -> Z down
+    env = data["environment"]
+    assert env["gravity"] == 9.80665 and env["water_density"] == 1025.0
+    assert "seabed" not in env  # 2000 m of water under 180 m of cable: deep
+    out = tmp_path / "imported.toml"
+    assert main(["import-moordyn", str(path), "-o", str(out)]) == 0
+    assert main(["steady", str(out)]) == 0  # a scenario towopt runs: static equilibrium
+
+
+BROKEN = {
+    "bending stiffness": (
+        ("wire 0.02 1.5 5.0e6 -0.8 0 1.2", "wire 0.02 1.5 5.0e6 -0.8 1e3 1.2"),
+        ":6: line type 'wire': EI = 1000: must be 0",
+    ),
+    "a nonlinear EA table": (
+        ("wire 0.02 1.5 5.0e6", "wire 0.02 1.5 ea_curve.txt"),
+        ":6: line type 'wire': EA = 'ea_curve.txt': a scenario's cable is linear elastic",
+    ),
+    "waves": (("2000 WtrDpth", "2000 WtrDpth\n1 WaveKin"), "option wavekin = 1: not supported"),
+    "an unknown option": (("2000 WtrDpth", "2000 WtrDpth\n3 FooBar"), "option FooBar = '3'"),
+    "a branch": (
+        ("2 wire 3 2 80 8 -", "2 wire 3 2 80 8 -\n3 wire 2 1 10 1 -"),
+        "the lines must form one chain",
+    ),
+    "a body": (
+        (
+            "---------------------- LINE PROPERTIES",
+            "---- BODIES ----\nID\n(-)\n1 coupled 0\n---------------------- LINE PROPERTIES",
+        ),
+        ":16: bodies: not supported",
+    ),  # fmt: skip
+    "a rod end": (("1 wire 1 2 100 10 -", "1 wire R1A 2 100 10 -"), "attachment 'R1A'"),
+}
+
+
+@pytest.mark.parametrize("case", list(BROKEN))
+def test_what_a_scenario_cannot_hold_is_refused_in_one_line_with_exit_status_2(
+    tmp_path, capsys, case
+):
+    (old, new), message = BROKEN[case]
+    assert old in MOORDYN_FILE
+    path = tmp_path / "lines.txt"
+    path.write_text(MOORDYN_FILE.replace(old, new, 1))
+    with pytest.raises(ScenarioError, match=r"lines\.txt"):
+        import_moordyn(path)
+    capsys.readouterr()
+    assert main(["import-moordyn", str(path), "-o", str(tmp_path / "out.toml")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "out.toml").exists()
+
+
+def test_lines_with_different_damping_are_refused(tmp_path):
+    text = MOORDYN_FILE.replace("2 wire 3 2 80 8 -", "2 wire 3 2 80 4 -")  # 20 m segments
+    path = tmp_path / "lines.txt"
+    path.write_text(text)
+    with pytest.raises(ScenarioError, match="one c"):  # -zeta scales with the segment
+        import_moordyn(path)
+
+
+def test_export_refuses_a_rigid_body_before_computing(tmp_path, capsys):
+    data = scenario_data() | {"body": {"type": "rigid", "preset": "paper"}}
+    path = tmp_path / "rigid.toml"
+    import tomli_w
+
+    path.write_text(tomli_w.dumps(data))
+    assert main(["export-moordyn", str(path), "-o", str(tmp_path / "md")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "body.type = 'rigid'" in err and str(path) in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "md" / "lines.txt").exists()
