@@ -1011,7 +1011,7 @@ def problem_description():
         "# towopt and MoorDyn v2 on the same problem",
         "",
         f"MoorDyn {version('moordyn')} (Python package); towopt from this repository. Generated",
-        "by `python studies/peers/moordyn/compare.py` (translation: `translate.py`); every number",
+        "by `python studies/peers/moordyn/compare.py` (translation: `towopt.moordyn`, system: `translate.py`); every number",
         "below comes from that run. The problem: the paper's cables with crossflow drag",
         f"({sections}), the same wet weights and added mass, and the calibrated paper body as a",
         f"point ({b.mass:g} kg, {b.volume:g} m^3, CdA {b.drag_area:g} m^2). Vectors in towopt's",
