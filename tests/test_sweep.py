@@ -35,6 +35,9 @@ def test_failed_cases_are_recorded_and_the_others_complete(reference):
     status = reference["status"]
     assert list(status.sel({"turn.radius": 0.5}).values) == ["failed"] * 3  # a 0.5 m circle
     assert "stalled" in str(reference["error"].sel({"turn.radius": 0.5}).values[0])
+    # classed: a continuation that stalls is numerical; a case that worked has no class
+    assert list(reference["failure"].sel({"turn.radius": 0.5}).values) == ["numerical"] * 3
+    assert list(reference["failure"].sel({"turn.radius": 1000.0}).values) == [""] * 3
     assert list(status.sel({"turn.radius": 1000.0}).values) == ["ok"] * 3
     depth = reference["body_depth"].sel({"turn.radius": 1000.0}).values
     assert np.all(np.diff(depth) < 0) and np.all(

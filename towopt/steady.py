@@ -28,6 +28,9 @@ YAW_ANCHOR = 1.0
 (yaw is then undetermined); zero whenever there is flow (docs/model.md §6.5)."""
 MAX_ITERATIONS = 40
 """Newton iterations per continuation stage."""
+BED_REACH = 1.5
+"""A tow that cannot be reached with its seabed is first solved with the bed lowered to
+this many cable lengths (plus 10 m) below the tow point, out of reach, then raised."""
 
 
 @dataclass
@@ -426,10 +429,12 @@ def solve_steady(
     tow_point=None,
     turn_rate: float = 0.0,
     throw: bool = True,
+    only_guess: bool = False,
 ) -> SteadyResult:
     """Steady straight tow at tow point velocity `velocity` [m/s, global, default: the
     scenario's initial tow velocity]; p: parameters (default the scenario's). With a
     `turn_rate` [rad/s, + starboard], the steady turn (see `solve_steady_turn`).
+    `only_guess`: Newton from `guess` only, no fallbacks (a continuation's steps).
 
     Starts from the shape marched up from the body (or `guess`), falling back on the hanging
     cable with continuation in the flow. A failed solve raises SteadyError (carrying the
@@ -453,24 +458,36 @@ def solve_steady(
         )
         if not first.ok:
             return first
-        out = solve_steady(
-            system,
-            velocity,
-            p=p,
-            guess=first.q,
-            solver=solver,
-            tow_point=tow_point,
-            turn_rate=turn_rate,
-            throw=False,
-        )
+        i_target = system.parameter_index("winch.target_tension")
+        start, target = first.tension_tow_point, p[i_target]
+
+        def towards(lam, q):  # the target moved from the held tow's tension towards its own
+            pl = p.copy()
+            pl[i_target] = start + lam * (target - start)
+            r = solve_steady(system, velocity, p=pl, guess=q, solver=solver,
+                             tow_point=tow_point, turn_rate=turn_rate, throw=False,
+                             only_guess=lam < 1.0)  # fmt: skip
+            return r.q, r.ok, r.iterations, r.residual
+
+        q, lam_ok, it, res = _continued(towards, first.q)
+        out = solve_steady(system, velocity, p=p, guess=q, solver=solver, tow_point=tow_point,
+                           turn_rate=turn_rate, throw=False, only_guess=lam_ok < 1.0)  # fmt: skip
+        out.iterations += first.iterations + it
         if not out.ok:
             P, held_length = system.view(p), first.q[system.layout.winch_index]
+            reached, detail = start + lam_ok * (target - start), out.message
+            length = q[system.layout.winch_index]
             out.message = (
-                f"no steady tow at the tension winch's target_tension "
-                f"{P['winch.target_tension']:g} N with the cable between "
-                f"{P['winch.min_length']:g} and {P['winch.max_length']:g} m (from the "
-                f"{held_length:.1f} m tow at {first.tension_tow_point:.0f} N): {out.message}"
+                f"no steady tow at the tension winch's target_tension {target:g} N with the "
+                f"cable between {P['winch.min_length']:g} and {P['winch.max_length']:g} m: "
+                f"from the {held_length:.1f} m tow at {start:.0f} N, the target was followed "
+                f"to {reached:.0f} N ({length:.1f} m of cable)"
             )
+            zone = 4 * P["winch.max_rate"] * P["winch.drive_time"]  # the drum's slow-down
+            if min(length - P["winch.min_length"], P["winch.max_length"] - length) < zone:
+                out.status = Status.UNREACHABLE
+                out.message += ", where the drum's limit stops the winch"
+            out.message += f" ({detail})"
         return out.raise_if_failed() if throw else out
     U = np.asarray(start_velocity(sc) if velocity is None else velocity, float)
     x0 = np.asarray(start_position(sc) if tow_point is None else tow_point, float)
@@ -486,10 +503,10 @@ def solve_steady(
     i_current = system.parameter_slice("environment.current")
     i_scale = system.parameter_index("environment.current_profile.scale")
 
-    def stage(lam, q):  # the water's velocity relative to the system scaled by lam
-        pl = p.copy()
-        pl[i_current] = lam * p[i_current]
-        pl[i_scale] = lam * p[i_scale]
+    def stage(lam, q, pp):  # the water's velocity relative to the system scaled by lam
+        pl = pp.copy()
+        pl[i_current] = lam * pp[i_current]
+        pl[i_scale] = lam * pp[i_scale]
         still = lam * fastest < 1e-9
         args = (x0, lam * U, pl, [YAW_ANCHOR if still else 0.0, heading], lam * turn_rate)
         return _newton(solver, q, args, tol, max_step)
@@ -507,35 +524,64 @@ def solve_steady(
         out.tolerance = tol
         return out.returned(throw)
 
-    total_it, lam_ok = 0, None
-    starts = [] if guess is None else [np.asarray(guess, float)]
-    if not system.layout.is_anchored and fastest > 0:
-        # the shape marched up from the body is usually closer than a neighbouring solution
-        starts.insert(0, towed_guess(solver, x0, U, p, heading))
-    for start in starts:
-        q, ok, it, res = stage(1.0, start)
-        total_it += it
-        if ok:
-            lam_ok = 1.0
-            break
-    if lam_ok is None:
-        q, ok, it, res = stage(0.0, hanging_guess(system, x0, heading, p=p))
+    def in_flow(pp):
+        """(q, status, iterations, residual, why): the tow at parameters pp, from the marched
+        shape (or `guess`), else from the static hang by continuation in the flow."""
+        total_it = 0
+        starts = [] if guess is None else [np.asarray(guess, float)]
+        if not system.layout.is_anchored and fastest > 0:
+            # the shape marched up from the body is usually closer than a neighbouring solution
+            starts.insert(0, towed_guess(solver, x0, U, pp, heading))
+        for start in starts:
+            q, ok, it, res = stage(1.0, start, pp)
+            total_it += it
+            if ok:
+                return q, Status.SUCCESS, total_it, res, ""
+        if only_guess:
+            return q, Status.NEWTON_FAILED, total_it, res, "Newton from the guess did not converge"
+        q, ok, it, res = stage(0.0, hanging_guess(system, x0, heading, p=pp), pp)
         total_it += it
         if not ok:
             why = "static (no-flow) equilibrium did not converge"
-            return result(q, Status.NEWTON_FAILED, total_it, res, why)
-        lam_ok, dlam = (0.0, 1.0) if fastest > 0 else (1.0, 0.0)
-        while lam_ok < 1.0:
-            lam = min(1.0, lam_ok + dlam)
-            q_try, ok, it, res = stage(lam, q)
+            return q, Status.NEWTON_FAILED, total_it, res, why
+        if fastest == 0:
+            return q, Status.SUCCESS, total_it, res, ""
+        q, lam_ok, it, res = _continued(lambda lam, q: stage(lam, q, pp), q)
+        total_it += it
+        if lam_ok < 1.0:
+            why = f"continuation stalled at {lam_ok:.3f} of the flow"
+            return q, Status.CONTINUATION_STALLED, total_it, res, why
+        return q, Status.SUCCESS, total_it, res, ""
+
+    q, status, total_it, res, why = in_flow(p)
+    bed = sc.environment.seabed is not None and fastest > 0 and not only_guess
+    if status is not Status.SUCCESS and bed:
+        # a cable that reaches the bed: a static hang piles it up there, where without
+        # friction nothing holds it sideways. Instead, the tow in water too deep to touch,
+        # then the bed raised to where it is (docs/model.md §6.4)
+        i_bed = ENVIRONMENT_PARAMETERS.index("seabed_depth")
+        deep = p.copy()
+        deep[i_bed] += x0[2] + BED_REACH * sc.cable.length + 10.0 - sc.environment.seabed.shallowest
+        q_deep, status_deep, it, res_deep = in_flow(deep)[:4]
+        total_it += it
+        if status_deep is Status.SUCCESS:
+            q_bed, lam_ok, it, res_bed = _continued(
+                lambda lam, q: stage(1.0, q, deep + lam * (p - deep)), q_deep
+            )
             total_it += it
-            if ok:
-                q, lam_ok, dlam = q_try, lam, dlam * 2
+            if lam_ok == 1.0:
+                q, status, res, why = q_bed, Status.SUCCESS, res_bed, ""
             else:
-                dlam /= 4
-                if dlam < 1e-3:
-                    why = f"continuation stalled at {lam_ok:.3f} of the flow"
-                    return result(q, Status.CONTINUATION_STALLED, total_it, res, why)
+                raised = deep[i_bed] + lam_ok * (p[i_bed] - deep[i_bed])
+                why += (
+                    f" (from water too deep to touch, raising the seabed stalled "
+                    f"{raised - p[i_bed]:.1f} m below its depth)"
+                )
+                status = Status.CONTINUATION_STALLED
+        else:
+            why += " (nor in water too deep to touch)"
+    if status is not Status.SUCCESS:
+        return result(q, status, total_it, res, why)
     out = _result(solver, q, U, p, x0, Status.SUCCESS, total_it, res, "", turn_rate)
     out.tolerance = tol
     if res > tol:  # Newton stopped on a negligible step: the residual floor of double precision
@@ -561,6 +607,24 @@ def solve_steady(
         values=system.view(p),
     )
     return out.returned(throw)
+
+
+def _continued(step, q, min_step: float = 1e-3):
+    """Continuation in lam from 0 to 1: step(lam, q) -> (q, ok, iterations, residual), the
+    step doubled after a success and quartered after a failure, down to `min_step`.
+    Returns (q at the last lam reached, that lam, iterations, residual)."""
+    lam_ok, dlam, total, res = 0.0, 1.0, 0, float("nan")
+    while lam_ok < 1.0:
+        lam = min(1.0, lam_ok + dlam)
+        q_try, ok, it, res = step(lam, q)
+        total += it
+        if ok:
+            q, lam_ok, dlam = q_try, lam, dlam * 2
+        else:
+            dlam /= 4
+            if dlam < min_step:
+                break
+    return q, lam_ok, total, res
 
 
 def _profile_depths(system: System) -> list[float]:

@@ -22,7 +22,7 @@ import numpy as np
 import xarray as xr
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from .errors import InputError, ScenarioError, TowoptError
+from .errors import InputError, ScenarioError, SolveError, TowoptError
 from .results import write_dataset
 from .scenario import Scenario, load_scenario, parse_scenario, read_toml, validated
 from .simulation import model_settings
@@ -249,7 +249,10 @@ def _model(sc):
 
 
 def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict, sim: dict):
-    """One case: (outputs dict, error or '', warnings); never raises for a failed computation.
+    """One case: (outputs dict, error or '', warnings, failure class or ''); never raises
+    for a failed computation. The class (`FAILURES`) is the failed solve's `Status.kind`
+    ("numerical", "physical", "infeasible", "interrupted"), "input" for a case whose
+    scenario is not valid, "error" for an error raised inside CasADi.
     changes: {dotted scenario path: value}, and "turn.radius" for steady turns. A simulation
     case runs exactly as `towopt run` would run the case's scenario (its integrator, step,
     output interval, retries; the automatic backend choice)."""
@@ -283,7 +286,7 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
                 throw=False,
             )
         if not res.ok:
-            return {}, res.message or "steady solve failed", []
+            return {}, res.message or "steady solve failed", [], res.status.kind
         if compute != "simulation":
             out: dict[str, float | None] = {
                 "body_depth": res.depth,
@@ -304,7 +307,7 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
             )
             if compute == "steady-turn":
                 out["body_turning_radius"] = res.body_turning_radius
-            return out, "", res.warnings
+            return out, "", res.warnings, ""
         # the case's own settings, not those of the scenario the cached model was built for;
         # (q, v) of the steady tow: the run solves for the consistent acceleration
         settings = sc.simulation
@@ -323,11 +326,24 @@ def run_case(base: dict, base_dir: str, compute: str, changes: dict, turn: dict,
             throw=False,
         )
         if not run.ok:
-            return {}, run.message, []
+            return {}, run.message, [], run.status.kind
         summary = {spec: _summary(run, spec) for spec in sim["outputs"]}
-        return summary, "", run.attrs["warnings"]
+        return summary, "", run.attrs["warnings"], ""
     except (TowoptError, RuntimeError) as exc:  # RuntimeError: raised inside CasADi's solvers
-        return {}, f"{type(exc).__name__}: {exc}", []
+        return {}, f"{type(exc).__name__}: {exc}", [], _failure(exc)
+
+
+FAILURES = ("input", "numerical", "physical", "infeasible", "interrupted", "error")
+"""The classes of a failed case (`run_case`)."""
+
+
+def _failure(exc: Exception) -> str:
+    """The class of a failure raised as an exception."""
+    if isinstance(exc, InputError):
+        return "input"
+    if isinstance(exc, SolveError) and exc.status is not None:
+        return exc.status.kind
+    return "error"
 
 
 def _summary(run, spec):
@@ -353,8 +369,24 @@ def _summary(run, spec):
 def _task(args):
     index, base, base_dir, compute, changes, turn, sim = args
     t0 = time.perf_counter()
-    out, error, warnings = run_case(base, base_dir, compute, changes, turn, sim)
-    return index, out, error, warnings, time.perf_counter() - t0
+    out, error, warnings, failure = run_case(base, base_dir, compute, changes, turn, sim)
+    return index, out, error, warnings, failure, time.perf_counter() - t0
+
+
+def compute_cases(tasks, workers: int = 1, scheduler: str | None = None):
+    """Run `run_case` on each task, yielding (index, outputs, error, warnings, failure,
+    seconds) as the cases finish: in this process (workers <= 1), on `workers` local
+    processes, or on a Dask cluster (`scheduler`: an address, or "local" for an in-process
+    one). A task is (index, scenario mapping, base_dir, compute, changes, turn, sim), the
+    arguments of `run_case`; each worker keeps the models it has built."""
+    if scheduler:
+        yield from _run_dask(tasks, scheduler)
+    elif workers <= 1:
+        yield from map(_task, tasks)
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for future in as_completed([pool.submit(_task, t) for t in tasks]):
+                yield future.result()
 
 
 # --- driver -------------------------------------------------------------------------------
@@ -371,7 +403,7 @@ def run_sweep(
 ) -> xr.Dataset:
     """Compute the sweep's cases (those still missing with `resume`) and write `output`."""
     output = Path(output)
-    status, values, errors, warned = _start(sweep, output, resume)
+    status, values, errors, warned, failures = _start(sweep, output, resume)
     todo = [(i, c) for i, c in sweep.cases() if status[i] == "missing"]
     turn = sweep.spec.turn.model_dump()
     sim = sweep.spec.simulation.model_dump()
@@ -388,37 +420,31 @@ def run_sweep(
 
     def record(result):
         nonlocal last_save
-        index, out, error, warnings, seconds = result
+        index, out, error, warnings, failure, seconds = result
         case_times.append(seconds)
         status[index] = "failed" if error else "ok"
         errors[index] = error
+        failures[index] = failure
         warned[index] = "; ".join(warnings)
         for k, v in out.items():
             values[k][index] = v
         if bar is not None:
             bar.update(1)
         if time.perf_counter() - last_save > save_every:
-            _write(sweep, output, status, values, errors, warned, case_times)
+            _write(sweep, output, status, values, errors, warned, failures, case_times)
             last_save = time.perf_counter()
 
     try:
-        if scheduler:
-            _run_dask(tasks, scheduler, record)
-        elif workers <= 1:
-            for task in tasks:
-                record(_task(task))
-        else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for future in as_completed([pool.submit(_task, t) for t in tasks]):
-                    record(future.result())
+        for result in compute_cases(tasks, workers, scheduler):
+            record(result)
     finally:
         if bar is not None:
             bar.close()
-        ds = _write(sweep, output, status, values, errors, warned, case_times)
+        ds = _write(sweep, output, status, values, errors, warned, failures, case_times)
     return ds
 
 
-def _run_dask(tasks, scheduler, record):
+def _run_dask(tasks, scheduler):
     try:
         from dask.distributed import Client, LocalCluster
         from dask.distributed import as_completed as dask_completed
@@ -432,11 +458,11 @@ def _run_dask(tasks, scheduler, record):
             Client(cluster) as client,
         ):
             for future in dask_completed(client.map(_task, tasks, pure=False)):
-                record(future.result())
+                yield future.result()
         return
     with Client(scheduler) as client:
         for future in dask_completed(client.map(_task, tasks, pure=False)):
-            record(future.result())
+            yield future.result()
 
 
 def _start(sweep, output, resume):
@@ -444,6 +470,7 @@ def _start(sweep, output, resume):
     status = np.full(n, "missing", dtype=object)
     errors = np.full(n, "", dtype=object)
     warned = np.full(n, "", dtype=object)
+    failures = np.full(n, "", dtype=object)
     values = {k: np.full(n, np.nan) for k in sweep.outputs}
     if resume and output.exists():
         from .results import load_result
@@ -457,12 +484,14 @@ def _start(sweep, output, resume):
         errors[:] = ds["error"].values.ravel()
         if "warnings" in ds:
             warned[:] = ds["warnings"].values.ravel()
+        if "failure" in ds:
+            failures[:] = ds["failure"].values.ravel()
         for k in values:
             values[k][:] = ds[k].values.ravel()
-    return status, values, errors, warned
+    return status, values, errors, warned, failures
 
 
-def _write(sweep, output, status, values, errors, warned, case_times):
+def _write(sweep, output, status, values, errors, warned, failures, case_times):
     dims = tuple(sweep.paths)
     coords = {}
     for path, axis in zip(sweep.paths, sweep.axes, strict=True):
@@ -477,6 +506,7 @@ def _write(sweep, output, status, values, errors, warned, case_times):
     data["status"] = (dims, status.astype(str).reshape(sweep.shape))
     data["error"] = (dims, errors.astype(str).reshape(sweep.shape))
     data["warnings"] = (dims, warned.astype(str).reshape(sweep.shape))  # "; "-joined
+    data["failure"] = (dims, failures.astype(str).reshape(sweep.shape))  # FAILURES, or ""
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update(
         {

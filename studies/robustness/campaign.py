@@ -1,153 +1,375 @@
-"""Randomized robustness campaign: random valid cables, speeds, currents and turns; every
-steady solve must converge or say why, every short run finish without NaN or stop with a
-clear error. Run: python studies/robustness/campaign.py [N] -> studies/robustness/REPORT.md
-(the test suite runs a few cases of the same generator with a fixed seed)."""
+"""Randomized robustness campaign over the whole feature set.
 
+Each case is a random scenario drawn from every feature that has landed: one to three
+sections of bare, faired or synthetic cable with any drag law and either speed convention,
+6 to 240 elements, inline attachments, a rigid, point, free or anchored end, uniform or
+sheared currents, a flat or profiled seabed, sea states with the ship's motion, a length or
+tension winch, straight tows, turns, U-turns and legs, both integrators and both
+compression laws; and a few deliberately broken inputs. Each computes a steady tow, a
+steady turn or a short run, exactly as `towopt sweep` computes its cases
+(`towopt.sweep.compute_cases`, on the local process pool, or Dask with `--dask`). Every case
+must succeed with finite results or fail with a message and a class (input, numerical,
+physical, infeasible); anything else is a defect.
+
+Run: python studies/robustness/campaign.py [N] [--workers W] [--dask]
+  -> studies/robustness/REPORT.md (N = 1000 by default; the test suite runs a few cases of
+  the same generator with its seed, tests/test_campaign.py).
+"""
+
+import argparse
+import math
+import re
 import sys
 import time
-from collections import Counter
+from collections import Counter, defaultdict
 from pathlib import Path
 
 import numpy as np
 
-from towopt import (
-    build_system,
-    parse_scenario,
-    simulate,
-    solve_steady,
-    solve_steady_turn,
-)
-
 HERE = Path(__file__).parent
+ROOT = HERE.parents[1]
+sys.path.insert(0, str(ROOT / "studies"))
+
+from reporting import towopt_source  # noqa: E402
+
+from towopt.sweep import compute_cases  # noqa: E402
+
 SEED = 2026
-RANGES = {  # what `draw` samples, and what the report says it sampled
-    "length": (50.0, 1000.0),  # [m] uniform
-    "elements": (1, 30),  # uniform integers, both ends included
-    "knots": (1.0, 16.0),  # uniform
-    "current": 1.0,  # [m/s] each horizontal component uniform in +-
-    "radius": (100.0, 5000.0),  # [m] log-uniform
-    "body": ("rigid", "point"),
+CASES = 1000
+EXAMPLES = ROOT / "scenarios" / "examples"  # the ship's RAOs of the sea-state cases
+OUTPUTS = [
+    "max:body_depth",
+    "min:body_depth",
+    "max:tension_tow_point",
+    "min:tension_tow_point",
+    "final:tension_body",
+]
+COMPUTE = {"steady": 0.15, "steady-turn": 0.15, "simulation": 0.70}
+CABLES = {  # diameter [m], mass per length [kg/m], EA [N], added-mass coefficient
+    "bare": (0.0411, 5.2, 2.625e7, 1.0),
+    "faired": (0.08, 8.32, 2.625e7, 0.25),
+    "synthetic": (0.03, 0.9, 2.0e6, 1.0),
 }
-RUN = {"duration": 20.0, "dt": 0.2}  # [s]
+DRAGS = {
+    "bare": {"law": "bare", "scale": 1.8},
+    "fairing": {"law": "fairing", "scale": 0.15},
+    "crossflow": {"law": "crossflow", "normal": 1.2, "tangential": 0.03},
+    "table": {
+        "law": "table",
+        "angle_deg": [0.0, 30.0, 60.0, 90.0],
+        "normal": [0.0, 0.4, 1.0, 1.2],
+        "tangential": [0.03, 0.025, 0.012, 0.0],
+    },
+}
+BROKEN = {  # deliberately bad inputs: each must be refused as "input"
+    "negative length": ("cable", "sections", 0, "length", -10.0),
+    "zero elements": ("cable", "sections", 0, "elements", 0),
+    "unknown key": ("cable", "sections", 0, "colour", "red"),
+    "density as text": ("environment", "water_density", "heavy"),
+}
+BROKEN_FRACTION = 0.02
+RUN_TIME = (20.0, 40.0)  # [s] simulated per run: uniform
+DT = (0.1, 0.2, 0.5, 1.0)  # [s] steps drawn from
 
 
-def scenario(length, elements, knots, current, radius, body):
-    section = {
-        "length": length,
-        "elements": elements,
-        "diameter": 0.0411,
-        "mass_per_length": 5.2,
-        "axial_stiffness": 2.625e7,
-        "drag": {"law": "bare", "scale": 1.8},
+def draw(rng) -> dict:
+    """One random case: {"scenario": mapping, "compute", "turn", "features", "broken"}."""
+    f = {}  # the features drawn, for the report's coverage table
+    length = float(rng.uniform(50.0, 1000.0))
+    elements = int(round(math.exp(rng.uniform(math.log(6), math.log(240)))))
+    n_sections = int(rng.choice([1, 2, 3], p=[0.5, 0.3, 0.2]))
+    n_sections = min(n_sections, elements)
+    shares = rng.dirichlet(np.ones(n_sections) * 3.0)
+    counts = np.maximum(1, np.round(shares * elements)).astype(int)
+    counts[0] += elements - counts.sum() if counts[0] + elements - counts.sum() >= 1 else 0
+    sections = []
+    for i in range(n_sections):
+        kind = str(rng.choice(list(CABLES)))
+        drag = str(rng.choice(list(DRAGS)))
+        d, mu, ea, cm = CABLES[kind]
+        sections.append(
+            {
+                "name": f"{kind}{i}",
+                "length": length * float(shares[i]),
+                "elements": int(counts[i]),
+                "diameter": d,
+                "mass_per_length": mu,
+                "axial_stiffness": ea,
+                "added_mass_coefficient": cm,
+                "drag": DRAGS[drag],
+            }
+        )
+        f[f"cable {kind}"] = f[f"drag law {drag}"] = 1
+    n_el = sum(s["elements"] for s in sections)
+    f["elements " + next(b for b in ("6-20", "21-60", "61-120", "121-240")
+                         if n_el <= int(b.split("-")[1]))] = 1  # fmt: skip
+    cable = {
+        "drag_speed": str(rng.choice(["total", "component"])),
+        "compression": str(rng.choice(["none", "bilateral"], p=[0.85, 0.15])),
+        "damping": {"stiffness": float(rng.choice([0.0, 0.01]))},
+        "sections": sections,
     }
-    bodies = {
-        "rigid": {"type": "rigid", "preset": "paper"},
-        "point": {"type": "point", "mass": 800.0, "volume": 0.1, "drag_area": 0.3},
-    }
-    tow = {"type": "uturn", "speed_knots": knots, "radius": radius, "turn_start": 5.0}
-    return parse_scenario(
-        {
-            "name": "campaign case",
-            "environment": {"current": list(current)},
-            "cable": {"sections": [section]},
-            "body": bodies[body],
-            "tow": tow,
+    f[f"drag speed {cable['drag_speed']}"] = f[f"compression {cable['compression']}"] = 1
+    nodes = _nodes(sections)
+    n_att = int(rng.choice([0, 1, 2], p=[0.6, 0.3, 0.1]))
+    inner = list(range(1, len(nodes) - 1))
+    if n_att and inner:
+        picks = sorted(rng.choice(inner, size=min(n_att, len(inner)), replace=False))
+        cable["attachments"] = [
+            {
+                "name": f"attachment{k}",
+                "position": nodes[j],
+                "mass": float(rng.uniform(20.0, 1500.0)),
+                "volume": float(rng.uniform(0.0, 0.5)),
+                "drag_area": float(rng.uniform(0.0, 0.5)),
+                "added_mass": float(rng.uniform(0.0, 200.0)),
+                "lift_area": float(rng.choice([0.0, rng.uniform(-0.3, 1.0)])),
+            }
+            for k, j in enumerate(picks)
+        ]
+        f["attachments"] = 1
+    end = str(rng.choice(["rigid", "point", "free", "fixed"], p=[0.4, 0.45, 0.05, 0.1]))
+    f[f"end {end}"] = 1
+    if end == "rigid":
+        body = {"type": "rigid", "preset": "paper"}
+    elif end == "point":
+        volume = float(rng.uniform(0.01, 0.5))
+        body = {"type": "point", "mass": float(rng.uniform(100.0, 3000.0)), "volume": volume}
+        body |= {"drag_area": float(rng.uniform(0.05, 1.0)), "added_mass": 1025.0 * volume}
+    elif end == "free":
+        body = {"type": "free"}
+    else:  # anchored: a slack mooring-like line from a fixed tow point
+        reach = length * float(rng.uniform(0.5, 0.95))
+        angle = float(rng.uniform(0.2, 1.3))
+        body = {"type": "fixed", "position": [reach * math.cos(angle), 0.0,
+                                              reach * math.sin(angle)]}  # fmt: skip
+    environment = {}
+    current = str(rng.choice(["still", "uniform", "profile"], p=[0.4, 0.3, 0.3]))
+    f[f"current {current}"] = 1
+    if current == "uniform":
+        environment["current"] = [float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 0.0]
+    elif current == "profile":
+        environment["current_profile"] = {
+            "depth": [0.0, float(rng.uniform(20, 150)), float(rng.uniform(200, 800))],
+            "speed": [float(v) for v in rng.uniform(0.0, 1.2, 3)],
+            "towards_deg": [float(v) for v in rng.uniform(0.0, 360.0, 3)],
         }
+    seabed = (
+        "none"
+        if end == "fixed"
+        else str(rng.choice(["none", "flat", "profile"], p=[0.7, 0.2, 0.1]))
     )
+    f[f"seabed {seabed}"] = 1
+    if seabed == "flat":
+        environment["seabed"] = {"depth": length * float(rng.uniform(0.3, 1.2))}
+    elif seabed == "profile":
+        depth = length * float(rng.uniform(0.3, 1.2))
+        environment["seabed"] = {
+            "x": [-3000.0, -500.0, 0.0, 500.0, 3000.0],
+            "depth": [float(depth * v) for v in rng.uniform(0.7, 1.3, 5)],
+        }
+    data = {"name": "campaign case", "environment": environment, "cable": cable, "body": body}
+    knots = float(rng.uniform(1.0, 16.0))
+    radius = float(math.exp(rng.uniform(math.log(100), math.log(5000))))
+    side = str(rng.choice(["starboard", "port"]))
+    tow = (
+        "fixed"
+        if end == "fixed"
+        else str(rng.choice(["straight", "turn", "uturn", "legs"], p=[0.35, 0.2, 0.25, 0.2]))
+    )
+    f[f"tow {tow}"] = 1
+    data["tow"] = {
+        "fixed": {"type": "fixed"},
+        "straight": {"type": "straight", "speed_knots": knots},
+        "turn": {"type": "turn", "speed_knots": knots, "radius": radius, "angle_deg": 90.0,
+                 "turn_start": 5.0, "direction": side},
+        "uturn": {"type": "uturn", "speed_knots": knots, "radius": radius, "turn_start": 5.0,
+                  "direction": side},
+        "legs": {"type": "legs", "speed_knots": knots, "ramp_time": 10.0, "legs": [
+            {"type": "straight", "length": 50.0},
+            {"type": "arc", "radius": radius, "angle_deg": 45.0, "direction": side,
+             "speed_knots": float(rng.uniform(1.0, 16.0))}]},
+    }[tow]  # fmt: skip
+    if tow != "fixed" and rng.random() < 0.2:
+        wave = str(rng.choice(["jonswap", "regular"]))
+        environment["waves"] = (
+            {"spectrum": "jonswap", "hs": float(rng.uniform(1.0, 5.0)),
+             "tp": float(rng.uniform(6.0, 14.0)), "components": 60}
+            if wave == "jonswap"
+            else {"spectrum": "regular", "height": float(rng.uniform(1.0, 4.0)),
+                  "period": float(rng.uniform(6.0, 14.0))}
+        )  # fmt: skip
+        environment["waves"]["direction_deg"] = float(rng.uniform(0.0, 360.0))
+        data["ship"] = {"raos": "survey_ship_raos.csv", "tow_point": [-40.0, 0.0, 6.0]}
+        data["ship"]["ramp_time"] = 10.0
+        f[f"waves {wave}"] = 1
+    winch = (
+        "none"
+        if end == "fixed"
+        else str(rng.choice(["none", "length", "tension"], p=[0.7, 0.15, 0.15]))
+    )
+    f[f"winch {winch}"] = 1
+    below_top = length - sections[0]["length"]
+    if winch == "length":
+        target = max(
+            below_top + sections[0]["elements"] + 5.0, length * float(rng.uniform(0.8, 1.2))
+        )
+        data["winch"] = {"mode": "length", "commands": [[2.0, target]], "max_rate": 1.0}
+    elif winch == "tension":
+        data["winch"] = {"mode": "tension", "target_tension": float(rng.uniform(2e3, 4e4))}
+    integrator = str(rng.choice(["newmark", "generalized-alpha"]))
+    f[f"integrator {integrator}"] = 1
+    dt = float(rng.choice(DT))
+    data["simulation"] = {
+        "duration": dt * round(float(rng.uniform(*RUN_TIME)) / dt),  # whole steps
+        "dt": dt,
+        "output_every": int(rng.integers(1, 6)),
+        "integrator": integrator,
+    }
+    compute = str(rng.choice(list(COMPUTE), p=list(COMPUTE.values())))
+    if end == "fixed" or (compute == "steady-turn" and tow == "fixed"):
+        compute = "steady" if compute == "steady-turn" else compute
+    f[f"compute {compute}"] = 1
+    broken = ""
+    if rng.random() < BROKEN_FRACTION:
+        broken = str(rng.choice(list(BROKEN)))
+        *where, value = BROKEN[broken]
+        target = data
+        for key in where[:-1]:
+            target = target[key]
+        target[where[-1]] = value
+        f["broken input"] = 1
+    turn = {"radius": radius, "direction": side}
+    return {"scenario": data, "compute": compute, "turn": turn, "features": f, "broken": broken}
 
 
-def run_case(length, elements, knots, current, radius, body, duration=RUN["duration"],
-             dt=RUN["dt"]):  # fmt: skip
-    """Outcomes: ('steady', 'converged' | 'failed with message' | 'DEFECT: ...'), the same for
-    'turn' and for 'run' ('completed' | 'stopped with message'); ', flagged' is appended to
-    a success that carries plausibility warnings (docs/model.md §8.5), listed under
-    'warnings'."""
-    out, flags = {}, []
-    system = build_system(scenario(length, elements, knots, current, radius, body))
-    res = solve_steady(system, throw=False)
-    out["steady"] = _steady(res)
-    flags += [f"steady: {w}" for w in res.warnings]
-    if res.ok:
-        turn = solve_steady_turn(system, radius, straight=res, throw=False)
-        out["turn"] = _steady(turn)
-        flags += [f"turn: {w}" for w in turn.warnings]
-        run = simulate(system, duration=duration, dt=dt, backend="vm", throw=False)
-        if run.ok:
-            ok = np.all(np.isfinite(run.nodes)) and np.all(np.isfinite(run.element_tension))
-            out["run"] = "completed" if ok else "DEFECT: non-finite state or tension"
-            out["run"] += ", flagged" if ok and run.attrs["warnings"] else ""
-            flags += [f"run: {w}" for w in run.attrs["warnings"]]
-        else:
-            out["run"] = "stopped with message" if run.message else "DEFECT: silent stop"
-    if flags:
-        out["warnings"] = "; ".join(flags)
+def _nodes(sections) -> list[float]:
+    out, start = [0.0], 0.0
+    for s in sections:
+        out += [start + s["length"] * (k + 1) / s["elements"] for k in range(s["elements"])]
+        start += s["length"]
     return out
 
 
-def _steady(res):
-    if res.ok:
-        ok = np.all(np.isfinite(res.nodes)) and np.all(np.isfinite(res.element_tension))
-        if not ok:
-            return "DEFECT: non-finite converged state"
-        return "converged, flagged" if res.warnings else "converged"
-    return "failed with message" if res.message else "DEFECT: failed silently"
+def task(index: int, case: dict) -> tuple:
+    """The sweep's task for a case (towopt.sweep.compute_cases)."""
+    sim = {"duration": None, "dt": None, "outputs": OUTPUTS}
+    return (index, case["scenario"], str(EXAMPLES), case["compute"], {}, case["turn"], sim)
 
 
-def draw(rng):
-    r = RANGES
-    return dict(
-        length=float(rng.uniform(*r["length"])),
-        elements=int(rng.integers(r["elements"][0], r["elements"][1] + 1)),
-        knots=float(rng.uniform(*r["knots"])),
-        current=(
-            float(rng.uniform(-r["current"], r["current"])),
-            float(rng.uniform(-r["current"], r["current"])),
-            0.0,
-        ),  # fmt: skip
-        radius=float(np.exp(rng.uniform(*np.log(r["radius"])))),
-        body=str(rng.choice(list(r["body"]))),
-    )
+def outcome(case: dict, result: tuple) -> tuple[str, str]:
+    """(class, note) of a computed case: "ok", one of the failure classes, or "DEFECT"."""
+    _, out, error, _, failure, _ = result
+    if error:
+        if not failure:
+            return "DEFECT", f"failed without a class: {error}"
+        if case["broken"] and failure != "input":
+            return "DEFECT", f"broken input ({case['broken']}) classed {failure}: {error}"
+        if failure == "error":
+            return "DEFECT", f"an error inside CasADi: {error}"
+        return failure, error
+    if case["broken"]:
+        return "DEFECT", f"broken input ({case['broken']}) was accepted"
+    bad = [k for k, v in out.items() if v is None and "utilization" not in k]
+    bad += [k for k, v in out.items() if v is not None and not np.isfinite(v)]
+    if bad:
+        return "DEFECT", f"non-finite outputs {bad}"
+    return "ok", ""
+
+
+def summary(message: str) -> str:
+    """A failure message with its numbers blanked: cases failing the same way group."""
+    return re.sub(r"-?\d+(\.\d+)?(e[-+]?\d+)?", "#", message)[:160]
 
 
 def main():
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 100
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("cases", nargs="?", type=int, default=CASES)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--dask", action="store_true", help="on an in-process Dask cluster")
+    args = ap.parse_args()
+    prov = towopt_source()
     rng = np.random.default_rng(SEED)
-    counts, defects, flagged = Counter(), [], []
+    cases = [draw(rng) for _ in range(args.cases)]
+    tasks = [task(i, c) for i, c in enumerate(cases)]
     t0 = time.perf_counter()
-    for i in range(n):
-        case = draw(rng)
-        try:
-            outcome = run_case(**case)
-        except Exception as exc:  # anything escaping is a defect to report
-            outcome = {"exception": f"DEFECT: {type(exc).__name__}: {exc}"}
-        if "warnings" in outcome:
-            flagged.append((i, case, outcome.pop("warnings")))
-        for stage, result in outcome.items():
-            counts[(stage, result)] += 1
-            if result.startswith("DEFECT"):
-                defects.append((case, stage, result))
-        print(i, outcome, flush=True)
-    r = RANGES
+    results = {}
+    from tqdm import tqdm
+
+    for result in tqdm(
+        compute_cases(tasks, args.workers, "local" if args.dask else None),
+        total=len(tasks),
+        unit="case",
+        mininterval=5.0,
+    ):
+        results[result[0]] = result
+    wall = time.perf_counter() - t0
+    report(cases, results, wall, args, prov)
+
+
+def report(cases, results, wall, args, prov):
+    classes, by_compute, groups = Counter(), defaultdict(Counter), defaultdict(list)
+    coverage, seconds = Counter(), []
+    for i, case in enumerate(cases):
+        cls, note = outcome(case, results[i])
+        classes[cls] += 1
+        by_compute[case["compute"]][cls] += 1
+        coverage.update(case["features"])
+        seconds.append(results[i][5])
+        if cls != "ok":
+            groups[(cls, summary(note))].append(i)
+        if results[i][3] and cls == "ok":
+            classes["ok, flagged"] += 1
+    order = ["ok", "input", "numerical", "physical", "infeasible", "interrupted", "DEFECT"]
+    path = "Dask (in-process cluster)" if args.dask else f"{args.workers} local processes"
     lines = [
-        "# Robustness campaign",
+        "# Robustness campaign over the whole feature set",
         "",
-        f"{n} random cases (seed {SEED}) in {time.perf_counter() - t0:.0f} s: cable "
-        f"{r['length'][0]:g}-{r['length'][1]:g} m with {r['elements'][0]}-{r['elements'][1]} "
-        f"elements, {r['knots'][0]:g}-{r['knots'][1]:g} kn, horizontal current components "
-        f"within +-{r['current']:g} m/s, U-turn radius {r['radius'][0]:g}-{r['radius'][1]:g} m "
-        f"(log-uniform), body {' or '.join(r['body'])}; steady straight tow, steady turn and "
-        f"a {RUN['duration']:g} s run (dt = {RUN['dt']:g} s) through the start of the U-turn.",
-        "'flagged': a result that carries plausibility warnings (docs/model.md §8.5).",
+        f"Generated by `python studies/robustness/campaign.py {args.cases} --workers "
+        f"{args.workers}{' --dask' if args.dask else ''}` ({prov}). Every number below is "
+        "from that one run.",
         "",
-        "| stage | outcome | cases |",
-        "|---|---|---:|",
+        f"{len(cases)} random cases (seed {SEED}), computed as `towopt sweep` computes its "
+        f"cases (`towopt.sweep.compute_cases`) on {path}: wall time {wall:.0f} s; per case "
+        f"median {np.median(seconds):.1f} s, max {np.max(seconds):.1f} s (model build "
+        "included). A case succeeds with finite outputs, or fails with a message and a class; "
+        "anything else (a failure without a class, a broken input accepted or classed "
+        "otherwise, a non-finite output, an error inside CasADi) is a DEFECT.",
+        "",
+        "| outcome | " + " | ".join(COMPUTE) + " | all |",
+        "|---|" + "---:|" * (len(COMPUTE) + 1),
     ]
-    for (stage, result), k in sorted(counts.items()):
-        lines.append(f"| {stage} | {result} | {k} |")
-    lines += ["", f"Defects: {len(defects)}"] + [f"- {c}: {s}: {r}" for c, s, r in defects]
-    lines += ["", f"Flagged cases: {len(flagged)}"]
-    lines += [f"- case {i} {c}: {w}" for i, c, w in flagged]
-    (HERE / "REPORT.md").write_text("\n".join(lines) + "\n")
+    for cls in order:
+        row = [by_compute[c][cls] for c in COMPUTE]
+        lines.append(f"| {cls} | " + " | ".join(map(str, row)) + f" | {classes[cls]} |")
+    lines += [
+        f"| total | {' | '.join(str(sum(by_compute[c].values())) for c in COMPUTE)} | "
+        f"{len(cases)} |",
+        "",
+        f"Completed cases that carry plausibility warnings (docs/model.md §8.5): "
+        f"{classes['ok, flagged']}. Defects: {classes['DEFECT']}. NaN in a completed "
+        f"result: {sum(1 for g in groups if 'non-finite' in g[1])} group(s).",
+        "",
+        "## Failures, grouped by message (numbers blanked)",
+        "",
+        "| class | cases | message | case indices |",
+        "|---|---:|---|---|",
+    ]
+    for (cls, msg), idx in sorted(
+        groups.items(), key=lambda kv: (order.index(kv[0][0]), -len(kv[1]))
+    ):
+        shown = ", ".join(map(str, idx[:8])) + (" ..." if len(idx) > 8 else "")
+        lines.append(f"| {cls} | {len(idx)} | {msg.replace('|', '/')} | {shown} |")
+    lines += [
+        "",
+        "## Coverage: how many cases drew each feature",
+        "",
+        "| feature | cases |",
+        "|---|---:|",
+        *[f"| {k} | {v} |" for k, v in sorted(coverage.items())],
+        "",
+    ]
+    (HERE / "REPORT.md").write_text("\n".join(lines))
     print("\n".join(lines))
 
 
