@@ -141,3 +141,37 @@ def test_the_winch_problem_follows_the_scenarios_own_bathymetry():
     np.testing.assert_allclose(
         np.array(nlp.bed(x)).ravel(), system.seabed_depth(np.array(x).ravel()), rtol=0
     )
+
+
+def test_a_towed_body_whose_cable_reaches_the_bed_is_found_resting_on_it():
+    # 700 m of light cable behind the paper body at 6.7 kn: in deep water the body tows at
+    # 655 m; over a bed at 440 m it must rest on the bed. The static hang the continuation
+    # used to start from piles the cable on the bed, where nothing holds it sideways (NaN
+    # before); the solve now starts in water too deep to touch and raises the bed
+    # (docs/model.md §6.4; found by the robustness campaign)
+    wire = {"name": "wire", "length": 700.0, "elements": 40, "diameter": 0.03}
+    wire |= {"mass_per_length": 0.9, "axial_stiffness": 2e6}
+    wire |= {"drag": {"law": "fairing", "scale": 0.15}}
+
+    def tow(environment):
+        return parse_scenario(
+            {
+                "environment": environment,
+                "cable": {"sections": [wire]},
+                "body": {"type": "rigid", "preset": "paper"},
+                "tow": {"type": "straight", "speed_knots": 6.7},
+            }
+        )
+
+    deep = solve_steady(build_system(tow({})))
+    assert deep.depth > 440.0 + 100.0  # the bed is in the way
+    system = build_system(tow({"seabed": {"depth": 440.0}}))
+    res = solve_steady(system)  # raises if it does not converge
+    # resting on it: sunk at most its wet weight over the contact stiffness (3 cm), the
+    # cable rising from it, clear of the bed
+    P = system.view()
+    wet = (P["body.mass"] - RHO * P["body.volume"]) * G
+    assert 0.0 < res.depth - 440.0 <= wet / P["environment.seabed.body_stiffness"] + 1e-3
+    assert res.nodes[:-1, 2].max() < 440.0
+    # held up by the bed, the body pulls less than it would hanging free below it
+    assert res.tension_tow_point < deep.tension_tow_point

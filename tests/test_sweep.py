@@ -35,8 +35,10 @@ def test_failed_cases_are_recorded_and_the_others_complete(reference):
     status = reference["status"]
     assert list(status.sel({"turn.radius": 0.5}).values) == ["failed"] * 3  # a 0.5 m circle
     assert "stalled" in str(reference["error"].sel({"turn.radius": 0.5}).values[0])
-    # classed: a continuation that stalls is numerical; a case that worked has no class
-    assert list(reference["failure"].sel({"turn.radius": 0.5}).values) == ["numerical"] * 3
+    # classed: a continuation that stalls is numerical, or infeasible where the body has
+    # come to the turn's centre (docs/model.md §6.2); a case that worked has no class
+    classes = set(reference["failure"].sel({"turn.radius": 0.5}).values)
+    assert classes and classes <= {"numerical", "infeasible"}, classes
     assert list(reference["failure"].sel({"turn.radius": 1000.0}).values) == [""] * 3
     assert list(status.sel({"turn.radius": 1000.0}).values) == ["ok"] * 3
     depth = reference["body_depth"].sel({"turn.radius": 1000.0}).values

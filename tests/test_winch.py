@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from towopt import build_system, parse_scenario, simulate, solve_steady
-from towopt.errors import ScenarioError, SteadyError
+from towopt.errors import ScenarioError, Status, SteadyError
 from towopt.winch import LengthSchedule
 
 from .conftest import BARE, FAIRING
@@ -151,6 +151,21 @@ def test_a_tension_winch_stops_at_its_drum_limit_and_says_so():
     p = system.with_parameters({"winch.target_tension": 1.5 * target})
     with pytest.raises(SteadyError, match="no steady tow at the tension winch's target"):
         solve_steady(system, p=p)
+    res = solve_steady(system, p=p, throw=False)  # followed to the drum: infeasible
+    assert res.status is Status.UNREACHABLE and "the drum's limit stops the winch" in res.message
+
+
+def test_a_tension_winch_finds_the_length_of_a_target_far_from_the_scenario_length():
+    # the target is the pull of the 250 m tow: the winch must haul in from 460 m to exactly
+    # 250 m (the pull grows with the length, so that is the one steady tow at the target);
+    # a Newton solve straight from the 460 m tow does not get there, the continuation in
+    # the target does (docs/model.md §6.4)
+    target = steady_of(250.0).tension_tow_point
+    winch = {"mode": "tension", "target_tension": target}
+    system = build_system(paper(335.0, winch=winch))
+    res = solve_steady(system)
+    assert res.q[system.layout.winch_index] == pytest.approx(250.0, rel=1e-6)
+    assert res.tension_tow_point == pytest.approx(target, rel=1e-6)
 
 
 def test_a_move_follows_its_rate_and_acceleration_limits():

@@ -523,7 +523,16 @@ def consistent_acceleration(system: System, tow_path: TowPath, q, v, t=0.0, p=No
     a = ca.MX.sym("a", n)
     R = system.residual(q, v, a, tow, system.parameters if p is None else p)
     f = ca.Function("accel", [a], [-ca.solve(ca.jacobian(R, a), R, "csparse")])
-    return np.array(f(np.zeros(n))).ravel()
+    try:
+        return np.array(f(np.zeros(n))).ravel()
+    except RuntimeError:  # a singular mass matrix: the body's Euler angles at pitch 90 deg
+        lay, where = system.layout, ""
+        if lay.is_rigid:  # the body's Euler angles: the last three of its coordinates
+            roll, pitch = np.degrees(np.asarray(q)[lay.body_slice.stop - 3 :][:2])
+            where = f" (body roll {roll:.1f}, pitch {pitch:.1f} deg)"
+        raise SimulationError(
+            f"t = {t:g} s: no consistent acceleration: the mass matrix is singular{where}"
+        ) from None
 
 
 class _Interrupt:

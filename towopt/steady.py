@@ -14,6 +14,7 @@ from typing import ClassVar
 import casadi as ca
 import numpy as np
 
+from .body import PITCH_LIMIT
 from .errors import InputError, Solved, Status, SteadyError
 from .frames import lead_angles
 from .loads import SectionLoad, plausibility_warnings, section_loads
@@ -28,6 +29,9 @@ YAW_ANCHOR = 1.0
 (yaw is then undetermined); zero whenever there is flow (docs/model.md §6.5)."""
 MAX_ITERATIONS = 40
 """Newton iterations per continuation stage."""
+CENTRE_FRACTION = 0.05
+"""A steady turn whose continuation stalls with the body circling within this fraction of
+the ship's radius of the centre is reported as unreachable (the body at the centre)."""
 BED_REACH = 1.5
 """A tow that cannot be reached with its seabed is first solved with the bed lowered to
 this many cable lengths (plus 10 m) below the tow point, out of reach, then raised."""
@@ -227,6 +231,41 @@ def _sagging_nodes(x0, x1, lengths, stretch):
     return nodes(hi)
 
 
+def _catenary_nodes(x0, x1, lengths, stretch):
+    """Nodes on a catenary from x0 to x1 sagging in +Z, spaced by arc length, its length
+    chosen (bisection) so that every element's chord is stretched by at least `stretch`;
+    None if the line is taut or (nearly) vertical. The shape of a uniform slack line, which
+    a parabola matches only when the sag is small."""
+    span = np.asarray(x1, float) - x0
+    h, rise = float(np.hypot(span[0], span[1])), float(-span[2])  # rise: up from x0 to x1
+    bounds = np.concatenate([[0.0], np.cumsum(lengths)]) / np.sum(lengths)
+    if h < 1e-6 * np.sum(lengths) or np.sum(lengths) <= np.linalg.norm(span):
+        return None
+    u = np.array([span[0], span[1], 0.0]) / h
+
+    def nodes(total):
+        chord = math.sqrt(total**2 - rise**2)  # = 2 a sinh(h / 2a) for the catenary's a
+
+        def excess(log_a):
+            a = math.exp(log_a)
+            return 2 * a * math.sinh(min(h / (2 * a), 700.0)) - chord
+
+        a = math.exp(_bisect(excess, math.log(h) - 40.0, math.log(h) + 40.0))
+        xm = h / 2 - a * math.atanh(rise / total)  # the lowest point, along the span
+        x = xm + a * np.arcsinh(bounds * total / a + math.sinh(-xm / a))
+        y = a * (np.cosh((x - xm) / a) - math.cosh(xm / a))  # height above x0
+        return x0 + np.outer(x, u) - np.outer(y, [0.0, 0.0, 1.0])
+
+    def slack(total):
+        chords = np.linalg.norm(np.diff(nodes(total), axis=0), axis=1)
+        return np.min(chords / lengths) - 1 - stretch
+
+    least = np.sum(lengths) * (1 + stretch)
+    if slack(least) >= 0:
+        return nodes(least)
+    return nodes(_bisect(lambda t: -slack(t), least, 3 * least, 60) * (1 + 1e-12))
+
+
 def hanging_guess(system: System, tow_point, heading: float = 0.0, stretch: float = 1e-4, p=None):
     """Initial guess: the cable hanging straight down from the tow point (or sagging to a
     fixed anchor), slightly stretched, the body level under it with the given yaw [rad]."""
@@ -238,7 +277,9 @@ def hanging_guess(system: System, tow_point, heading: float = 0.0, stretch: floa
     x0 = np.asarray(tow_point, float)
     anchor = system.anchor(p)
     if anchor is not None:
-        nodes = _sagging_nodes(x0, anchor, L0[1:], stretch)
+        nodes = _catenary_nodes(x0, anchor, L0[1:], stretch)
+        if nodes is None:  # taut or vertical: a parabola (a straight line when taut)
+            nodes = _sagging_nodes(x0, anchor, L0[1:], stretch)
         bed = system.seabed_depth(nodes[:, 0], p)
         if bed is not None and np.any(nodes[:, 2] > bed):  # a line that lies on the bed
             grounded = _grounded_nodes(x0, anchor, L0[1:], stretch)
@@ -335,14 +376,70 @@ def towed_guess(solver: SteadySolver, tow_point, velocity, p, heading: float):
     return system.place(nodes, up / np.linalg.norm(up), heading, p)
 
 
-def _march(solver: SteadySolver, x0, velocity, p, body_depth: float) -> np.ndarray:
+def anchored_guess(solver: SteadySolver, x0, p) -> np.ndarray | None:
+    """The static shape (still water) of a line from x0 to its anchor, exactly for the
+    model: straight elements with their wet weights at the nodes, halves of each element's
+    (what the element law gives a straight element with linear shape functions), and the
+    attachments' at
+    theirs, marched up from the anchor by `_march` with the anchor's pull on the line
+    chosen so that the march ends at x0 (a root of two equations in the line's vertical
+    plane, from the catenary's end force). None if the root is not found, or the line is
+    taut or vertical. A parabola or catenary guess stretches a coarse slack line unevenly:
+    the stiffest elements then start with large spurious tensions."""
+    from scipy.optimize import root
+
+    system = solver.system
+    p = np.array(p, float)  # still water: the static stage (the march would feel a current)
+    p[system.parameter_slice("environment.current")] = 0.0
+    p[system.parameter_index("environment.current_profile.scale")] = 0.0
+    anchor = system.anchor(p)
+    span = anchor - x0
+    h = float(np.hypot(span[0], span[1]))
+    length = system.scenario.cable.length
+    if h < 1e-6 * length or length <= np.linalg.norm(span):
+        return None
+    u = np.array([span[0], span[1], 0.0]) / h
+    wet = -system.body_end_load(np.zeros(3), p)  # 0: no body; the line's own weight below
+    weight = float(sum(_wet_weights(solver, p))) + float(wet[2])
+
+    def end(load):  # load: the line's pull on the anchor, (along u, up) in units of weight
+        F = weight * (load[0] * u - load[1] * np.array([0.0, 0.0, 1.0]))
+        nodes = _march(solver, x0, np.zeros(3), p, float(anchor[2]), end_load=F)
+        miss = nodes[-1] - anchor
+        return np.array([miss @ u, miss[2]]) / length
+
+    found = root(end, [-0.5, 0.0], method="hybr")
+    F = weight * (found.x[0] * u - found.x[1] * np.array([0.0, 0.0, 1.0]))
+    nodes = _march(solver, x0, np.zeros(3), p, float(anchor[2]), end_load=F)
+    if not found.success or np.linalg.norm(nodes[-1] - anchor) > 1e-9 * length:
+        return None
+    return nodes
+
+
+def _wet_weights(solver, p) -> list[float]:
+    """Each section's wet weight [N] (positive down), from the element law at rest."""
+    system = solver.system
+    P = system.view(p)
+    env = p[: len(ENVIRONMENT_PARAMETERS)]
+    out = []
+    for s, n in enumerate(system.layout.section_elements):
+        pe = np.array(section_parameters(P, s, n))[:, 0]
+        X = np.concatenate([np.zeros(3), [0.0, 0.0, pe[0]]])
+        r = np.array(solver.elements[s](X, np.zeros(6), np.zeros(6), pe, env)[0]).ravel()
+        out.append(-(r[2] + r[5]) * n)
+    return out
+
+
+def _march(solver: SteadySolver, x0, velocity, p, body_depth: float, end_load=None) -> np.ndarray:
     """Node positions [N+1, 3] marched up from a body at `body_depth` [m] (the depths set
-    the current), then placed under the tow point x0."""
+    the current), then placed under the tow point x0. end_load: the force the cable must
+    supply at its lower end [N] (default the body's wet weight and drag)."""
     system = solver.system
     sc = system.scenario
     P = system.view(p)
     env = p[: len(ENVIRONMENT_PARAMETERS)]
-    F = system.body_end_load(np.asarray(velocity, float) - system.current(p, body_depth), p)
+    flow = np.asarray(velocity, float) - system.current(p, body_depth)
+    F = system.body_end_load(flow, p) if end_load is None else np.asarray(end_load, float)
     ez = np.array([0.0, 0.0, 1.0])
     P["cable.damping.mass"] = 0.0
     blend = 2 * sc.cable.slack_blend if sc.cable.compression == "none" else 0.0
@@ -539,7 +636,12 @@ def solve_steady(
                 return q, Status.SUCCESS, total_it, res, ""
         if only_guess:
             return q, Status.NEWTON_FAILED, total_it, res, "Newton from the guess did not converge"
-        q, ok, it, res = stage(0.0, hanging_guess(system, x0, heading, p=pp), pp)
+        still = None
+        if system.layout.is_anchored:
+            still = anchored_guess(solver, x0, pp)
+            still = None if still is None else system.place(still, np.array([0, 0, -1.0]), 0, pp)
+        still = hanging_guess(system, x0, heading, p=pp) if still is None else still
+        q, ok, it, res = stage(0.0, still, pp)
         total_it += it
         if not ok:
             why = "static (no-flow) equilibrium did not converge"
@@ -553,33 +655,44 @@ def solve_steady(
             return q, Status.CONTINUATION_STALLED, total_it, res, why
         return q, Status.SUCCESS, total_it, res, ""
 
-    q, status, total_it, res, why = in_flow(p)
-    bed = sc.environment.seabed is not None and fastest > 0 and not only_guess
-    if status is not Status.SUCCESS and bed:
-        # a cable that reaches the bed: a static hang piles it up there, where without
-        # friction nothing holds it sideways. Instead, the tow in water too deep to touch,
-        # then the bed raised to where it is (docs/model.md §6.4)
+    def from_deep_water():
+        """(q, converged, iterations, residual, why): the tow in water too deep to touch,
+        then the bed raised to where it is (docs/model.md §6.4)."""
         i_bed = ENVIRONMENT_PARAMETERS.index("seabed_depth")
         deep = p.copy()
         deep[i_bed] += x0[2] + BED_REACH * sc.cable.length + 10.0 - sc.environment.seabed.shallowest
         q_deep, status_deep, it, res_deep = in_flow(deep)[:4]
+        if status_deep is not Status.SUCCESS:
+            return q_deep, False, it, res_deep, " (nor in water too deep to touch)"
+        q_bed, lam_ok, it_bed, res_bed = _continued(
+            lambda lam, q: stage(1.0, q, deep + lam * (p - deep)), q_deep
+        )
+        raised = deep[i_bed] + lam_ok * (p[i_bed] - deep[i_bed])
+        why = (
+            f" (from water too deep to touch, raising the seabed stalled "
+            f"{raised - p[i_bed]:.1f} m below its depth)"
+        )
+        return q_bed, lam_ok == 1.0, it + it_bed, res_bed, why
+
+    q, status, total_it, res, why = in_flow(p)
+    bed = sc.environment.seabed is not None and fastest > 0 and not only_guess
+    if bed and (status is not Status.SUCCESS or _implausible(solver, q, U, p, x0)):
+        # a cable that reaches the bed: a static hang piles it up there, where without
+        # friction nothing holds it sideways; a guess put onto the bed may lead Newton to a
+        # root with the body out of the water or on end
+        q_bed, ok, it, res_bed, why_bed = from_deep_water()
         total_it += it
-        if status_deep is Status.SUCCESS:
-            q_bed, lam_ok, it, res_bed = _continued(
-                lambda lam, q: stage(1.0, q, deep + lam * (p - deep)), q_deep
+        if ok and not _implausible(solver, q_bed, U, p, x0):
+            q, status, res, why = q_bed, Status.SUCCESS, res_bed, ""
+        elif ok:
+            why_bed = (
+                " (from water too deep to touch, with the bed raised to its depth: the body "
+                "out of the water or on end)"
             )
-            total_it += it
-            if lam_ok == 1.0:
-                q, status, res, why = q_bed, Status.SUCCESS, res_bed, ""
-            else:
-                raised = deep[i_bed] + lam_ok * (p[i_bed] - deep[i_bed])
-                why += (
-                    f" (from water too deep to touch, raising the seabed stalled "
-                    f"{raised - p[i_bed]:.1f} m below its depth)"
-                )
-                status = Status.CONTINUATION_STALLED
-        else:
-            why += " (nor in water too deep to touch)"
+        if status is not Status.SUCCESS and why_bed not in why:
+            why += why_bed
+            if "stalled" in why_bed:
+                q, status, res = q_bed, Status.CONTINUATION_STALLED, res_bed
     if status is not Status.SUCCESS:
         return result(q, status, total_it, res, why)
     out = _result(solver, q, U, p, x0, Status.SUCCESS, total_it, res, "", turn_rate)
@@ -607,6 +720,14 @@ def solve_steady(
         values=system.view(p),
     )
     return out.returned(throw)
+
+
+def _implausible(solver, q, U, p, x0) -> bool:
+    """A converged steady tow outside the model: the body out of the water or on end
+    (|pitch| at the limit runs enforce, §3.5)."""
+    out = _result(solver, q, U, p, x0, Status.SUCCESS, 0, 0.0, "", 0.0)
+    pitched = out.body_euler is not None and abs(out.body_euler[1]) >= PITCH_LIMIT
+    return bool(out.body_position[2] < 0 or pitched)
 
 
 def _continued(step, q, min_step: float = 1e-3):
@@ -702,6 +823,7 @@ def solve_steady_turn(
             throw=False,
             tow_point=straight.tow_point,
             turn_rate=float(frac * target),
+            only_guess=True,
         )
         iterations += trial.iterations
         if trial.ok:
@@ -715,6 +837,16 @@ def solve_steady_turn(
                     f"steady turn of radius {radius} m: continuation in 1/R stalled "
                     f"at R = {reached:.1f} m; {trial.message}"
                 )
+                circle = res.body_turning_radius if done > 0 else None
+                if circle is not None and circle < CENTRE_FRACTION * reached:
+                    # the body has come to the turn's centre: a tighter turn puts it on the
+                    # rotation axis and beyond, where the steady branch ends (docs §6.2)
+                    trial.status = Status.UNREACHABLE
+                    trial.message = (
+                        f"no steady turn of radius {radius} m: at R = {reached:.1f} m the "
+                        f"body already circles within {circle:.1f} m of the turn's centre; "
+                        f"tighter, it would cross it ({trial.message})"
+                    )
                 return trial.returned(throw)
     res.iterations = iterations
     return res
