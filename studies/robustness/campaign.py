@@ -203,11 +203,10 @@ def draw(rng) -> dict:
         data["ship"] = {"raos": "survey_ship_raos.csv", "tow_point": [-40.0, 0.0, 6.0]}
         data["ship"]["ramp_time"] = 10.0
         f[f"waves {wave}"] = 1
-    winch = (
-        "none"
-        if end == "fixed"
-        else str(rng.choice(["none", "length", "tension"], p=[0.7, 0.15, 0.15]))
-    )
+    winch = str(rng.choice(["none", "length", "tension"], p=[0.7, 0.15, 0.15]))
+    # a winch needs a free end and 1 m of top section per element (its least length)
+    if end == "fixed" or sections[0]["length"] < sections[0]["elements"] + 1.0:
+        winch = "none"
     f[f"winch {winch}"] = 1
     below_top = length - sections[0]["length"]
     if winch == "length":
