@@ -291,3 +291,18 @@ def test_export_refuses_a_rigid_body_before_computing(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "body.type = 'rigid'" in err and str(path) in err and len(err.splitlines()) == 1
     assert not (tmp_path / "md" / "lines.txt").exists()
+
+
+def test_the_shipped_peer_scenario_goes_out_and_back_by_the_command_line(tmp_path, capsys):
+    from towopt import load_scenario
+
+    shipped = "scenarios/examples/moordyn_peer.toml"
+    assert main(["export-moordyn", shipped, "-o", str(tmp_path / "md")]) == 0
+    assert "run_moordyn.py" in capsys.readouterr().out
+    back = tmp_path / "back.toml"
+    lines = str(tmp_path / "md" / "lines.txt")
+    assert main(["import-moordyn", lines, "-o", str(back), "--clearance", "1"]) == 0
+    one, two = load_scenario(shipped), load_scenario(back)
+    assert [s.name for s in two.cable.sections] == [s.name for s in one.cable.sections]
+    np.testing.assert_allclose(_elements(two), _elements(one), rtol=1e-14)
+    assert two.body == one.body and two.cable.damping == one.cable.damping

@@ -175,3 +175,34 @@ def test_a_towed_body_whose_cable_reaches_the_bed_is_found_resting_on_it():
     assert res.nodes[:-1, 2].max() < 440.0
     # held up by the bed, the body pulls less than it would hanging free below it
     assert res.tension_tow_point < deep.tension_tow_point
+
+
+@pytest.mark.parametrize("n", [8, 20])
+def test_a_slack_line_between_two_fixed_points_matches_moorpys_suspended_catenary(n):
+    # 380 m of light line from a fixed point to an anchor 114 m across and 168 m down (1.8
+    # times the span): a coarse slack line, which failed from the parabola guess before its
+    # exact static chain was the start (docs/model.md §6.4; found by the campaign). The
+    # fairlead force against MoorPy's fully suspended catenary (CB < 0: the anchor clear of
+    # any bed), within the discretization error estimated from N -> 2N: second order, the
+    # error at N is 4/3 of the change; at the coarse 8 elements a factor 2 for a mesh not
+    # yet asymptotic
+    from moorpy.Catenary import catenary
+
+    line = {"name": "line", "length": 380.0, "diameter": 0.03, "mass_per_length": 0.9}
+    line |= {"axial_stiffness": 2e6, "drag": {"law": "crossflow", "normal": 1.2, "tangential": 0}}
+    w = (line["mass_per_length"] - RHO * np.pi * line["diameter"] ** 2 / 4) * G
+
+    def fairlead(elements):
+        sc = make(
+            cable={"sections": [line | {"elements": elements}]},
+            body={"type": "fixed", "position": [114.0, 0.0, 168.0]},
+            tow={"type": "fixed", "position": [0.0, 0.0, 0.0]},
+        )
+        force = solve_steady(build_system(sc)).tow_point_force  # raises if not converged
+        return np.array([force[0], force[2]])
+
+    _, _, hb, vb, _ = catenary(114.0, 168.0, 380.0, 2e6, w, CB=-1000.0, Tol=1e-10, MaxIter=500)
+    reference = -np.array([hb, vb])
+    coarse, fine = fairlead(n), fairlead(2 * n)
+    factor = 2.0 if n < 10 else 4 / 3
+    assert np.all(np.abs(coarse - reference) <= factor * np.abs(coarse - fine) + 1e-9)

@@ -393,6 +393,8 @@ def anchored_guess(solver: SteadySolver, x0, p) -> np.ndarray | None:
     p[system.parameter_slice("environment.current")] = 0.0
     p[system.parameter_index("environment.current_profile.scale")] = 0.0
     anchor = system.anchor(p)
+    if anchor is None:
+        return None
     span = anchor - x0
     h = float(np.hypot(span[0], span[1]))
     length = system.scenario.cable.length

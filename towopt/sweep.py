@@ -14,6 +14,7 @@ import itertools
 import json
 import math
 import time
+from collections import OrderedDict
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Annotated, Literal
@@ -226,7 +227,11 @@ def scenario_data(base: dict, path: str, value, source: str = "<sweep>") -> dict
 
 # --- per worker: models built once per structure, reused across cases ------------------------
 
-_MODELS: dict = {}
+MODELS_KEPT = 8
+"""Models a worker keeps (the most recently used): a grid varies few structures, and a
+campaign of random scenarios must not keep every model it built (a 1000-case one grew to
+gigabytes per worker)."""
+_MODELS: OrderedDict = OrderedDict()
 
 
 def _case_scenario(base, changes, base_dir):
@@ -244,6 +249,9 @@ def _model(sc):
     if key not in _MODELS:
         system = build_system(sc)
         _MODELS[key] = (system, SteadySolver(system))
+        while len(_MODELS) > MODELS_KEPT:
+            _MODELS.popitem(last=False)  # the least recently used
+    _MODELS.move_to_end(key)
     system, solver = _MODELS[key]
     return system, solver, np.array(scenario_parameters(sc)[1])
 

@@ -276,6 +276,33 @@ def outcome(case: dict, result: tuple) -> tuple[str, str]:
     return "ok", ""
 
 
+KNOWN = [  # (pattern in a failure's message, its cause as investigated): interpretation
+    (r"ScenarioError: case: (cable\.sections\.\d+\.(length|elements|colour)|"
+     r"environment\.water_density)", "a deliberately broken input (BROKEN), refused"),
+    (r"drum's limit stops the winch", "the target needs more or less cable than the drum "
+     "allows (targets are drawn at random): infeasible, reported with the tension reached"),
+    (r"tension winch's target_tension .* followed to", "the continuation in the target "
+     "stalls before the drum's limit: Newton converges slowly on these tension-winch tows "
+     "(about 40 iterations for a 100 N step of the target in one of them); not resolved"),
+    (r"body already circles within", "the body has come to the turn's centre: no steady "
+     "turn of this kind (docs/model.md §6.2)"),
+    (r"raising the seabed stalled|with the bed raised to its depth", "the body's free depth "
+     "lies far below the bed, so it is dragged along it: no steady tow found on the "
+     "frictionless bed (docs/model.md §6.4); a run from a tow clear of the bed is the way"),
+    (r"likely a spurious root", "bilateral compression: Newton found a compressed state and "
+     "says so (docs/model.md §6.4)"),
+    (r"Newton did not converge; .* halvings", "a run's step failed after its halvings: "
+     "time, residual and step in the message"),
+]  # fmt: skip
+"""What the investigation of the campaign's failures found (docs/model.md §6.2, §6.4); a
+failure matching none is listed as not investigated."""
+
+
+def cause(message: str) -> str:
+    """The investigated cause of a failure message, or '' if none matches."""
+    return next((why for pattern, why in KNOWN if re.search(pattern, message)), "")
+
+
 def summary(message: str) -> str:
     """A failure message with its numbers blanked: cases failing the same way group."""
     return re.sub(r"-?\d+(\.\d+)?(e[-+]?\d+)?", "#", message)[:160]
@@ -308,6 +335,7 @@ def main():
 
 def report(cases, results, wall, args, prov):
     classes, by_compute, groups = Counter(), defaultdict(Counter), defaultdict(list)
+    causes = {}
     coverage, seconds = Counter(), []
     for i, case in enumerate(cases):
         cls, note = outcome(case, results[i])
@@ -317,6 +345,7 @@ def report(cases, results, wall, args, prov):
         seconds.append(results[i][5])
         if cls != "ok":
             groups[(cls, summary(note))].append(i)
+            causes[(cls, summary(note))] = cause(note)
         if results[i][3] and cls == "ok":
             classes["ok, flagged"] += 1
     order = ["ok", "input", "numerical", "physical", "infeasible", "interrupted", "DEFECT"]
@@ -351,14 +380,18 @@ def report(cases, results, wall, args, prov):
         "",
         "## Failures, grouped by message (numbers blanked)",
         "",
-        "| class | cases | message | case indices |",
-        "|---|---:|---|---|",
+        "The cause column is interpretation: what the investigation of such failures found "
+        "(`KNOWN` in the script; docs/model.md §6.2, §6.4), matched on the message.",
+        "",
+        "| class | cases | message | cause | case indices |",
+        "|---|---:|---|---|---|",
     ]
     for (cls, msg), idx in sorted(
         groups.items(), key=lambda kv: (order.index(kv[0][0]), -len(kv[1]))
     ):
         shown = ", ".join(map(str, idx[:8])) + (" ..." if len(idx) > 8 else "")
-        lines.append(f"| {cls} | {len(idx)} | {msg.replace('|', '/')} | {shown} |")
+        why = causes[(cls, msg)] or "not investigated"
+        lines.append(f"| {cls} | {len(idx)} | {msg.replace('|', '/')} | {why} | {shown} |")
     lines += [
         "",
         "## Coverage: how many cases drew each feature",
