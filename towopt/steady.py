@@ -29,6 +29,12 @@ YAW_ANCHOR = 1.0
 (yaw is then undetermined); zero whenever there is flow (docs/model.md §6.5)."""
 MAX_ITERATIONS = 40
 """Newton iterations per continuation stage."""
+WINCH_REACH = 5.0
+"""A tension winch's length is sought up to this many times the scenario's (or the drum's
+max_length, if less)."""
+BRACKET = 1e-3
+"""The tension winch's length is bracketed to this fraction of the scenario's before its
+own Newton solve starts from the state interpolated there."""
 CENTRE_FRACTION = 0.05
 """A steady turn whose continuation stalls with the body circling within this fraction of
 the ship's radius of the centre is reported as unreachable (the body at the centre)."""
@@ -557,36 +563,31 @@ def solve_steady(
         )
         if not first.ok:
             return first
-        i_target = system.parameter_index("winch.target_tension")
-        start, target = first.tension_tow_point, p[i_target]
 
-        def towards(lam, q):  # the target moved from the held tow's tension towards its own
-            pl = p.copy()
-            pl[i_target] = start + lam * (target - start)
-            r = solve_steady(system, velocity, p=pl, guess=q, solver=solver,
-                             tow_point=tow_point, turn_rate=turn_rate, throw=False,
-                             only_guess=lam < 1.0)  # fmt: skip
-            return r.q, r.ok, r.iterations, r.residual
+        def held_at(length, q):  # the tow with the cable held at `length`, from q
+            pl = held.copy()
+            pl[system.parameter_index("winch.hold_length")] = length
+            return solve_steady(system, velocity, p=pl, guess=q, solver=solver,
+                                tow_point=tow_point, turn_rate=turn_rate, throw=False,
+                                only_guess=True)  # fmt: skip
 
-        q, lam_ok, it, res = _continued(towards, first.q)
-        out = solve_steady(system, velocity, p=p, guess=q, solver=solver, tow_point=tow_point,
-                           turn_rate=turn_rate, throw=False, only_guess=lam_ok < 1.0)  # fmt: skip
-        out.iterations += first.iterations + it
+        walk = _winch_walk(system, p, first, held_at)
+        out = solve_steady(system, velocity, p=p, guess=walk.q, solver=solver,
+                           tow_point=tow_point, turn_rate=turn_rate, throw=False,
+                           only_guess=True)  # fmt: skip
+        out.iterations += first.iterations + walk.iterations
         if not out.ok:
-            P, held_length = system.view(p), first.q[system.layout.winch_index]
-            reached, detail = start + lam_ok * (target - start), out.message
-            length = q[system.layout.winch_index]
+            P, target = system.view(p), system.view(p)["winch.target_tension"]
             out.message = (
                 f"no steady tow at the tension winch's target_tension {target:g} N with the "
                 f"cable between {P['winch.min_length']:g} and {P['winch.max_length']:g} m: "
-                f"from the {held_length:.1f} m tow at {start:.0f} N, the target was followed "
-                f"to {reached:.0f} N ({length:.1f} m of cable)"
+                f"from the {first.q[system.layout.winch_index]:.1f} m tow at "
+                f"{first.tension_tow_point:.0f} N, {walk.why}"
             )
-            zone = 4 * P["winch.max_rate"] * P["winch.drive_time"]  # the drum's slow-down
-            if min(length - P["winch.min_length"], P["winch.max_length"] - length) < zone:
+            if walk.unreachable:
                 out.status = Status.UNREACHABLE
-                out.message += ", where the drum's limit stops the winch"
-            out.message += f" ({detail})"
+            elif walk.why.startswith("the held"):
+                out.status = Status.CONTINUATION_STALLED
         return out.raise_if_failed() if throw else out
     U = np.asarray(start_velocity(sc) if velocity is None else velocity, float)
     x0 = np.asarray(start_position(sc) if tow_point is None else tow_point, float)
@@ -628,7 +629,7 @@ def solve_steady(
         shape (or `guess`), else from the static hang by continuation in the flow."""
         total_it = 0
         starts = [] if guess is None else [np.asarray(guess, float)]
-        if not system.layout.is_anchored and fastest > 0:
+        if not system.layout.is_anchored and fastest > 0 and not only_guess:
             # the shape marched up from the body is usually closer than a neighbouring solution
             starts.insert(0, towed_guess(solver, x0, U, pp, heading))
         for start in starts:
@@ -722,6 +723,84 @@ def solve_steady(
         values=system.view(p),
     )
     return out.returned(throw)
+
+
+@dataclass
+class _Walk:
+    q: np.ndarray  # the start of the winch's own solve
+    iterations: int
+    why: str = ""  # what the walk found, for a message if that solve fails
+    unreachable: bool = False
+
+
+def _winch_walk(system: System, p, first: SteadyResult, held_at) -> _Walk:
+    """A tension winch's length (docs/model.md §6.4): walk the held tow's length from the
+    scenario's, secant steps on the tension, until the tension crosses the target, then the
+    state interpolated there; or to the drum's limit (the target unreachable). held_at(L, q)
+    solves the tow held at length L from q."""
+    P, w = system.view(p), system.layout.winch_index
+    target = P["winch.target_tension"]
+    low = P["winch.min_length"]
+    high = min(P["winch.max_length"], WINCH_REACH * first.q[w])
+    length, tension, total = float(first.q[w]), first.tension_tow_point, 0
+    q: np.ndarray = first.q
+    if tension == target:
+        return _Walk(q, 0)
+    step = 0.01 * length * (-1.0 if tension > target else 1.0)  # probe: the pull rises with L
+    while True:
+        trial_length = min(max(length + step, low), high)
+        if trial_length == length:
+            side = "shortest" if length == low else "longest"
+            return _Walk(q, total, f"the {side} cable ({length:.1f} m) pulls {tension:.0f} N: "
+                         "the drum's limit stops the winch short of the target", True)  # fmt: skip
+        r = held_at(trial_length, q)
+        total += r.iterations
+        if not r.ok:
+            step /= 2
+            if abs(step) < 1e-6 * first.q[w]:
+                return _Walk(q, total, f"the held tow did not converge beyond {length:.1f} m "
+                             f"of cable ({tension:.0f} N)")  # fmt: skip
+            continue
+        if (r.tension_tow_point - target) * (tension - target) <= 0:  # crossed: narrow it
+            a, b = (length, tension, q), (float(trial_length), r.tension_tow_point, r.q)
+            q, it = _narrowed(a, b, target, held_at, BRACKET * first.q[w])
+            return _Walk(q, total + it, f"the tension crosses the target between "
+                         f"{a[0]:.1f} and {b[0]:.1f} m of cable")  # fmt: skip
+        slope = (r.tension_tow_point - tension) / (trial_length - length)
+        length, tension, q = float(trial_length), r.tension_tow_point, r.q
+        secant = (target - tension) / slope if slope != 0 else math.inf
+        # towards the target by the secant, at most four times the last step (and turning
+        # back if the pull moves away from the target)
+        step = float(np.clip(secant, -4 * abs(step), 4 * abs(step)))
+
+
+def _narrowed(a, b, target, held_at, width: float, max_iter: int = 40):
+    """(q, iterations): the held tows a, b = (length, tension, q) either side of the target
+    narrowed by regula falsi (Illinois) to lengths within `width` [m], each solve from the
+    nearer end; then the state interpolated at the target."""
+    total, kept = 0, 0
+    for _ in range(max_iter):
+        if abs(b[0] - a[0]) <= width:
+            break
+        ta, tb = a[1] - target, b[1] - target
+        weight = 0.5 if kept >= 2 else 1.0  # Illinois: the end kept twice weighs half
+        mid = b[0] - tb * (b[0] - a[0]) / (tb - weight * ta)
+        near = a if abs(mid - a[0]) < abs(mid - b[0]) else b
+        r = held_at(mid, near[2])
+        total += r.iterations
+        if not r.ok:  # bisect instead
+            mid = (a[0] + b[0]) / 2
+            r = held_at(mid, near[2])
+            total += r.iterations
+            if not r.ok:
+                break
+        c = (mid, r.tension_tow_point, r.q)
+        if (c[1] - target) * (b[1] - target) <= 0:
+            a, b, kept = b, c, 0
+        else:
+            b, kept = c, kept + 1
+    s = (target - a[1]) / (b[1] - a[1])
+    return a[2] + s * (b[2] - a[2]), total
 
 
 def _implausible(solver, q, U, p, x0) -> bool:

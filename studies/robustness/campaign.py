@@ -280,19 +280,26 @@ KNOWN = [  # (pattern in a failure's message, its cause as investigated): interp
     (r"ScenarioError: case: (cable\.sections\.\d+\.(length|elements|colour)|"
      r"environment\.water_density)", "a deliberately broken input (BROKEN), refused"),
     (r"drum's limit stops the winch", "the target needs more or less cable than the drum "
-     "allows (targets are drawn at random): infeasible, reported with the tension reached"),
-    (r"tension winch's target_tension .* followed to", "the continuation in the target "
-     "stalls before the drum's limit: Newton converges slowly on these tension-winch tows "
-     "(about 40 iterations for a 100 N step of the target in one of them); not resolved"),
+     "allows (targets are drawn at random): infeasible, reported with the pull at the limit"),
+    (r"the held tow did not converge beyond|the tension crosses the target between",
+     "the tension winch's length search (docs/model.md §6.4) stopped: not investigated"),
     (r"body already circles within", "the body has come to the turn's centre: no steady "
      "turn of this kind (docs/model.md §6.2)"),
     (r"raising the seabed stalled|with the bed raised to its depth", "the body's free depth "
      "lies far below the bed, so it is dragged along it: no steady tow found on the "
      "frictionless bed (docs/model.md §6.4); a run from a tow clear of the bed is the way"),
+    (r"stalled at R = [\d.]+ m; converged to a compressed", "bilateral compression in a "
+     "steady turn: Newton found a compressed state and says so (docs/model.md §6.4)"),
     (r"likely a spurious root", "bilateral compression: Newton found a compressed state and "
      "says so (docs/model.md §6.4)"),
-    (r"Newton did not converge; .* halvings", "a run's step failed after its halvings: "
-     "time, residual and step in the message"),
+    (r"Newton did not converge; .* halvings", "a run's step failed after its halvings "
+     "(time, residual and step in the message). Looked at in the five of seed 2026: a cable "
+     "in waves gone slack (a free end) or, with bilateral compression, compressed to -0.4 "
+     "and -12.6 kN; a light synthetic line with heavy clumps strained 2.1-2.3 %, beyond its "
+     "elastic range (flagged). Extreme states, not fixed"),
+    (r"continuation in 1/R stalled", "a steady turn over the bed: the body and part of the "
+     "cable on it, the body drawn in towards the turn's centre (32 m from it in the case of "
+     "seed 2026), short of the 5 % that marks it unreachable"),
 ]  # fmt: skip
 """What the investigation of the campaign's failures found (docs/model.md §6.2, §6.4); a
 failure matching none is listed as not investigated."""
