@@ -20,27 +20,33 @@ SUBSET = 10  # cases of the campaign's own seed, the first of at most MAX_ELEMEN
 MAX_ELEMENTS = 60  # keeps the subset to seconds
 
 
-def subset():
-    rng = np.random.default_rng(campaign.SEED)
-    cases = [campaign.draw(rng) for _ in range(200)]
-    small = [c for c in cases if sum(s["elements"] for s in _sections(c)) <= MAX_ELEMENTS]
-    return small[:SUBSET]
-
-
-def _sections(case):
+def _elements(case):
     sections = case["scenario"]["cable"]["sections"]
-    return [s for s in sections if isinstance(s.get("elements"), int)]
+    return sum(s["elements"] for s in sections if isinstance(s.get("elements"), int))
+
+
+def subset():
+    """The first SUBSET small cases of the seed, and its first two small broken inputs."""
+    rng = np.random.default_rng(campaign.SEED)
+    cases = [campaign.draw(rng) for _ in range(300)]
+    small = [c for c in cases if _elements(c) <= MAX_ELEMENTS]
+    valid = [c for c in small if not c["broken"]][:SUBSET]
+    return valid + [c for c in small if c["broken"]][:2]
 
 
 CASES = subset()
+# what each case gives, as the campaign of seed 2026 found: the valid ones succeed, the
+# broken ones are refused as input; a regression that fails a valid case (however it is
+# classed) or accepts a broken one fails here
+EXPECTED = ["ok"] * SUBSET + ["input"] * 2
 
 
-@pytest.mark.parametrize("k", range(SUBSET))
-def test_a_random_case_succeeds_or_fails_with_a_message_and_a_class(k):
+@pytest.mark.parametrize("k", range(len(EXPECTED)))
+def test_a_random_case_gives_what_the_campaign_found(k):
     case = CASES[k]
     (result,) = compute_cases([campaign.task(k, case)])
     cls, note = campaign.outcome(case, result)
-    assert cls != "DEFECT", note
+    assert cls == EXPECTED[k], note
 
 
 def test_the_generator_draws_every_feature():

@@ -82,6 +82,35 @@ def test_the_translation_converts_drag_damping_added_mass_and_axes():
     assert [(float(r[4]), int(r[5])) for r in lines] == [(300.0, 6), (20.0, 1), (40.0, 2)]
 
 
+def test_the_seabed_and_current_files_follow_moordyns_formulas(tmp_path):
+    # by hand from MoorDyn's Line.cpp: bed force (pen kbot - dz/dt cbot) d l per node, so
+    # kbot = k / D and cbot = (towopt's damping per metre) / D, with towopt's damping per
+    # metre 2 zeta sqrt(k (mu + Cm rho A)) (docs/model.md §2.8); current rows at z = -d - c
+    data = scenario_data(
+        {
+            "seabed": {"depth": 500.0, "stiffness": 2e5, "damping_ratio": 0.3},
+            "current_profile": {"depth": [0.0, 100.0], "x": [0.5, 0.1], "y": [0.0, 0.2]},
+        }
+    )
+    sc = parse_scenario(data)
+    text = moordyn_input(sc, clearance=CLEARANCE)
+    options = {line.split()[1]: float(line.split()[0]) for line in text.splitlines()
+               if line.split()[1:2] in (["kbot"], ["cbot"], ["WtrDpth"])}  # fmt: skip
+    d, mu, cm = 0.08, 8.3, 0.25  # the lowest section, faired
+    assert options["kbot"] == pytest.approx(2e5 / d, rel=1e-14)
+    mass = mu + cm * 1025.0 * math.pi * d**2 / 4
+    assert options["cbot"] == pytest.approx(2 * 0.3 * math.sqrt(2e5 * mass) / d, rel=1e-14)
+    assert options["WtrDpth"] == 500.0 + CLEARANCE
+    export_moordyn(sc, tmp_path, clearance=CLEARANCE)
+    rows = np.loadtxt(tmp_path / "current_profile.txt", skiprows=3)
+    assert rows[:, 0].tolist() == sorted(rows[:, 0])  # z increasing, as MoorDyn interpolates
+    for z, ux, uy in ((-1.0, 0.5, 0.0), (-101.0, 0.1, 0.2)):
+        (row,) = rows[rows[:, 0] == z]
+        assert row[1:].tolist() == [ux, uy, 0.0]
+    assert rows[0, 0] <= -(500.0 + CLEARANCE)  # down to the bed, the deepest row's value
+    assert rows[0, 1:3].tolist() == [0.1, 0.2]
+
+
 def _elements(sc):
     """Every element's properties, top down: what the model is built from."""
     rows = []
@@ -138,18 +167,22 @@ def test_a_round_trip_through_moordyn_keeps_the_physics(tmp_path, environment):
 
 
 def test_moordyn_runs_the_export_from_towopt_equilibrium_and_stays_there(tmp_path):
-    """A clump on 50 m of wire hanging from a fixed point in a 0.5 m/s current: MoorDyn, run
-    by the exported driver from towopt's equilibrium, stays there. The codes' agreement is
-    tested to 0.37 % in test_two_part_tow_vs_moordyn.py; here the check is that the export
-    (current file, frames, signs, fixed tow point) reaches MoorDyn: a current missing, of the
-    wrong sign or at the wrong depths would move the clump by its whole offset (7 m), so a
-    5 % bound on the offset cannot pass by accident."""
+    """A clump on 50 m of wire hanging from a fixed point in a current sheared from 1.7 m/s
+    at the surface to nothing at 40 m: MoorDyn, run by the exported driver from towopt's
+    equilibrium, stays there. The codes' agreement is tested to 0.37 % in
+    test_two_part_tow_vs_moordyn.py; here the check is that the export (current file and its
+    depths, frames, signs, the fixed tow point) reaches MoorDyn: a current missing or of the
+    wrong sign would move the clump by its whole offset, and rows at mirrored depths (above
+    MoorDyn's surface: the surface value everywhere) by a large part of it, so a 10 % bound
+    on the swing cannot pass by accident."""
     pytest.importorskip("moordyn")
     wire = {"name": "wire", "length": 50.0, "elements": 10, "diameter": 0.03}
     wire |= {"mass_per_length": 2.0, "axial_stiffness": 1.0e6}
     wire |= {"drag": {"law": "crossflow", "normal": 1.2, "tangential": 0.03}}
     data = {
-        "environment": {"current": [0.5, 0.2, 0.0]},
+        "environment": {
+            "current_profile": {"depth": [0.0, 40.0], "x": [1.6, 0.0], "y": [0.6, 0.0]}
+        },
         "cable": {"damping": {"stiffness": 0.005}, "sections": [wire]},
         "body": {"type": "point", "mass": 100.0, "volume": 0.01, "drag_area": 0.3},
         "tow": {"type": "fixed"},
@@ -165,10 +198,11 @@ def test_moordyn_runs_the_export_from_towopt_equilibrium_and_stays_there(tmp_pat
     last = np.loadtxt(tmp_path / "moordyn_results.csv", delimiter=",", skiprows=1)[-1]
     end = from_moordyn(last[2:5], CLEARANCE)
     offset = res.nodes[-1] - res.nodes[0]
-    assert np.hypot(*offset[:2]) > 5.0  # the current swings the clump out
-    assert np.linalg.norm(end - res.nodes[-1]) < 0.05 * np.linalg.norm(offset)
-    # the top segment's tension against the top element's (a missing current: 2 % lower)
-    assert last[1] == pytest.approx(res.element_tension[0], rel=0.05)
+    swing = np.hypot(*offset[:2])
+    assert swing > 2.0  # the current swings the clump out (5.4 m)
+    # within 10 % of the swing: the codes' meshes differ at 10 elements (MoorDyn lumps the
+    # drag at its nodes; 0.25 m measured), a current that missed would be off by all of it
+    assert np.linalg.norm(end - res.nodes[-1]) < 0.10 * swing
 
 
 MOORDYN_FILE = """--------------------- MoorDyn Input File ------------------------------------

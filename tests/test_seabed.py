@@ -206,3 +206,4 @@ def test_a_slack_line_between_two_fixed_points_matches_moorpys_suspended_catenar
     coarse, fine = fairlead(n), fairlead(2 * n)
     factor = 2.0 if n < 10 else 4 / 3
     assert np.all(np.abs(coarse - reference) <= factor * np.abs(coarse - fine) + 1e-9)
+    assert np.all(np.abs(fine - reference) < np.abs(coarse - reference))  # converging on it

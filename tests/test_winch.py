@@ -153,6 +153,9 @@ def test_a_tension_winch_stops_at_its_drum_limit_and_says_so():
         solve_steady(system, p=p)
     res = solve_steady(system, p=p, throw=False)  # followed to the drum: infeasible
     assert res.status is Status.UNREACHABLE and "the drum's limit stops the winch" in res.message
+    # and it is: the tow held at the drum's whole length pulls less than that target
+    at_limit = system.with_parameters({"winch.active": 0.0, "winch.hold_length": limit}, p=p)
+    assert solve_steady(system, p=at_limit).tension_tow_point < 1.5 * target
 
 
 def test_a_tension_winch_finds_the_length_of_a_target_far_from_the_scenario_length():

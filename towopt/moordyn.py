@@ -35,9 +35,11 @@ on import, a bed at least this deep is deep water (no seabed), a shallower one a
 SOLVER_OPTIONS = {
     "dtm", "dt", "cfl", "tscheme", "writelog", "dtic", "icdt", "tmaxic", "ictmax", "cdscaleic",
     "icdfac", "threshic", "icthresh", "gendynamicic", "icgendynamic", "dtout", "disableoutput",
-    "disableouttime", "writeunits", "dtwave", "unifycurrentgrid",
+    "disableouttime", "writeunits", "dtwave", "unifycurrentgrid", "fileic", "icfile",
 }  # fmt: skip
 """MoorDyn options about its own solver and output: read and left out (towopt has its own)."""
+MOORDYN_DEFAULTS = {"g": 9.80665, "kbot": 3.0e6, "cbot": 3.0e5}
+"""MoorDyn's own values of the options a file may leave out (MoorDyn2.cpp, v2.7.1)."""
 TYPE_COLUMNS = ("name", "d", "w", "EA", "BA", "EI", "Cd", "Ca", "CdAx", "CaAx")
 HEADERS = {
     "types": ("LINE DICTIONARY", "LINE TYPES"),
@@ -110,6 +112,9 @@ def _refuse(scenario, source: str) -> None:
          "a bathymetry table (MoorDyn's SeafloorFile) is not exported; use a flat bed"),
         (getattr(scenario.body, "lift_area", 0.0) != 0, "body.lift_area",
          "MoorDyn's points have no lift"),
+        (getattr(scenario.body, "added_mass", 0.0) > 0 and scenario.body.volume == 0,
+         "body.added_mass", "MoorDyn's point added mass is Ca rho V: give the body a volume"),
+        (env.current[2] != 0, "environment.current", "a vertical current is not exported"),
     ]  # fmt: skip
     for i, s in enumerate(cab.sections):
         checks.append(
@@ -120,9 +125,10 @@ def _refuse(scenario, source: str) -> None:
             )
         )
     for i, a in enumerate(cab.attachments):
-        checks.append(
-            (a.lift_area != 0, f"cable.attachments.{i}.lift_area", "MoorDyn's points have no lift")
-        )
+        where = f"cable.attachments.{i}"
+        checks.append((a.lift_area != 0, f"{where}.lift_area", "MoorDyn's points have no lift"))
+        rule = "MoorDyn's point added mass is Ca rho V: give the attachment a volume"
+        checks.append((a.added_mass > 0 and a.volume == 0, f"{where}.added_mass", rule))
     for bad, field, rule in checks:
         if bad:
             raise ScenarioError(f"{source}: {field}: cannot be written for MoorDyn: {rule}")
@@ -215,7 +221,8 @@ def moordyn_input(
     if env.current_profile is not None or any(env.current):
         options += ["0 WaveKin", "1 Currents"]
     options += ["0 writeLog", "1 disableOutput", "1 disableOutTime"]
-    title = "".join(c for c in scenario.name if c.isalnum() or c in " .,-:()")
+    title = "".join(c for c in scenario.name if c.isalnum() or c in " .,:()")  # no '---'
+
     return "\n".join(
         [
             "--------------------- MoorDyn Input File ------------------------------------",
@@ -264,7 +271,9 @@ def current_rows(scenario, clearance: float = CLEARANCE) -> list[tuple[float, fl
     """MoorDyn's current_profile.txt rows (z [m] increasing, ux, uy [m/s]): MoorDyn
     interpolates linearly between rows, towopt C1 (§2.7), the same at the rows."""
     env = scenario.environment
-    bottom = water_depth(scenario, [[0.0, 0.0, 0.0]], clearance)
+    deepest = max(env.current_profile.depth) if env.current_profile is not None else 0.0
+    x0 = scenario.tow.position if scenario.tow.type == "fixed" else (0.0, 0.0, 0.0)
+    bottom = max(water_depth(scenario, [x0], clearance), deepest + clearance + 1.0)
     if env.current_profile is None:
         u, v = env.current[0], env.current[1]
         rows = [(-bottom, u, v), (0.0, u, v)]
@@ -382,6 +391,7 @@ def _sections(text: str) -> dict[str, list[tuple[int, list[str]]]]:
             skip = 0 if current == "options" else 2  # a row of names and one of units
             out.setdefault(current, [])
             continue
+        line = line.split("#", 1)[0]  # MoorDyn drops what follows a '#'
         if current is None or not line.split():
             continue
         if skip:
@@ -459,14 +469,17 @@ def import_moordyn(path: str | Path, clearance: float = 0.0) -> dict:
         body = {"type": "point"} | _point_load(end, rho)
     else:
         body = {"type": "free"}
-    environment: dict[str, Any] = {"water_density": rho, "gravity": options.get("g", 9.81)}
-    depth = options.get("wtrdpth")
+    gravity = options.get("g", MOORDYN_DEFAULTS["g"])
+    environment: dict[str, Any] = {"water_density": rho, "gravity": gravity}
+    # MoorDyn's bed: WtrDpth (default 0), lowered to the deepest point when one lies below it
+    depth = max(options.get("wtrdpth", 0.0), -min(pt["r"][2] for pt in points.values()))
     total = sum(s["length"] for s in sections)
-    if depth is not None and depth - clearance < x_top[2] + DEEP * total - 1e-9 * total:
+    if depth - clearance < x_top[2] + DEEP * total - 1e-9 * total:
         bed: dict[str, float] = {"depth": depth - clearance}
-        if "kbot" in options:  # per unit area d l -> per unit length of the lowest section
-            bed["stiffness"] = options["kbot"] * sections[-1]["diameter"]
-        if "cbot" in options:
+        kbot = options.get("kbot", MOORDYN_DEFAULTS["kbot"])
+        cbot = options.get("cbot", MOORDYN_DEFAULTS["cbot"])
+        bed["stiffness"] = kbot * sections[-1]["diameter"]  # per unit area d l -> length
+        if cbot > 0:
             lowest = sections[-1]
             stiffness = bed.get("stiffness", 1.0e5)
             area = math.pi * lowest["diameter"] ** 2 / 4
@@ -665,7 +678,10 @@ def _walk(path, points, lines):
         top = max(fixed, key=lambda p: points[p]["r"][2])
     order, chain, at, todo = [top], [], top, list(lines)
     while todo:
-        line = next(li for li in todo if at in li["ends"])
+        line = next((li for li in todo if at in li["ends"]), None)
+        if line is None:  # lines left that the chain does not reach: a separate loop
+            raise ScenarioError(f"{path}: line {todo[0]['id']} is not on the chain from the "
+                                "tow point: a scenario has one cable")  # fmt: skip
         todo.remove(line)
         at = line["ends"][0] if line["ends"][1] == at else line["ends"][1]
         chain.append(line)
@@ -712,16 +728,19 @@ def _currents(path, clearance) -> dict:
         raise ScenarioError(f"{path}: option Currents = 1 needs {file}: cannot read it") from None
     rows = []
     for number, line in enumerate(lines, start=4):
-        words = line.split()
+        words = line.split("#", 1)[0].split()
         if not words:
             continue
-        if len(words) > 3 and float(words[3]) != 0:
-            raise ScenarioError(
-                f"{file}:{number}: uz = {words[3]}: a vertical current: not supported"
-            )
-        z, u = float(words[0]), float(words[1])
-        rows.append((-z - clearance, u, float(words[2]) if len(words) > 2 else 0.0))
-    rows = sorted((max(d, 0.0), u, v) for d, u, v in rows)
+        where = f"{file}:{number}: row"
+        if len(words) < 2:
+            raise ScenarioError(f"{where}: {len(words)} column: MoorDyn takes z, ux (uy, uz)")
+        z, u, v, w = (_number(words, i, where, c) if i < len(words) else 0.0
+                      for i, c in enumerate(("z", "ux", "uy", "uz")))  # fmt: skip
+        if w != 0:
+            raise ScenarioError(f"{where}: uz = {w:g}: a vertical current: not supported")
+        rows.append((-z - clearance, u, v))
+    # rows above towopt's surface (depth < 0) only hold the current there: left out
+    rows = sorted(r for r in rows if r[0] >= 0) or sorted((0.0, *r[1:]) for r in rows)[-1:]
     if all(r[1:] == rows[0][1:] for r in rows):
         return {"current": [rows[0][1], rows[0][2], 0.0]}
     keep = [r for i, r in enumerate(rows) if i == 0 or r[0] > rows[i - 1][0]]

@@ -29,6 +29,8 @@ YAW_ANCHOR = 1.0
 (yaw is then undetermined); zero whenever there is flow (docs/model.md §6.5)."""
 MAX_ITERATIONS = 40
 """Newton iterations per continuation stage."""
+WALK_STEPS = 60
+"""Held solves a tension winch's length search takes at most before it gives up."""
 WINCH_REACH = 5.0
 """A tension winch's length is sought up to this many times the scenario's (or the drum's
 max_length, if less)."""
@@ -403,7 +405,10 @@ def anchored_guess(solver: SteadySolver, x0, p) -> np.ndarray | None:
         return None
     span = anchor - x0
     h = float(np.hypot(span[0], span[1]))
-    length = system.scenario.cable.length
+    P = system.view(p)
+    length = sum(
+        P[f"cable.sections.{k}.length"] for k in range(len(system.layout.section_elements))
+    )
     if h < 1e-6 * length or length <= np.linalg.norm(span):
         return None
     u = np.array([span[0], span[1], 0.0]) / h
@@ -421,7 +426,7 @@ def anchored_guess(solver: SteadySolver, x0, p) -> np.ndarray | None:
     nodes = _march(solver, x0, np.zeros(3), p, float(anchor[2]), end_load=F)
     if not found.success or np.linalg.norm(nodes[-1] - anchor) > 1e-9 * length:
         return None
-    return nodes
+    return _on_the_bed(system, nodes, p)
 
 
 def _wet_weights(solver, p) -> list[float]:
@@ -586,7 +591,7 @@ def solve_steady(
             )
             if walk.unreachable:
                 out.status = Status.UNREACHABLE
-            elif walk.why.startswith("the held"):
+            elif not walk.why.startswith("the tension crosses"):
                 out.status = Status.CONTINUATION_STALLED
         return out.raise_if_failed() if throw else out
     U = np.asarray(start_velocity(sc) if velocity is None else velocity, float)
@@ -663,7 +668,10 @@ def solve_steady(
         then the bed raised to where it is (docs/model.md §6.4)."""
         i_bed = ENVIRONMENT_PARAMETERS.index("seabed_depth")
         deep = p.copy()
-        deep[i_bed] += x0[2] + BED_REACH * sc.cable.length + 10.0 - sc.environment.seabed.shallowest
+        P, bed = system.view(p), sc.environment.seabed
+        length = sum(P[f"cable.sections.{k}.length"] for k in range(len(sc.cable.sections)))
+        shallowest = p[i_bed] + (min(bed.depth) if isinstance(bed.depth, list) else 0.0)
+        deep[i_bed] += x0[2] + BED_REACH * length + 10.0 - shallowest
         q_deep, status_deep, it, res_deep = in_flow(deep)[:4]
         if status_deep is not Status.SUCCESS:
             return q_deep, False, it, res_deep, " (nor in water too deep to touch)"
@@ -747,12 +755,16 @@ def _winch_walk(system: System, p, first: SteadyResult, held_at) -> _Walk:
     if tension == target:
         return _Walk(q, 0)
     step = 0.01 * length * (-1.0 if tension > target else 1.0)  # probe: the pull rises with L
-    while True:
+    for _ in range(WALK_STEPS):
         trial_length = min(max(length + step, low), high)
         if trial_length == length:
-            side = "shortest" if length == low else "longest"
-            return _Walk(q, total, f"the {side} cable ({length:.1f} m) pulls {tension:.0f} N: "
-                         "the drum's limit stops the winch short of the target", True)  # fmt: skip
+            if length == low or length == P["winch.max_length"]:
+                side = "shortest" if length == low else "longest"
+                return _Walk(q, total, f"the {side} cable ({length:.1f} m) pulls "
+                             f"{tension:.0f} N: the drum's limit stops the winch short of the "
+                             "target", True)  # fmt: skip
+            return _Walk(q, total, f"up to {length:.1f} m of cable ({WINCH_REACH:g} times the "
+                         f"scenario's) the pull reaches only {tension:.0f} N")  # fmt: skip
         r = held_at(trial_length, q)
         total += r.iterations
         if not r.ok:
@@ -768,10 +780,12 @@ def _winch_walk(system: System, p, first: SteadyResult, held_at) -> _Walk:
                          f"{a[0]:.1f} and {b[0]:.1f} m of cable")  # fmt: skip
         slope = (r.tension_tow_point - tension) / (trial_length - length)
         length, tension, q = float(trial_length), r.tension_tow_point, r.q
-        secant = (target - tension) / slope if slope != 0 else math.inf
+        secant = (target - tension) / slope if slope != 0 else math.copysign(math.inf, step)
         # towards the target by the secant, at most four times the last step (and turning
         # back if the pull moves away from the target)
         step = float(np.clip(secant, -4 * abs(step), 4 * abs(step)))
+    return _Walk(q, total, f"no crossing of the target in {WALK_STEPS} steps (at {length:.1f} "
+                 f"m of cable, {tension:.0f} N)")  # fmt: skip
 
 
 def _narrowed(a, b, target, held_at, width: float, max_iter: int = 40):
@@ -780,7 +794,7 @@ def _narrowed(a, b, target, held_at, width: float, max_iter: int = 40):
     nearer end; then the state interpolated at the target."""
     total, kept = 0, 0
     for _ in range(max_iter):
-        if abs(b[0] - a[0]) <= width:
+        if abs(b[0] - a[0]) <= width or a[1] == b[1]:
             break
         ta, tb = a[1] - target, b[1] - target
         weight = 0.5 if kept >= 2 else 1.0  # Illinois: the end kept twice weighs half
@@ -799,7 +813,7 @@ def _narrowed(a, b, target, held_at, width: float, max_iter: int = 40):
             a, b, kept = b, c, 0
         else:
             b, kept = c, kept + 1
-    s = (target - a[1]) / (b[1] - a[1])
+    s = (target - a[1]) / (b[1] - a[1]) if b[1] != a[1] else 0.0
     return a[2] + s * (b[2] - a[2]), total
 
 
@@ -914,9 +928,10 @@ def solve_steady_turn(
             if step < 1e-3:
                 reached = radius / max(done, 1e-12)
                 trial.status = Status.CONTINUATION_STALLED
+                where = f"at R = {reached:.1f} m" if done > 0 else "before any turn rate"
                 trial.message = (
                     f"steady turn of radius {radius} m: continuation in 1/R stalled "
-                    f"at R = {reached:.1f} m; {trial.message}"
+                    f"{where}; {trial.message}"
                 )
                 circle = res.body_turning_radius if done > 0 else None
                 if circle is not None and circle < CENTRE_FRACTION * reached:
