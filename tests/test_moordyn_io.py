@@ -262,6 +262,16 @@ def test_a_moordyn_file_written_by_hand_imports_with_its_aliases(tmp_path):
     out = tmp_path / "imported.toml"
     assert main(["import-moordyn", str(path), "-o", str(out)]) == 0
     assert main(["steady", str(out)]) == 0  # a scenario towopt runs: static equilibrium
+    # MoorDyn's own defaults where a file leaves them out: a bed at WtrDpth (160 m here,
+    # under the 150 m point) with kbot 3e6 and cbot 3e5 per unit area, per unit length of
+    # the 0.02 m line in towopt; and zero VIV columns (Cl, dF, cF) change nothing
+    shallow = MOORDYN_FILE.replace("2000 WtrDpth", "160 WtrDpth")
+    shallow = shallow.replace("0.01 0\n", "0.01 0 0 0 0\n", 1)
+    path.write_text(shallow)
+    bed = import_moordyn(path)["environment"]["seabed"]
+    assert bed["depth"] == 160.0 and bed["stiffness"] == pytest.approx(3e6 * 0.02)
+    mass = 1.5 + 1.0 * 1025 * math.pi * 0.02**2 / 4
+    assert bed["damping_ratio"] == pytest.approx(3e5 * 0.02 / (2 * math.sqrt(6e4 * mass)))
 
 
 BROKEN = {
@@ -335,8 +345,9 @@ def test_the_shipped_peer_scenario_goes_out_and_back_by_the_command_line(tmp_pat
     assert "run_moordyn.py" in capsys.readouterr().out
     back = tmp_path / "back.toml"
     lines = str(tmp_path / "md" / "lines.txt")
-    assert main(["import-moordyn", lines, "-o", str(back), "--clearance", "1"]) == 0
+    assert main(["import-moordyn", lines, "-o", str(back)]) == 0  # its clearance: the title's
     one, two = load_scenario(shipped), load_scenario(back)
     assert [s.name for s in two.cable.sections] == [s.name for s in one.cable.sections]
     np.testing.assert_allclose(_elements(two), _elements(one), rtol=1e-14)
     assert two.body == one.body and two.cable.damping == one.cable.damping
+    assert two.tow.position == (0.0, 0.0, 0.0)  # the clearance its title names, taken off

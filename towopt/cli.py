@@ -732,11 +732,12 @@ def _cmd_export_moordyn(args) -> int:
     scenario = load_scenario(args.scenario)
     check_output_folder(args.output, "-o")
     written = export_moordyn(scenario, args.output, args.clearance, source=args.scenario)
-    print(f"wrote {scenario.name} for MoorDyn v2 (its frame: z up, the system "
-          f"{args.clearance:g} m below its surface):")  # fmt: skip
+    print(f"wrote {scenario.name} for MoorDyn v2 (its frame: (x, y, z) = (X, Y, -Z - "
+          f"{args.clearance:g} m), z up and mirrored):")  # fmt: skip
     for path in written:
         print(f"  {path}")
-    print(f"run it: pip install moordyn; python {written[-1]}")
+    print(f"run it: pip install moordyn; python {written[-1]} -> "
+          f"{Path(args.output) / 'moordyn_results.csv'}")  # fmt: skip
     return 0
 
 
@@ -919,9 +920,8 @@ def parser() -> argparse.ArgumentParser:
     im.add_argument(
         "--clearance",
         type=float,
-        default=0.0,
-        help="the MoorDyn system this far below its surface relative to towopt's [m] (that of "
-        "the export; default 0)",
+        help="the MoorDyn system this far below its water surface [m] (default: what a towopt "
+        "export's title says, else 0)",
     )
     pl = command("plot", _cmd_plot, "figures of a saved run or sweep")
     pl.add_argument("results", help="results NetCDF file from `towopt run` or `towopt sweep`")

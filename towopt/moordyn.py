@@ -221,6 +221,11 @@ def moordyn_input(
     if env.current_profile is not None or any(env.current):
         options += ["0 WaveKin", "1 Currents"]
     options += ["0 writeLog", "1 disableOutput", "1 disableOutTime"]
+    options += [
+        "# written by towopt export-moordyn (docs/model.md 8.8): the points are at towopt's",
+        "# steady tow; start with Init_NoIC (run_moordyn.py), as MoorDyn's own initial",
+        "# relaxation has no flow. Frame: (x, y, z) = (X, Y, -Z - clearance), a mirror image",
+    ]
     title = "".join(c for c in scenario.name if c.isalnum() or c in " .,:()")  # no '---'
 
     return "\n".join(
@@ -294,31 +299,50 @@ def current_rows(scenario, clearance: float = CLEARANCE) -> list[tuple[float, fl
 
 DRIVER = '''"""Drive MoorDyn along the exported tow path (written by towopt export-moordyn).
 
-Run: python run_moordyn.py  ->  moordyn_results.csv (time [s]; top_tension [N], the top
-segment's tension, towopt's element_tension[0]; the end point's x, y, z [m], MoorDyn's frame).
-Needs `pip install moordyn`. The free points start where the input file puts them (towopt's
-steady tow) at rest, MoorDyn's lines straight or catenaries between them (Init_NoIC)."""
+Run: python run_moordyn.py  ->  moordyn_results.csv: time [s]; top_tension [N], the top
+segment's tension (towopt's element_tension[0]); the end point's x, y, z [m] in MoorDyn's
+frame and its depth [m] (towopt's Z). MoorDyn's frame is towopt's mirrored: (x, y, z) =
+(X, Y, -Z - clearance), so a starboard turn in towopt turns to port seen in these axes.
+Needs `pip install moordyn`. The points start where lines.txt puts them (towopt's steady
+tow) at rest, the nodes between them on MoorDyn's straight lines or catenaries
+(Init_NoIC); the tow then runs SETTLE s at its starting velocity before t = 0, for MoorDyn
+to settle into the tow. Raise SETTLE for long or lightly damped lines."""
 
 import csv
 from pathlib import Path
 
 import moordyn
 
-HERE = Path(__file__).parent
+SETTLE = 300.0  # [s] of steady tow before the exported path's t = 0
+CLEARANCE = {clearance}  # [m] the towopt system this far below MoorDyn's surface
 COUPLED = {coupled}  # the tow point is a coupled point (else fixed: nothing to drive)
+HERE = Path(__file__).parent
 rows = list(csv.reader(open(HERE / "tow_point.csv")))[1:]
 rows = [[float(v) for v in row] for row in rows]
+dt = rows[1][0] - rows[0][0]
+x0, v0 = rows[0][1:4], rows[0][4:7]
 system = moordyn.Create(str(HERE / "lines.txt"))
 end = moordyn.GetPoint(system, moordyn.GetNumberPoints(system))
 top = moordyn.GetLine(system, 1)  # line 1 ends at the tow point
-moordyn.Init_NoIC(system, rows[0][1:4] if COUPLED else [], rows[0][4:7] if COUPLED else [])
+
+
+def state(x, v):
+    return (x, v) if COUPLED else ([], [])
+
+
+n = int(round(SETTLE / dt))
+back = [x - u * n * dt for x, u in zip(x0, v0)]  # where the settling tow starts
+moordyn.Init_NoIC(system, *state(back, v0))
+for i in range(n):  # each coupling step from the state at its start
+    t = (i - n) * dt
+    moordyn.Step(system, *state([x + u * (t + n * dt) for x, u in zip(back, v0)], v0), t, dt)
 with open(HERE / "moordyn_results.csv", "w", newline="") as f:
     out = csv.writer(f)
-    out.writerow(["time", "top_tension", "x", "y", "z"])
-    for row, nxt in zip(rows, rows[1:]):  # each coupling step from the state at its start
-        x, v = (row[1:4], row[4:7]) if COUPLED else ([], [])
-        moordyn.Step(system, x, v, row[0], nxt[0] - row[0])
-        out.writerow([nxt[0], moordyn.GetLineFairTen(top), *moordyn.GetPointPos(end)])
+    out.writerow(["time", "top_tension", "x", "y", "z", "depth"])
+    for row, nxt in zip(rows, rows[1:]):
+        moordyn.Step(system, *state(row[1:4], row[4:7]), row[0], nxt[0] - row[0])
+        x, y, z = moordyn.GetPointPos(end)
+        out.writerow([nxt[0], moordyn.GetLineFairTen(top), x, y, z, -z - CLEARANCE])
 moordyn.Close(system)
 '''
 
@@ -370,6 +394,7 @@ def export_moordyn(
         rows.append(",".join(repr(float(u)) for u in values))
     written.append(write_text(folder / "tow_point.csv", "\n".join(rows) + "\n"))
     driver = DRIVER.replace("{coupled}", repr(scenario.tow.type != "fixed"))
+    driver = driver.replace("{clearance}", repr(float(clearance)))
     written.append(write_text(folder / "run_moordyn.py", driver))
     return written
 
@@ -410,7 +435,7 @@ def _number(words, i, where, field):
         ) from None
 
 
-def import_moordyn(path: str | Path, clearance: float = 0.0) -> dict:
+def import_moordyn(path: str | Path, clearance: float | None = None) -> dict:
     """A scenario mapping from a MoorDyn v2 input file: one chain of lines from a coupled
     (or the shallower fixed) point, the tow point, to a free or fixed end point; the points
     between become section joints or `[[cable.attachments]]`. `clearance` [m]: the MoorDyn
@@ -421,6 +446,9 @@ def import_moordyn(path: str | Path, clearance: float = 0.0) -> dict:
         text = path.read_text()
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read: {exc.strerror}") from None
+    if clearance is None:  # the one a towopt export names in its title, else none
+        named = re.search(r"clearance ([-+.\deE]+) m\)", "".join(text.splitlines()[1:2]))
+        clearance = float(named.group(1)) if named else 0.0
     rows = _sections(text)
     for kind in ("bodies", "rods", "rod types", "failure"):
         if rows.get(kind):
@@ -438,11 +466,10 @@ def import_moordyn(path: str | Path, clearance: float = 0.0) -> dict:
     sections: list[dict[str, Any]] = []
     attachments: list[dict[str, Any]] = []
     position = 0.0
-    seen: dict[str, int] = {}
+    uses = {t: sum(li["type"] == t for li in chain) for t in types}
     for k, line in enumerate(chain):
         t = types[line["type"]]
-        seen[line["type"]] = seen.get(line["type"], 0) + 1
-        name = line["type"] + (f"_{seen[line['type']]}" if seen[line["type"]] > 1 else "")
+        name = line["type"] if uses[line["type"]] == 1 else f"{line['type']}_line{line['id']}"
         sections.append(
             {
                 "name": name,
@@ -484,9 +511,7 @@ def import_moordyn(path: str | Path, clearance: float = 0.0) -> dict:
             stiffness = bed.get("stiffness", 1.0e5)
             area = math.pi * lowest["diameter"] ** 2 / 4
             mass = lowest["mass_per_length"] + lowest["added_mass_coefficient"] * rho * area
-            bed["damping_ratio"] = (
-                options["cbot"] * lowest["diameter"] / (2 * math.sqrt(stiffness * mass))
-            )
+            bed["damping_ratio"] = cbot * lowest["diameter"] / (2 * math.sqrt(stiffness * mass))
         environment["seabed"] = bed
     if options.get("currents"):
         environment |= _currents(path, clearance)
@@ -550,10 +575,14 @@ def _line_types(path, rows) -> dict[str, dict]:
     out = {}
     for number, words in rows:
         where = f"{path}:{number}: line type {words[0]!r}"
+        if len(words) in (11, 13) and all(
+            _number(words, i, where, "VIV") == 0 for i in range(10, len(words))
+        ):
+            words = words[:10]  # VIV lift columns of zero: nothing to model
         if len(words) != 10:
             raise ScenarioError(
                 f"{where}: {len(words)} columns: a scenario takes the 10 of "
-                f"{' '.join(TYPE_COLUMNS)} (no VIV lift)"
+                f"{' '.join(TYPE_COLUMNS)} (VIV lift columns only if zero)"
             )
         if not re.fullmatch(r"[-+0-9.eE]+", words[3]):
             raise ScenarioError(
@@ -712,9 +741,12 @@ def _damping(path, chain, types) -> dict:
             )
     if max(values) > (1 + 1e-9) * min(values):
         raise ScenarioError(
-            f"{path}: the lines' BA give stiffness-proportional damping c = "
-            f"{', '.join(f'{c:.4g}' for c in values)} s: a scenario's cable has "
-            "one c (BA / EA the same on every line)"
+            f"{path}: the lines' BA give stiffness-proportional damping "
+            + ", ".join(
+                f"line {li['id']} (file line {li['line']}) c = {c:.4g} s"
+                for li, c in zip(chain, values, strict=True)
+            )
+            + ": a scenario's cable has one c; write BA = c EA with one c on every line"
         )
     return {"stiffness": values[0]}
 
