@@ -281,8 +281,15 @@ KNOWN = [  # (pattern in a failure's message, its cause as investigated): interp
      r"environment\.water_density)", "a deliberately broken input (BROKEN), refused"),
     (r"drum's limit stops the winch", "the target needs more or less cable than the drum "
      "allows (targets are drawn at random): infeasible, reported with the pull at the limit"),
-    (r"the held tow did not converge beyond|the tension crosses the target between",
-     "the tension winch's length search (docs/model.md §6.4) stopped: not investigated"),
+    (r"times the scenario's\) the pull reaches only", "the pull grows too slowly with the "
+     "length to reach the target within 5 times the scenario's cable (in the case of seed "
+     "2026 looked at: 920 m at 3.2 kn, 13.5 kN, 4600 m give 17 kN for a 39 kN target): "
+     "unreachable in practice, reported where the search stopped"),
+    (r"the tension crosses the target between", "the final solve from the bracketed length "
+     "failed: in the case looked at (80 m over a 26 m bed) the pull is not monotonic in the "
+     "length, the body lifting off the bed as the cable shortens"),
+    (r"the held tow did not converge beyond", "the tension winch's length search "
+     "(docs/model.md §6.4) stopped on a held tow that did not converge: not investigated"),
     (r"body already circles within", "the body has come to the turn's centre: no steady "
      "turn of this kind (docs/model.md §6.2)"),
     (r"raising the seabed stalled|with the bed raised to its depth", "the body's free depth "
