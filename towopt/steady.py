@@ -907,6 +907,7 @@ def solve_steady_turn(
     U = straight.velocity
     target = (1 if direction == "starboard" else -1) * np.linalg.norm(U) / radius
     done, step, res, iterations = 0.0, 1.0, straight, straight.iterations
+    rescued = None  # the last `done` from which a full solve (with fallbacks) was tried
     while done < 1.0:
         frac = min(1.0, done + step)
         trial = solve_steady(
@@ -921,6 +922,15 @@ def solve_steady_turn(
             only_guess=True,
         )
         iterations += trial.iterations
+        if not trial.ok and rescued != done:
+            # once per point reached: the full solve, whose fallbacks (the marched shape,
+            # the static hang with continuation in the flow and turn) can find a turn that
+            # Newton from the last one does not
+            rescued = done
+            rate = float(frac * target)
+            trial = solve_steady(system, U, p=p, solver=solver, guess=res.q, throw=False,
+                                 tow_point=straight.tow_point, turn_rate=rate)  # fmt: skip
+            iterations += trial.iterations
         if trial.ok:
             res, done, step = trial, frac, step * 2
         else:
