@@ -71,3 +71,32 @@ def test_a_run_file_written_without_xarray_reads_back_as_xarray_writes_it(tmp_pa
     run.to_dataset().to_netcdf(reference, engine="h5netcdf")
     xr.testing.assert_identical(load_result(direct), load_result(reference))
     assert load_result(direct)["body_depth"].attrs["units"] == "m"
+
+
+def test_observations_of_a_long_run_are_each_samples_own(monkeypatch):
+    # runs observe their samples a block at a time (results.OBSERVE_BLOCK, bounded memory):
+    # with blocks of 7, every sample's end forces, tensions and nodes must be exactly those
+    # of observing that sample alone, across the blocks' seams and a last, shorter block
+    import numpy as np
+
+    from towopt import results
+    from towopt.towpath import scenario_tow_path
+
+    system = build_system(make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 5.0}))
+    monkeypatch.setattr(results, "OBSERVE_BLOCK", 7)
+    run = simulate(system, duration=20.0, dt=0.5, output_every=1, backend="vm")
+    assert len(run.time) == 41  # five whole blocks and one of six
+    tow = scenario_tow_path(system.scenario).function
+    for i in (0, 6, 7, 13, 35, 40):
+        alone = results.observe_samples(
+            system,
+            run.time[i : i + 1],
+            run.q[i : i + 1],
+            run.v[i : i + 1],
+            run.a[i : i + 1],
+            tow,
+            None,
+        )
+        assert np.array_equal(alone["tow_point_force"][0], run.tow_point_force[i])
+        assert np.array_equal(alone["element_tension"][0], run.element_tension[i])
+        assert np.array_equal(alone["nodes"][0], run.nodes[i])

@@ -11,6 +11,7 @@ element tension [N] and strain energy [J]. The elastic force is the exact gradie
 strain energy, so rigid motions carry no strain and no force.
 """
 
+import functools
 from dataclasses import dataclass
 
 import casadi as ca
@@ -105,6 +106,7 @@ def strain_energy_density(
     return ca.if_else(strain >= blend, taut, ca.if_else(strain <= -blend, 0, inside))
 
 
+@functools.cache  # a pure function of immutable settings: one build per distinct law
 def element_function(
     drag: DragLaw,
     drag_speed: str = "total",

@@ -930,6 +930,9 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    # pydantic scans every installed distribution for its plugins on the first model it
+    # builds (~15 ms of each command's start-up); the command line uses none
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     try:
         args = parser().parse_args(argv)  # --help and --version print here
         return args.run(args)

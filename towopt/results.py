@@ -6,7 +6,7 @@ import tempfile
 import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
@@ -365,8 +365,7 @@ def observe_samples(system, time, q, v, a, tow_function, p) -> dict:
     length = np.broadcast_to(np.sum(p[rows], axis=0), (n,))
     if system.layout.winch:  # a tension winch: the length is a coordinate
         length = np.asarray(q)[:, system.layout.winch_index]
-    f = system.observe.map(n)
-    obs = {k: np.array(w) for k, w in f(q=q.T, v=v.T, a=a.T, tow=tow, p=p).items()}
+    obs = _observed(system.observe, q, v, a, tow, p)
     lay = system.layout
     nodes = obs["nodes"].reshape(3, lay.n_elements + 1, n, order="F").transpose(2, 1, 0)
     body_v = lay.body_velocity(v)
@@ -382,3 +381,28 @@ def observe_samples(system, time, q, v, a, tow_function, p) -> dict:
         "tow_point_velocity": tow[3:6].T,
         "cable_length": np.array(length, float),
     }
+
+
+OBSERVE_BLOCK = 256
+"""Samples observed per call of the mapped observation (`observe_samples`): CasADi copies
+its inputs and outputs, so blocks bound those copies whatever the run's length."""
+
+
+def _observed(observe, q, v, a, tow, p) -> dict[str, np.ndarray]:
+    """The observations of n samples ([n, nq] states, [9, n] tow point states, p [n_p] or
+    [n_p, n]) as the map over all n would give them, one block of samples at a time."""
+    n = len(q)
+    mapped: dict[int, Any] = {}
+    out: dict[str, np.ndarray] = {}
+    for start in range(0, n, OBSERVE_BLOCK):
+        k = slice(start, min(start + OBSERVE_BLOCK, n))
+        m = k.stop - k.start
+        f = mapped.setdefault(m, observe.map(m))
+        pk = p[:, k] if np.ndim(p) == 2 else p
+        for name, w in f(q=q[k].T, v=v[k].T, a=a[k].T, tow=tow[:, k], p=pk).items():
+            w = np.array(w)
+            per = w.shape[1] // m  # columns per sample
+            if name not in out:
+                out[name] = np.empty((w.shape[0], per * n))
+            out[name][:, per * k.start : per * k.stop] = w
+    return out

@@ -72,6 +72,33 @@ class _StepFailure(Exception):
 
 
 @dataclass
+class _Samples:
+    """A run's output samples (time [s], q, v, a) in arrays of the run's largest possible
+    number of samples, filled as they come: no per-sample copies, and the pages of samples
+    a run stops short of are never touched."""
+
+    def __init__(self, capacity: int, t0: float, x):
+        self.time = np.empty(capacity)
+        self.states = tuple(np.empty((capacity, np.size(w))) for w in x)
+        self.count = 0
+        self.append(t0, x)
+
+    def append(self, t: float, x):
+        self.time[self.count] = t
+        for store, w in zip(self.states, x, strict=True):
+            store[self.count] = w
+        self.count += 1
+
+    @property
+    def last_time(self) -> float:
+        return float(self.time[self.count - 1])
+
+    def arrays(self):
+        """(time [n], (q, v, a) [n, nq]) of the samples so far."""
+        n = self.count
+        return self.time[:n], tuple(w[:n] for w in self.states)
+
+
 class _Stats:
     steps: int = 0
     replayed_chunks: int = 0
@@ -241,7 +268,7 @@ class Simulator:
         self.accept = self.accept_factor * self.tolerance
         if self.stepper is not None:
             self.stepper.tolerance = (self.tolerance, self.accept)
-        times, states = [t0], [x]
+        samples = _Samples(-(-n_steps // self.output_every) + 1, t0, x)
         samples_p = [] if schedule is None else [schedule(t0)]
         stats, message, status = _Stats(), "", Status.SUCCESS
         start = wallclock.perf_counter()
@@ -253,19 +280,17 @@ class Simulator:
                 if interrupt.requested:
                     raise KeyboardInterrupt
                 t = t0 + step_i * dt
-                samples = self._samples(x, t, dt, n_steps - step_i, max_halvings, stats, schedule)
-                for m, state in samples:
+                chunk = self._samples(x, t, dt, n_steps - step_i, max_halvings, stats, schedule)
+                for m, x in chunk:
                     step_i += m
                     stats.steps += m
-                    times.append(t0 + step_i * dt)
-                    states.append(state)
+                    samples.append(t0 + step_i * dt, x)
                     if schedule is not None:
                         samples_p.append(self.last_p)
-                x = states[-1]
                 if bar is not None:
                     wall = max(wallclock.perf_counter() - start, 1e-9)
-                    bar.update(times[-1] - t0 - bar.n)
-                    done = times[-1] - t0
+                    done = samples.last_time - t0
+                    bar.update(done - bar.n)
                     bar.set_postfix_str(
                         f"wall {wall:.1f} s, {done / wall:.0f}x real time", refresh=False
                     )
@@ -279,13 +304,13 @@ class Simulator:
                     f"{max_halvings} halvings of dt = {dt} s"
                 )
         except KeyboardInterrupt:
-            status, message = Status.INTERRUPTED, f"interrupted at t = {times[-1]:.4f} s"
+            status, message = Status.INTERRUPTED, f"interrupted at t = {samples.last_time:.4f} s"
         finally:
             interrupt.restore()
             if bar is not None:
                 bar.close()
         wall = wallclock.perf_counter() - start
-        times_ = np.array(times)
+        times_, states = samples.arrays()
         p = self.p if schedule is None else np.column_stack(samples_p)
         if self.parameter_path is not None:  # each sample's own prescribed parameters
             p = np.array(self.parameter_path.map(len(times_))(times_.reshape(1, -1), p))
@@ -332,7 +357,7 @@ class Simulator:
 
     def _result(self, times, states, status, message, dt, wall, stats, attrs, p):
         """The result of the samples; p [n_p] or, under a schedule, [n_p, samples]."""
-        q, v, a = (np.array([s[i] for s in states]) for i in range(3))
+        q, v, a = states
         derived = observe_samples(self.system, times, q, v, a, self.tow_function, p)
         warnings = []
         if stats.above_tolerance:

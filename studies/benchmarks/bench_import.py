@@ -35,6 +35,12 @@ COMMANDS = {
 
 
 def main():
+    # towopt's modules byte-compiled first, as an install does and as casadi's and numpy's are:
+    # a machine with PYTHONDONTWRITEBYTECODE set (this one) would otherwise compile them from
+    # source at every start, which no installed package does
+    subprocess.run(
+        [sys.executable, "-m", "compileall", "-q", str(HERE.parents[1] / "towopt")], check=True
+    )
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 and sys.argv[1].isdigit() else 9
     times = {name: [] for name in COMMANDS}
     for _ in range(repeats):  # alternating: each round runs every command once

@@ -1,11 +1,11 @@
 """The benchmark suite, one command: python studies/benchmarks/run_all.py [--quick]
 
-Runs the start-up (import, CLI), steady, sea (sheared current, 3-hour irregular sea),
-simulation (Python VM and compiled backends, scaling 12 -> 1000 elements), Newton-iteration
-(against a flop estimate), sweep and optimal-control benchmarks and, when MoorDyn is
-installed (`pip install -e ".[peers]"`), the whole-process comparison with it at 12 to 240
-elements and the equal-accuracy comparison, all in this one run on this machine, and
-writes studies/benchmarks/RESULTS.md from their tables.
+Runs the start-up (import, CLI), steady, sea (sheared current, 3-hour irregular sea), memory
+(long runs at 240 elements), simulation (Python VM and compiled backends, scaling 12 -> 1000
+elements), Newton-iteration (against a flop estimate), sweep and optimal-control benchmarks
+and, when MoorDyn is installed (`pip install -e ".[peers]"`), the whole-process comparison
+with it at 12 to 240 elements and the equal-accuracy comparison, all in this one run on this
+machine, and writes studies/benchmarks/RESULTS.md from their tables.
 """
 
 import importlib.util
@@ -42,6 +42,9 @@ def main():
     parts.append((HERE / "steady.md").read_text())
     _load(HERE / "bench_sea.py").main()
     parts.append((HERE / "sea.md").read_text())
+    sys.argv = [sys.argv[0]] + (["--quick"] if quick else [])
+    _load(HERE / "bench_memory.py").main()
+    parts.append((HERE / "memory.md").read_text())
     sys.argv = [sys.argv[0]] + (["--quick"] if quick else [])
     _load(HERE / "bench_simulate.py").main()
     parts.append((HERE / "simulate.md").read_text())
