@@ -4,7 +4,7 @@ saved elsewhere, with the message saying where."""
 
 import pytest
 
-from towopt import OutputError, build_system, load_result, simulate
+from towopt import OutputError, SimulationError, build_system, load_result, simulate
 
 from .conftest import make, run_cli
 
@@ -100,3 +100,96 @@ def test_observations_of_a_long_run_are_each_samples_own(monkeypatch):
         assert np.array_equal(alone["tow_point_force"][0], run.tow_point_force[i])
         assert np.array_equal(alone["element_tension"][0], run.element_tension[i])
         assert np.array_equal(alone["nodes"][0], run.nodes[i])
+
+
+@pytest.fixture
+def streamed(monkeypatch):
+    """Every run with an output file streams it (as a long run's does), 7 samples a block."""
+    from towopt import simulation
+
+    monkeypatch.setattr(simulation, "STREAM_BYTES", 0)
+    monkeypatch.setattr(simulation, "STREAM_BLOCK", 7)
+
+
+@pytest.mark.parametrize("scenario", ["uturn", "scenarios/examples/payout.toml"])
+def test_a_streamed_run_writes_the_file_a_run_in_memory_writes(scenario, tmp_path, monkeypatch):
+    # a long run writes its samples as it goes (docs/model.md §8.6), holding only their
+    # series; the file must be the one a run in memory writes: same variables, coordinates,
+    # units and attributes (warnings, section loads and statistics of the whole run); also
+    # under a winch's schedule (each sample its own parameters)
+    import numpy as np
+    import xarray as xr
+
+    from towopt import load_scenario, simulation
+
+    if scenario == "uturn":
+        sc = make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 5.0})
+    else:
+        sc = load_scenario(scenario)
+    system = build_system(sc)
+    kept = simulate(system, duration=40.0, dt=0.5, output_every=2, output=tmp_path / "kept.nc")
+    monkeypatch.setattr(simulation, "STREAM_BYTES", 0)
+    monkeypatch.setattr(simulation, "STREAM_BLOCK", 7)  # 21 samples: three blocks
+    run = simulate(system, duration=40.0, dt=0.5, output_every=2, output=tmp_path / "run.nc")
+    kept_ds, run_ds = load_result(tmp_path / "kept.nc"), load_result(tmp_path / "run.nc")
+    for ds in (kept_ds, run_ds):  # what differs by nature: the run's wall time
+        ds.attrs.pop("wall_time")
+    xr.testing.assert_identical(run_ds, kept_ds)
+    assert isinstance(run.nodes, np.memmap) and not isinstance(kept.nodes, np.memmap)
+    for name in ("q", "nodes", "element_tension", "body_position", "tow_point_force"):
+        assert np.array_equal(getattr(run, name), getattr(kept, name)), name
+    assert run.attrs["statistics"] == kept.attrs["statistics"]
+    assert list(tmp_path.glob(".*.tmp")) == []  # no temporary file left
+
+
+def test_a_streamed_run_that_stops_short_leaves_a_file_of_the_samples_it_took(tmp_path, streamed):
+    import numpy as np
+
+    sc = make(tow={"type": "turn", "speed_knots": 15.0, "radius": 10.0, "angle_deg": 720.0})
+    out = tmp_path / "bad.nc"
+    with pytest.raises(SimulationError) as err:  # as in test_simulation: it cannot converge
+        simulate(build_system(sc), duration=600.0, dt=100.0, backend="vm", output=out)
+    partial = err.value.result
+    ds = load_result(out)
+    assert ds.attrs["complete"] == 0 and "stopped at t" in ds.attrs["message"]
+    assert ds.sizes["time"] == len(partial.time) < 7  # trimmed to the samples taken
+    assert np.array_equal(ds["state_q"].values, partial.q)
+    assert np.all(np.isfinite(ds["node_position"].values))
+    assert list(tmp_path.glob(".*.tmp")) == []
+
+
+def test_a_streamed_run_that_fails_unexpectedly_leaves_no_file(tmp_path, streamed, monkeypatch):
+    from towopt import simulation
+
+    def broken(*_, **__):
+        raise RuntimeError("a defect")
+
+    monkeypatch.setattr(simulation.Simulator, "_observed", broken)
+    system = build_system(make())
+    with pytest.raises(RuntimeError, match="a defect"):
+        simulate(system, duration=20.0, dt=0.5, output=tmp_path / "run.nc", backend="vm")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_streamed_result_that_cannot_be_renamed_into_place_is_rescued(
+    tmp_path, streamed, monkeypatch
+):
+    import os
+
+    target = tmp_path / "run.nc"
+    replace = os.replace
+
+    def full_disk(src, dst):  # renaming into the target fails; anywhere else works
+        if str(dst) == str(target):
+            raise OSError(28, "No space left on device")
+        return replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", full_disk)
+    with pytest.raises(OutputError, match="No space left on device") as caught:
+        system = build_system(make())
+        simulate(system, duration=10.0, dt=0.5, output_every=1, output=target, backend="vm")
+    rescued = str(caught.value).split("saved to ")[1]
+    ds = load_result(rescued)
+    assert ds["time"].values[-1] == 10.0 and caught.value.result.complete
+    assert ds.sizes["time"] == len(caught.value.result.time) == 21
+    assert list(tmp_path.iterdir()) == []  # neither the target nor a temporary file

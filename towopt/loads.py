@@ -88,6 +88,11 @@ def section_loads(
 ) -> list[SectionLoad]:
     """Per-section maximum tension over elements and samples (see `section_peaks`)."""
     peaks = section_peaks(scenario, element_tension, tension_tow_point, tension_body)
+    return section_loads_of(scenario, peaks)
+
+
+def section_loads_of(scenario: Scenario, peaks: np.ndarray) -> list[SectionLoad]:
+    """`section_loads` from the sections' peaks at every sample [..., sections] (N)."""
     peak = np.max(np.reshape(peaks, (-1, peaks.shape[-1])), axis=0)
     return [
         SectionLoad(sec.name, float(t), sec.breaking_load)
@@ -113,7 +118,58 @@ def plausibility_warnings(
     pitch or roll at the run's limit, tow speed past SPEED_LIMIT, the body further from the
     tow point than the cable reaches. Strain is judged by the section's peak tension / EA.
     `when` [...] (sample times [s]) names the first time."""
+    checks = sample_checks(
+        scenario,
+        nodes=nodes,
+        element_tension=element_tension,
+        body_position=body_position,
+        body_euler=body_euler,
+        tension_tow_point=tension_tow_point,
+        tension_body=tension_body,
+        tow_point_velocity=tow_point_velocity,
+    )
+    return judged(scenario, checks, values, when)
+
+
+def sample_checks(
+    scenario: Scenario,
+    *,
+    nodes: np.ndarray,
+    element_tension: np.ndarray,
+    body_position: np.ndarray,
+    body_euler: np.ndarray,
+    tension_tow_point: np.ndarray | float,
+    tension_body: np.ndarray | float,
+    tow_point_velocity: np.ndarray,
+) -> dict[str, np.ndarray]:
+    """What `plausibility_warnings` judges, at every sample [...]: the wet nodes above the
+    surface (count) and the shallowest one's Z [m], the body's Z [m], each section's peak
+    tension [..., sections] (N), |roll| and |pitch| [..., 2] (rad), the tow speed [m/s], the
+    body's horizontal distance from the tow point [m]; and the least element tension [N]
+    (for the statistics). A few numbers per sample: a long run keeps them, not its nodes."""
     nodes = np.asarray(nodes, float)
+    wet = nodes[..., 1:, 2]  # the tow point itself may sit above the water
+    ends = np.asarray(body_position, float)[..., :2] - nodes[..., 0, :2]
+    return {
+        "nodes_above": np.sum(wet < -SURFACE_TOLERANCE, axis=-1),
+        "shallowest": np.min(wet, axis=-1),
+        "body_z": np.asarray(body_position, float)[..., 2],
+        "peaks": section_peaks(scenario, element_tension, tension_tow_point, tension_body),
+        "roll_pitch": np.abs(np.asarray(body_euler, float)[..., :2]),
+        "speed": np.linalg.norm(np.asarray(tow_point_velocity, float)[..., :2], axis=-1),
+        "apart": np.linalg.norm(ends, axis=-1),
+        "least_tension": np.min(np.asarray(element_tension, float), axis=-1),
+    }
+
+
+def judged(
+    scenario: Scenario,
+    checks: Mapping[str, np.ndarray],
+    values: Mapping[str, float] | None = None,
+    when: np.ndarray | None = None,
+) -> list[str]:
+    """The warnings of `plausibility_warnings` from its `sample_checks` (parameters `values`
+    by name, default the scenario's; `when` the sample times [s])."""
     values = values or {}
     warnings = []
 
@@ -126,21 +182,20 @@ def plausibility_warnings(
         hit = np.argwhere(np.reshape(mask, (len(when), -1)).any(axis=1))
         return f" (first at t = {float(when[hit[0, 0]]):.1f} s)" if hit.size else ""
 
-    wet = nodes[..., 1:, 2]  # the tow point itself may sit above the water
-    above = wet < -SURFACE_TOLERANCE
-    if np.any(above):
+    above = checks["nodes_above"]
+    if np.any(above > 0):
         warnings.append(
-            f"{int(np.max(np.sum(above, axis=-1)))} cable node(s) above the sea surface, up to "
-            f"{-float(np.min(wet)):.2f} m{first(above)}: the model keeps them submerged "
-            "(buoyancy and drag of water)"
+            f"{int(np.max(above))} cable node(s) above the sea surface, up to "
+            f"{-float(np.min(checks['shallowest'])):.2f} m{first(above > 0)}: the model keeps "
+            "them submerged (buoyancy and drag of water)"
         )
-    body_z = np.asarray(body_position, float)[..., 2]
+    body_z = checks["body_z"]
     if scenario.body.type != "fixed" and np.any(body_z < -SURFACE_TOLERANCE):
         warnings.append(
             f"the body is above the sea surface, up to {-float(np.min(body_z)):.2f} m"
             f"{first(body_z < -SURFACE_TOLERANCE)}: the model keeps it submerged"
         )
-    peaks = section_peaks(scenario, element_tension, tension_tow_point, tension_body)
+    peaks = checks["peaks"]
     for k, sec in enumerate(scenario.cable.sections):
         peak = peaks[..., k]
         ea = value(f"cable.sections.{k}.axial_stiffness", sec.axial_stiffness)
@@ -161,7 +216,7 @@ def plausibility_warnings(
                 "of the model"
             )
     if scenario.body.type == "rigid":
-        euler = np.abs(np.asarray(body_euler, float)[..., :2])
+        euler = checks["roll_pitch"]
         for k, angle in enumerate(("roll", "pitch")):
             bad = euler[..., k] >= PITCH_LIMIT
             if np.any(bad):
@@ -170,7 +225,7 @@ def plausibility_warnings(
                     f"{first(bad)}, at or beyond the {math.degrees(PITCH_LIMIT):.0f} deg limit "
                     "runs enforce: the body model is not valid there"
                 )
-    speed = np.linalg.norm(np.asarray(tow_point_velocity, float)[..., :2], axis=-1)
+    speed = checks["speed"]
     if np.any(speed > SPEED_LIMIT):
         warnings.append(
             f"tow speed {float(np.max(speed)) / KNOT:.1f} kn{first(speed > SPEED_LIMIT)} is "
@@ -182,8 +237,7 @@ def plausibility_warnings(
         if scenario.body.type == "rigid":
             arm = zip("xyz", scenario.body.tow_point, strict=True)
             reach += math.hypot(*(value(f"body.tow_point_{c}", x) for c, x in arm))
-        ends = np.asarray(body_position, float)[..., :2] - nodes[..., 0, :2]
-        apart = np.linalg.norm(ends, axis=-1)
+        apart = checks["apart"]
         if np.any(apart > reach):
             warnings.append(
                 f"the body is {float(np.max(apart)):.1f} m from the tow point horizontally"

@@ -1,5 +1,6 @@
 """Simulation results: the in-memory result object and its NetCDF file (docs/model.md §8)."""
 
+import contextlib
 import json
 import os
 import tempfile
@@ -245,18 +246,13 @@ class SimulationResult(Solved):
 
         def dump(tmp: Path) -> None:
             import h5netcdf
-            import h5py
 
             with h5netcdf.File(tmp, "w") as f:
                 f.dimensions = {"q": self.q.shape[1]} | {
                     k: len(v) for k, (_, v, _) in coords.items()
                 }
                 for name, (dims, data, meta) in {**coords, **variables}.items():
-                    text = data.dtype == object
-                    kind = h5py.string_dtype() if text else data.dtype
-                    fill = np.nan if data.dtype.kind == "f" else None  # as xarray writes
-                    var = f.create_variable(name, dims, dtype=kind, data=data, fillvalue=fill)
-                    var.attrs.update(meta)
+                    _variable(f, name, dims, meta, data=data)
                 f.attrs.update(attrs)
 
         return _atomic(path, dump)
@@ -330,11 +326,125 @@ def write_text(path: str | Path, text: str) -> Path:
     return _atomic(path, lambda tmp: Path(tmp).write_text(text))
 
 
+def _variable(f, name: str, dims, meta: dict, data=None, dtype=None):
+    """A NetCDF variable as xarray writes it (NaN fill for floats), from `data` or empty of
+    `dtype` (filled later)."""
+    import h5py
+
+    kind = data.dtype if data is not None else np.dtype(dtype)
+    fill = np.nan if kind.kind == "f" else None
+    text = kind.kind == "O"
+    var = f.create_variable(
+        name, dims, dtype=h5py.string_dtype() if text else kind, data=data, fillvalue=fill
+    )
+    var.attrs.update(meta)
+    return var
+
+
+STREAMED = {
+    "state_q": ("q", ("time", "q")),
+    "state_v": ("v", ("time", "q")),
+    "state_a": ("a", ("time", "q")),
+    "node_position": ("nodes", ("time", "node", "xyz")),
+    "element_tension": ("element_tension", ("time", "element")),
+}
+"""The variables a streamed run writes as it goes (`RunFile`): file name -> (the result's
+field, dimensions). The rest of the layout is written at the run's end."""
+
+
+class RunFile:
+    """A run's NetCDF file written as the run goes (docs/model.md §8.2): the per-sample fields
+    (STREAMED) block by block, into a temporary file in the output's folder sized for the
+    run's `capacity` samples; `finish` adds the rest of `SimulationResult.write`'s layout
+    and renames the file to `path`, trimmed to the samples a run that stopped short took."""
+
+    def __init__(self, path: str | Path, capacity: int, n_elements: int, nq: int):
+        import h5netcdf
+
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.tmp = _temporary(self.path)
+        self.count = 0
+        self.sizes = {"q": nq, "time": capacity, "node": n_elements + 1, "element": n_elements}
+        self.file = h5netcdf.File(self.tmp, "w")
+        self.file.dimensions = self.sizes | {"xyz": 3, "angle": 3}
+        for name, (_, dims) in STREAMED.items():
+            _variable(self.file, name, dims, {"units": UNITS[name]}, dtype=np.float64)
+
+    def append(self, fields: dict[str, np.ndarray]):
+        """The next samples: the result's fields of STREAMED [m, ...] by field name."""
+        m = len(fields["q"])
+        for name, (key, _) in STREAMED.items():
+            self.file.variables[name][self.count : self.count + m] = fields[key]
+        self.count += m
+
+    def finish(self, result: "SimulationResult") -> Path:
+        """Write the rest of `result`'s layout (its STREAMED fields are what was appended:
+        they are not read) and rename the file to `path`; OSError if it cannot be."""
+        n = len(result.time)
+        if n < self.sizes["time"]:  # stopped short: the samples taken, copied block by block
+            self._trimmed(n)
+        variables, coords, attrs = result._contents()
+        for name, (dims, data, meta) in {**coords, **variables}.items():
+            if name not in STREAMED:
+                _variable(self.file, name, dims, meta, data=data)
+        self.file.attrs.update(attrs)
+        self.file.close()
+        os.replace(self.tmp, self.path)
+        return self.path
+
+    def rescue(self) -> Path:
+        """The finished file moved to a rescue file (`rescue_path`), when `path` refused it."""
+        import shutil
+
+        return Path(shutil.move(self.tmp, rescue_path(self.path)))
+
+    def discard(self):
+        """Close and delete the temporary file (a run that ended in an unexpected error)."""
+        with contextlib.suppress(Exception):
+            self.file.close()
+        if os.path.exists(self.tmp):
+            os.unlink(self.tmp)
+
+    def _trimmed(self, n: int):
+        import h5netcdf
+
+        old, old_tmp = self.file, self.tmp
+        self.tmp = _temporary(self.path)
+        self.sizes["time"] = n
+        self.file = h5netcdf.File(self.tmp, "w")
+        self.file.dimensions = self.sizes | {"xyz": 3, "angle": 3}
+        for name, (_, dims) in STREAMED.items():
+            var = _variable(self.file, name, dims, {"units": UNITS[name]}, dtype=np.float64)
+            for start in range(0, n, OBSERVE_BLOCK):
+                rows = slice(start, min(start + OBSERVE_BLOCK, n))
+                var[rows] = old.variables[name][rows]
+        old.close()
+        os.unlink(old_tmp)
+
+
+def mapped(path: str | Path) -> dict[str, np.ndarray]:
+    """The STREAMED fields of a run file, mapped from the file (read-only, read on use: a
+    long run's result without its samples in memory), by the result's field name."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        where = {name: (f[name].id.get_offset(), f[name].shape) for name in STREAMED}
+    return {
+        STREAMED[name][0]: np.memmap(path, mode="r", dtype="<f8", offset=offset, shape=shape)
+        for name, (offset, shape) in where.items()
+    }
+
+
+def _temporary(path: Path) -> Path:
+    return path.parent / f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp"
+
+
 def _atomic(path: str | Path, dump) -> Path:
     """dump(tmp) writes a temporary file in path's folder, then renamed to path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.parent / f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp"
+    tmp = _temporary(path)
     try:
         dump(tmp)
         os.replace(tmp, path)
@@ -365,7 +475,7 @@ def observe_samples(system, time, q, v, a, tow_function, p) -> dict:
     length = np.broadcast_to(np.sum(p[rows], axis=0), (n,))
     if system.layout.winch:  # a tension winch: the length is a coordinate
         length = np.asarray(q)[:, system.layout.winch_index]
-    obs = _observed(system.observe, q, v, a, tow, p)
+    obs = _observed(system.observe_sx if system.prefers_sx else system.observe, q, v, a, tow, p)
     lay = system.layout
     nodes = obs["nodes"].reshape(3, lay.n_elements + 1, n, order="F").transpose(2, 1, 0)
     body_v = lay.body_velocity(v)

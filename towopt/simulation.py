@@ -11,6 +11,7 @@ marked incomplete. The same happens on Ctrl-C.
 """
 
 import contextlib
+import dataclasses
 import io
 import math
 import signal
@@ -25,7 +26,7 @@ import numpy as np
 from .body import PITCH_LIMIT
 from .cable import FLOW_REGULARIZATION
 from .compile import SX_CODEGEN_ELEMENTS, compiled, expand_for, find_compiler
-from .errors import InputError, SimulationError, Status
+from .errors import InputError, OutputError, SimulationError, Status
 from .integrators import (
     ACCEPT,
     NEGLIGIBLE_STEP,
@@ -39,8 +40,15 @@ from .integrators import (
     step_function,
     step_tolerance,
 )
-from .loads import SLACK_FRACTION, SNAP_FACTOR, plausibility_warnings, section_loads
-from .results import SimulationResult, observe_samples
+from .loads import (
+    SLACK_FRACTION,
+    SNAP_FACTOR,
+    judged,
+    sample_checks,
+    section_loads_of,
+    tension_statistics,
+)
+from .results import STREAMED, RunFile, SimulationResult, mapped, observe_samples
 from .scenario import Scenario, winch_limits
 from .sea import SEABED_BLEND
 from .steady import MAX_ITERATIONS as STEADY_MAX_ITERATIONS
@@ -73,30 +81,42 @@ class _StepFailure(Exception):
 
 @dataclass
 class _Samples:
-    """A run's output samples (time [s], q, v, a) in arrays of the run's largest possible
-    number of samples, filled as they come: no per-sample copies, and the pages of samples
-    a run stops short of are never touched."""
+    """Output samples (time [s]; q, v, a; a schedule's parameters p) in arrays of `capacity`
+    samples, filled as they come: no per-sample copies, and the pages of samples a run
+    stops short of are never touched."""
 
-    def __init__(self, capacity: int, t0: float, x):
+    def __init__(self, capacity: int):
+        self.capacity, self.count = capacity, 0
         self.time = np.empty(capacity)
-        self.states = tuple(np.empty((capacity, np.size(w))) for w in x)
-        self.count = 0
-        self.append(t0, x)
+        self.states: tuple[np.ndarray, ...] = ()
+        self.p: list = []
 
-    def append(self, t: float, x):
+    @property
+    def full(self) -> bool:
+        return self.count == self.capacity
+
+    def append(self, t: float, x, p=None):
+        if not self.states:
+            self.states = tuple(np.empty((self.capacity, np.size(w))) for w in x)
         self.time[self.count] = t
         for store, w in zip(self.states, x, strict=True):
             store[self.count] = w
+        if p is not None:
+            self.p.append(p)
         self.count += 1
 
     @property
     def last_time(self) -> float:
         return float(self.time[self.count - 1])
 
-    def arrays(self):
-        """(time [n], (q, v, a) [n, nq]) of the samples so far."""
+    def arrays(self, p):
+        """(time [n], (q, v, a) [n, nq], p: the given [n_p], or the schedule's [n_p, n])."""
         n = self.count
-        return self.time[:n], tuple(w[:n] for w in self.states)
+        p = np.column_stack(self.p) if self.p else p
+        return self.time[:n], tuple(w[:n] for w in self.states), p
+
+    def clear(self):
+        self.count, self.p = 0, []
 
 
 class _Stats:
@@ -195,13 +215,17 @@ class Simulator:
         """The acceleration a with R(q, v, a, tow(t)) = 0."""
         return consistent_acceleration(self.system, self.tow_path, q, v, t, self.p)
 
-    def _ok(self, residuals, pitch, q):
-        return (
-            np.all(np.isfinite(residuals))
-            and np.all(residuals <= self.accept)
-            and np.all(np.isfinite(q))
-            and np.all(np.abs(pitch) < PITCH_LIMIT)
+    def _accepted(self, residuals, pitch, q) -> int:
+        """How many chunks of a block ([chunks, ...] each) pass before the first that does
+        not: its residuals finite and within `accept`, its state finite, its pitch inside
+        the limit."""
+        good = (
+            np.isfinite(residuals).all(axis=1)
+            & (residuals <= self.accept).all(axis=1)
+            & np.isfinite(q).all(axis=1)
+            & (np.abs(pitch) < PITCH_LIMIT).all(axis=1)
         )
+        return int(np.argmin(good)) if not good.all() else len(good)
 
     def _check_pitch(self, t, q):
         if self.pitch_index is not None and abs(q[self.pitch_index]) >= PITCH_LIMIT:
@@ -252,7 +276,9 @@ class Simulator:
 
         Returns the result; a run that stops early (status STEP_FAILED, PITCH_LIMIT or
         INTERRUPTED) raises SimulationError carrying the partial result, or with throw=False
-        returns it. `output`: NetCDF path written (atomically) at the end, complete or not.
+        returns it. `output`: NetCDF path written (atomically) at the end, complete or not; a
+        run whose samples would hold more than STREAM_BYTES writes them as it goes, and its
+        result maps its per-sample fields from the file (docs/model.md §8.2).
         schedule: t -> p, parameters varying in time (a winch's cable length), each step
         taking them at its end time; steps then run one by one.
         """
@@ -268,8 +294,8 @@ class Simulator:
         self.accept = self.accept_factor * self.tolerance
         if self.stepper is not None:
             self.stepper.tolerance = (self.tolerance, self.accept)
-        samples = _Samples(-(-n_steps // self.output_every) + 1, t0, x)
-        samples_p = [] if schedule is None else [schedule(t0)]
+        capacity = -(-n_steps // self.output_every) + 1  # the run's samples, at most
+        out = _Output(self, capacity, t0, x, None if schedule is None else schedule(t0), output)
         stats, message, status = _Stats(), "", Status.SUCCESS
         start = wallclock.perf_counter()
         bar = _progress(duration, progress)
@@ -284,12 +310,10 @@ class Simulator:
                 for m, x in chunk:
                     step_i += m
                     stats.steps += m
-                    samples.append(t0 + step_i * dt, x)
-                    if schedule is not None:
-                        samples_p.append(self.last_p)
+                    out.append(t0 + step_i * dt, x, None if schedule is None else self.last_p)
                 if bar is not None:
                     wall = max(wallclock.perf_counter() - start, 1e-9)
-                    done = samples.last_time - t0
+                    done = out.last_time - t0
                     bar.update(done - bar.n)
                     bar.set_postfix_str(
                         f"wall {wall:.1f} s, {done / wall:.0f}x real time", refresh=False
@@ -304,19 +328,20 @@ class Simulator:
                     f"{max_halvings} halvings of dt = {dt} s"
                 )
         except KeyboardInterrupt:
-            status, message = Status.INTERRUPTED, f"interrupted at t = {samples.last_time:.4f} s"
+            status, message = Status.INTERRUPTED, f"interrupted at t = {out.last_time:.4f} s"
+        except BaseException:  # a defect: no half-written file is left behind
+            out.discard()
+            raise
         finally:
             interrupt.restore()
             if bar is not None:
                 bar.close()
         wall = wallclock.perf_counter() - start
-        times_, states = samples.arrays()
-        p = self.p if schedule is None else np.column_stack(samples_p)
-        if self.parameter_path is not None:  # each sample's own prescribed parameters
-            p = np.array(self.parameter_path.map(len(times_))(times_.reshape(1, -1), p))
-        result = self._result(times_, states, status, message, dt, wall, stats, attrs, p)
-        if output is not None:
-            result.save(output)  # after the run: rescued elsewhere if it cannot be written
+        try:
+            result = out.result(status, message, dt, wall, stats, attrs)
+        except BaseException:  # (an OutputError's rescued file is already moved)
+            out.discard()
+            raise
         return result.returned(throw)
 
     def _samples(self, x, t, dt, left, max_halvings, stats, schedule):
@@ -333,14 +358,15 @@ class Simulator:
             block = self.stepper.block(*x, t, dt, self.p, chunks)
         else:
             block = [np.reshape(w, (1, -1)) for w in _evaluate(self.chunk, *x, t, dt, self.p)]
-        for j, (q1, v1, a1, res, pitch) in enumerate(zip(*block, strict=True)):
-            if not self._ok(res, pitch, q1):
-                stats.replayed_chunks += 1
-                yield k, self._replay(x, t + j * k * dt, dt, k, max_halvings, stats)
-                return
-            stats.accepted(res, self.tolerance)
-            x = (q1, v1, a1)
+        Q, V, A, res, pitch = block
+        n = self._accepted(res, pitch, Q)
+        stats.accepted(res[:n], self.tolerance)
+        for j in range(n):
+            x = (Q[j], V[j], A[j])
             yield k, x
+        if n < len(Q):  # the first chunk that failed, replayed step by step
+            stats.replayed_chunks += 1
+            yield k, self._replay(x, t + n * k * dt, dt, k, max_halvings, stats)
 
     def _extent(self, q, t0, duration) -> float:
         """How far from the origin [m] the run's positions can reach: the farthest of the
@@ -355,10 +381,29 @@ class Simulator:
             x = self._robust_step(x, t + i * dt, dt, max_halvings, stats, schedule)
         return x
 
-    def _result(self, times, states, status, message, dt, wall, stats, attrs, p):
-        """The result of the samples; p [n_p] or, under a schedule, [n_p, samples]."""
-        q, v, a = states
-        derived = observe_samples(self.system, times, q, v, a, self.tow_function, p)
+    def _observed(self, times, states, p):
+        """(derived outputs, `loads.sample_checks`) of samples: times [n] s, states (q, v,
+        a) [n, nq], p [n_p] or [n_p, n] (a schedule's) before the prescribed parameters."""
+        if self.parameter_path is not None:  # each sample's own prescribed parameters
+            p = np.array(self.parameter_path.map(len(times))(times.reshape(1, -1), p))
+        derived = observe_samples(self.system, times, *states, self.tow_function, p)
+        checks = sample_checks(
+            self.system.scenario,
+            nodes=derived["nodes"],
+            element_tension=derived["element_tension"],
+            body_position=derived["body_position"],
+            body_euler=derived["body_euler"],
+            tow_point_velocity=derived["tow_point_velocity"],
+            tension_tow_point=np.linalg.norm(derived["tow_point_force"], axis=-1),
+            tension_body=np.linalg.norm(derived["body_force"], axis=-1),
+        )
+        checks["p_max"] = np.max(p, axis=-1) if np.ndim(p) == 2 else np.asarray(p)
+        return derived, checks
+
+    def _result(self, times, fields, checks, status, message, dt, wall, stats, attrs):
+        """The result of the samples: times [n] s; fields: the result's per-sample arrays by
+        name (q, v, a and the derived outputs); checks: their `loads.sample_checks`, and
+        p_max, the parameters' largest values (a schedule's over the samples)."""
         warnings = []
         if stats.above_tolerance:
             warnings.append(
@@ -366,28 +411,14 @@ class Simulator:
                 f"the tolerance {self.tolerance:.2e} N (at most {stats.max_residual:.2e} N, "
                 f"the limit is accept_factor = {self.accept_factor:g} x the tolerance)"
             )
-        ends = {
-            "tension_tow_point": np.linalg.norm(derived["tow_point_force"], axis=-1),
-            "tension_body": np.linalg.norm(derived["body_force"], axis=-1),
-        }
-        sc, tension = self.system.scenario, derived["element_tension"]
-        loads = section_loads(sc, tension, *ends.values())
-        warnings += plausibility_warnings(
-            sc,
-            nodes=derived["nodes"],
-            element_tension=tension,
-            body_position=derived["body_position"],
-            body_euler=derived["body_euler"],
-            tow_point_velocity=derived["tow_point_velocity"],
-            values=self.system.view(np.max(p, axis=-1) if np.ndim(p) == 2 else p),
-            when=times,
-            **ends,
-        )
+        sc = self.system.scenario
+        loads = section_loads_of(sc, checks["peaks"])
+        warnings += judged(sc, checks, self.system.view(checks["p_max"]), when=times)
         motion = self.tow_path.ship_motion
         if motion is not None:
             warnings += list(motion.warnings)
         if sc.winch is not None and sc.winch.mode == "tension":  # did it run into the drum?
-            warnings += _drum_warnings(sc.winch, winch_limits(sc), derived["cable_length"])
+            warnings += _drum_warnings(sc.winch, winch_limits(sc), fields["cable_length"])
         info = {
             "warnings": warnings,
             "sections": [load.to_dict() for load in loads],
@@ -407,15 +438,119 @@ class Simulator:
             "newton_tolerance": self.tolerance,
             **(attrs or {}),
         }
-        result = SimulationResult(
-            time=times, q=q, v=v, a=a, status=status, message=message, attrs=info, **derived
-        )
+        result = SimulationResult(time=times, status=status, message=message, attrs=info, **fields)
         start = motion.ramp_time if motion is not None else float(times[0])
         if np.count_nonzero(times >= start) >= 2:
             info["statistics_start"] = start
-            snap = sc.simulation.snap_threshold
-            info["statistics"] = result.statistics(start, snap)
+            info["statistics"] = tension_statistics(
+                times,
+                result.tension_tow_point,
+                checks["least_tension"][:, None],  # (the least over elements: already taken)
+                result.body_depth,
+                result.tow_point[:, 2],
+                start=start,
+                snap_threshold=sc.simulation.snap_threshold,
+            )
         return result
+
+
+_STREAMED_FIELDS = {field for field, _ in STREAMED.values()}
+STREAM_BYTES = 256 * 2**20
+"""A run with an output file streams its samples to it as it goes (`_Output`) when they would
+hold more than this [bytes] in memory."""
+STREAM_BLOCK = 1024
+"""Samples a streamed run holds in memory between writes to its file."""
+
+
+class _Output:
+    """Where a run's samples go: into arrays sized for the run, observed once at its end, or,
+    when they would hold more than STREAM_BYTES and the run has an output file, observed
+    and written to the file STREAM_BLOCK samples at a time (`results.RunFile`), keeping only
+    the small per-sample series and checks (docs/model.md §8.2): memory then does not grow
+    with the run's per-sample fields."""
+
+    def __init__(self, sim: Simulator, capacity: int, t0: float, x, p0, output):
+        self.sim, self.output = sim, output
+        lay = sim.system.layout
+        per_sample = 8 * (3 * lay.nq + 3 * (lay.n_elements + 1) + lay.n_elements)
+        stream = output is not None and capacity * per_sample > STREAM_BYTES
+        self.file = RunFile(output, capacity, lay.n_elements, lay.nq) if stream else None
+        self.samples = _Samples(min(capacity, STREAM_BLOCK) if stream else capacity)
+        self.capacity, self.kept = capacity, 0
+        self.series: dict[str, np.ndarray] = {}  # a streamed run's small series and checks,
+        self.checks: dict[str, np.ndarray] = {}  # sized for the run: a few hundred bytes a sample
+        self.p_max: np.ndarray | None = None
+        self.append(t0, x, p0)
+
+    @property
+    def last_time(self) -> float:
+        return self.samples.last_time
+
+    def append(self, t: float, x, p):
+        if self.samples.full:
+            self._flush()
+        self.samples.append(t, x, p)
+
+    def _observed(self):
+        """(times, the result's fields, checks) of the samples held."""
+        times, states, p = self.samples.arrays(self.sim.p)
+        derived, checks = self.sim._observed(times, states, p)
+        return times, dict(zip("qva", states, strict=True)) | derived, checks
+
+    def _flush(self):
+        times, fields, checks = self._observed()
+        assert self.file is not None
+        self.file.append(fields)
+        p_max = checks.pop("p_max")
+        self.p_max = p_max if self.p_max is None else np.maximum(self.p_max, p_max)
+        small = {k: w for k, w in fields.items() if k not in _STREAMED_FIELDS}
+        rows = slice(self.kept, self.kept + len(times))
+        for store, part in ((self.series, {"time": times} | small), (self.checks, checks)):
+            for name, w in part.items():
+                w = np.asarray(w)
+                if name not in store:
+                    store[name] = np.empty((self.capacity, *w.shape[1:]), w.dtype)
+                store[name][rows] = w
+        self.kept = rows.stop
+        self.samples.clear()
+
+    def result(self, status, message, dt, wall, stats, attrs) -> SimulationResult:
+        """The run's result; its file written (a streamed run's: finished), rescued elsewhere
+        if it cannot be (OutputError carrying the result)."""
+        if self.file is None:
+            times, fields, checks = self._observed()
+            result = self.sim._result(
+                times, fields, checks, status, message, dt, wall, stats, attrs
+            )
+            if self.output is not None:
+                result.save(self.output)  # after the run: rescued if it cannot be written
+            return result
+        self._flush()
+        small = {name: w[: self.kept] for name, w in self.series.items()}
+        checks = {name: w[: self.kept] for name, w in self.checks.items()}
+        times, checks["p_max"] = small.pop("time"), self.p_max
+        sizes = self.file.sizes | {"time": len(times), "xyz": 3}
+        unread = {  # what is in the file already: placeholders, never read nor touched
+            key: np.empty([sizes[d] for d in dims]) for key, dims in STREAMED.values()
+        }
+        result = self.sim._result(
+            times, small | unread, checks, status, message, dt, wall, stats, attrs
+        )
+        try:
+            path = self.file.finish(result)
+        except OSError as exc:
+            path = self.file.rescue()
+            result = dataclasses.replace(result, **mapped(path))
+            raise OutputError(
+                f"{self.output}: cannot write the results ({exc.strerror or exc}); they were "
+                f"saved to {path}",
+                result,
+            ) from None
+        return dataclasses.replace(result, **mapped(path))
+
+    def discard(self):
+        if self.file is not None:
+            self.file.discard()
 
 
 def resume(
