@@ -8,6 +8,7 @@ Works on any number of samples: arrays carry leading axes (time) before the last
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -103,32 +104,17 @@ def section_loads_of(scenario: Scenario, peaks: np.ndarray) -> list[SectionLoad]
 def plausibility_warnings(
     scenario: Scenario,
     *,
-    nodes: np.ndarray,
-    element_tension: np.ndarray,
-    body_position: np.ndarray,
-    body_euler: np.ndarray,
-    tension_tow_point: np.ndarray | float,
-    tension_body: np.ndarray | float,
-    tow_point_velocity: np.ndarray,
     values: Mapping[str, float] | None = None,
     when: np.ndarray | None = None,
+    **fields: Any,
 ) -> list[str]:
     """Warnings for a solution outside what the model means (docs/model.md §8.5): nodes or
     body above the surface, strain past the section's limit, tension past its MBL, body
     pitch or roll at the run's limit, tow speed past SPEED_LIMIT, the body further from the
     tow point than the cable reaches. Strain is judged by the section's peak tension / EA.
-    `when` [...] (sample times [s]) names the first time."""
-    checks = sample_checks(
-        scenario,
-        nodes=nodes,
-        element_tension=element_tension,
-        body_position=body_position,
-        body_euler=body_euler,
-        tension_tow_point=tension_tow_point,
-        tension_body=tension_body,
-        tow_point_velocity=tow_point_velocity,
-    )
-    return judged(scenario, checks, values, when)
+    fields: `sample_checks`'s, by name; `when` [...] (sample times [s]) names the first
+    time."""
+    return judged(scenario, sample_checks(scenario, **fields), values, when)
 
 
 def sample_checks(
