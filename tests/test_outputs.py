@@ -113,7 +113,7 @@ def streamed(monkeypatch):
 
 @pytest.mark.parametrize("scenario", ["uturn", "scenarios/examples/payout.toml"])
 def test_a_streamed_run_writes_the_file_a_run_in_memory_writes(scenario, tmp_path, monkeypatch):
-    # a long run writes its samples as it goes (docs/model.md §8.6), holding only their
+    # a long run writes its samples as it goes (docs/model.md §8.2), holding only their
     # series; the file must be the one a run in memory writes: same variables, coordinates,
     # units and attributes (warnings, section loads and statistics of the whole run); also
     # under a winch's schedule (each sample its own parameters)
@@ -130,16 +130,92 @@ def test_a_streamed_run_writes_the_file_a_run_in_memory_writes(scenario, tmp_pat
     kept = simulate(system, duration=40.0, dt=0.5, output_every=2, output=tmp_path / "kept.nc")
     monkeypatch.setattr(simulation, "STREAM_BYTES", 0)
     monkeypatch.setattr(simulation, "STREAM_BLOCK", 7)  # 21 samples: three blocks
-    run = simulate(system, duration=40.0, dt=0.5, output_every=2, output=tmp_path / "run.nc")
-    kept_ds, run_ds = load_result(tmp_path / "kept.nc"), load_result(tmp_path / "run.nc")
+    out = tmp_path / "new" / "folder" / "run.nc"  # (made as a run in memory makes it)
+    run = simulate(system, duration=40.0, dt=0.5, output_every=2, output=out)
+    kept_ds, run_ds = load_result(tmp_path / "kept.nc"), load_result(out)
     for ds in (kept_ds, run_ds):  # what differs by nature: the run's wall time
         ds.attrs.pop("wall_time")
     xr.testing.assert_identical(run_ds, kept_ds)
     assert isinstance(run.nodes, np.memmap) and not isinstance(kept.nodes, np.memmap)
-    for name in ("q", "nodes", "element_tension", "body_position", "tow_point_force"):
+    for name in ("q", "v", "a", "nodes", "element_tension", "body_position", "tow_point_force"):
         assert np.array_equal(getattr(run, name), getattr(kept, name)), name
-    assert run.attrs["statistics"] == kept.attrs["statistics"]
-    assert list(tmp_path.glob(".*.tmp")) == []  # no temporary file left
+    assert list(out.parent.glob(".*.tmp")) == []  # no temporary file left
+
+
+def test_a_streamed_run_counts_slack_from_every_elements_tension(tmp_path, streamed, monkeypatch):
+    # a streamed run keeps each sample's least element tension, not the tensions: its slack
+    # events must be those of all of them. The slack level is put where this U-turn's least
+    # tension crosses it (its median over the run), so that there are events to count
+    import numpy as np
+
+    from towopt import loads
+
+    system = build_system(make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 5.0}))
+    whole = simulate(system, duration=40.0, dt=0.5, output_every=1, backend="vm")
+    least = whole.element_tension.min(axis=1)
+    monkeypatch.setattr(loads, "SLACK_FRACTION", np.median(least) / whole.tension_tow_point.mean())
+    run = simulate(
+        system, duration=40.0, dt=0.5, output_every=1, backend="vm", output=tmp_path / "r.nc"
+    )
+    snap = system.scenario.simulation.snap_threshold
+    expected = whole.statistics(float(whole.time[0]), snap)  # from all the tensions, in memory
+    assert expected["slack_events"] >= 1
+    assert run.attrs["statistics"] == expected
+
+
+def test_a_streamed_run_interrupted_after_several_blocks_keeps_the_samples_it_took(
+    tmp_path, streamed, monkeypatch
+):
+    # Ctrl-C after 12 steps, 7 samples a block: the file holds the 13 samples (start
+    # included), copied into place 3 at a time, the same as a run that was not stopped
+    import numpy as np
+
+    from towopt import results, simulation
+
+    system = build_system(make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 2.0}))
+    whole = simulate(system, duration=20.0, dt=0.5, output_every=1, backend="vm")
+    monkeypatch.setattr(results, "OBSERVE_BLOCK", 3)
+    samples, calls = simulation.Simulator._samples, []
+
+    def interrupted(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) > 12:
+            raise KeyboardInterrupt
+        yield from samples(self, *args, **kwargs)
+
+    monkeypatch.setattr(simulation.Simulator, "_samples", interrupted)
+    out = tmp_path / "run.nc"
+    with pytest.raises(SimulationError, match="interrupted") as err:
+        simulate(system, duration=20.0, dt=0.5, output_every=1, backend="vm", output=out)
+    partial, ds = err.value.result, load_result(out)
+    assert ds.attrs["complete"] == 0 and ds.sizes["time"] == len(partial.time) == 13
+    for name, field in (("state_q", "q"), ("state_a", "a"), ("node_position", "nodes")):
+        assert np.array_equal(ds[name].values, getattr(whole, field)[:13]), name
+        assert np.array_equal(getattr(partial, field), getattr(whole, field)[:13]), field
+    assert list(tmp_path.iterdir()) == [out]
+
+
+def test_a_block_of_chunks_is_accepted_up_to_its_first_failing_chunk():
+    import types
+
+    import numpy as np
+
+    from towopt.simulation import PITCH_LIMIT, Simulator
+
+    sim = types.SimpleNamespace(accept=1.0)  # residuals [N] up to 1 pass
+    res, pitch, q = np.zeros((5, 3)), np.zeros((5, 1)), np.zeros((5, 4))
+    assert Simulator._accepted(sim, res, pitch, q) == 5
+    for spoil in (
+        lambda: res.__setitem__((2, 1), 1.5),  # residual past `accept`
+        lambda: res.__setitem__((2, 0), np.nan),
+        lambda: q.__setitem__((2, 3), np.inf),
+        lambda: pitch.__setitem__((2, 0), -PITCH_LIMIT),
+    ):
+        res[:], pitch[:], q[:] = 0.0, 0.0, 0.0
+        spoil()
+        assert Simulator._accepted(sim, res, pitch, q) == 2
+        q[0, 0] = np.nan  # and a failing first chunk accepts none
+        assert Simulator._accepted(sim, res, pitch, q) == 0
 
 
 def test_a_streamed_run_that_stops_short_leaves_a_file_of_the_samples_it_took(tmp_path, streamed):
@@ -176,6 +252,8 @@ def test_a_streamed_result_that_cannot_be_renamed_into_place_is_rescued(
 ):
     import os
 
+    import numpy as np
+
     target = tmp_path / "run.nc"
     replace = os.replace
 
@@ -192,4 +270,6 @@ def test_a_streamed_result_that_cannot_be_renamed_into_place_is_rescued(
     ds = load_result(rescued)
     assert ds["time"].values[-1] == 10.0 and caught.value.result.complete
     assert ds.sizes["time"] == len(caught.value.result.time) == 21
+    for name, field in (("state_q", "q"), ("node_position", "nodes")):  # read from the file
+        assert np.array_equal(getattr(caught.value.result, field), ds[name].values), field
     assert list(tmp_path.iterdir()) == []  # neither the target nor a temporary file
