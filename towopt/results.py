@@ -359,17 +359,13 @@ class RunFile:
     and renames the file to `path`, trimmed to the samples a run that stopped short took."""
 
     def __init__(self, path: str | Path, capacity: int, n_elements: int, nq: int):
-        import h5netcdf
 
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.tmp = _temporary(self.path)
         self.count = 0
         self.sizes = {"q": nq, "time": capacity, "node": n_elements + 1, "element": n_elements}
-        self.file = h5netcdf.File(self.tmp, "w")
-        self.file.dimensions = self.sizes | {"xyz": 3, "angle": 3}
-        for name, (_, dims) in STREAMED.items():
-            _variable(self.file, name, dims, {"units": UNITS[name]}, dtype=np.float64)
+        self.file = self._opened()
 
     def append(self, fields: dict[str, np.ndarray]):
         """The next samples: the result's fields of STREAMED [m, ...] by field name."""
@@ -406,19 +402,26 @@ class RunFile:
         if os.path.exists(self.tmp):
             os.unlink(self.tmp)
 
-    def _trimmed(self, n: int):
+    def _opened(self):
+        """A new file at `tmp` with the dimensions of `sizes` and the STREAMED variables."""
         import h5netcdf
 
+        f = h5netcdf.File(self.tmp, "w")
+        f.dimensions = self.sizes | {"xyz": 3, "angle": 3}
+        for name, (_, dims) in STREAMED.items():
+            _variable(f, name, dims, {"units": UNITS[name]}, dtype=np.float64)
+        return f
+
+    def _trimmed(self, n: int):
+        """The file remade with its first n samples (copied OBSERVE_BLOCK at a time)."""
         old, old_tmp = self.file, self.tmp
         self.tmp = _temporary(self.path)
         self.sizes["time"] = n
-        self.file = h5netcdf.File(self.tmp, "w")
-        self.file.dimensions = self.sizes | {"xyz": 3, "angle": 3}
-        for name, (_, dims) in STREAMED.items():
-            var = _variable(self.file, name, dims, {"units": UNITS[name]}, dtype=np.float64)
+        self.file = self._opened()
+        for name in STREAMED:
             for start in range(0, n, OBSERVE_BLOCK):
                 rows = slice(start, min(start + OBSERVE_BLOCK, n))
-                var[rows] = old.variables[name][rows]
+                self.file.variables[name][rows] = old.variables[name][rows]
         old.close()
         os.unlink(old_tmp)
 
