@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from towopt import KNOT, build_system, load_scenario, solve_steady
+from towopt import KNOT, build_system, load_scenario, solve_steady, solve_steady_turn
 from towopt.errors import OptimizationError, Status
 from towopt.ocp import (
     BARRIER_STRATEGIES,
@@ -21,6 +21,7 @@ from towopt.ocp import (
     load_problem,
     optimize,
     resimulate,
+    steady_tows,
 )
 from towopt.towpath import start_velocity
 
@@ -120,6 +121,37 @@ def test_fastest_uturn_ends_on_the_reciprocal_course_steady_and_settled(system):
         assert np.max(drift) <= 2.0 + problem.settle_distance + error
         times.append(res.final_time)
     assert times[1] < times[0]
+
+
+def _turn_speed_and_depths(model, problem):
+    """(U0, the warm start's turn speed, z0, depth of the steady turn at speed U [m])."""
+    rate = 0.5 * problem.limits.turn_rate_max
+    U0 = float(np.linalg.norm(start_velocity(model.scenario)))
+
+    def turn_depth(U):
+        return solve_steady_turn(model, U / rate, "starboard", [U, 0.0, 0.0]).depth
+
+    U = problem.turn_speed(U0, rate, steady_tows(model, model.parameters))
+    return U0, U, solve_steady(model, [U0, 0.0, 0.0]).depth, turn_depth
+
+
+def test_the_uturn_warm_start_turns_at_the_speed_whose_steady_turn_holds_the_depth(system):
+    # a turn sinks the body and speed raises it (docs/model.md §10.3): the warm start's
+    # speed, checked against steady turns solved here on their own
+    problem = UTurn(depth_band=2.0)
+    # the 460 m cable, whose turn at U0 sinks the body 8 m, below the band: brentq stops
+    # within 1e-3 m/s of the root, so the depth is held to 1e-3 m/s x d(depth)/dU (that
+    # slope a finite difference of turns)
+    long = build_system(load_scenario("scenarios/paper/cable460_straight.toml"))
+    U0, U, z0, turn_depth = _turn_speed_and_depths(long, problem)
+    assert turn_depth(U0) - z0 > problem.depth_band
+    assert U0 < U < problem.limits.speed_max
+    slope = abs(turn_depth(U + 0.01) - turn_depth(U - 0.01)) / 0.02
+    assert abs(turn_depth(U) - z0) <= 1e-3 * slope
+    # the 125 m cable, whose turn sinks it 0.09 m, within the band: U0 kept
+    U0, U, z0, turn_depth = _turn_speed_and_depths(system, problem)
+    assert 0 < turn_depth(U0) - z0 <= problem.depth_band
+    assert U == U0
 
 
 def test_fastest_depth_change_ends_in_the_steady_tow_at_the_new_depth(system):

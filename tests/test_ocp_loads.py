@@ -5,7 +5,7 @@ import pytest
 
 from towopt import build_system, load_scenario, solve_steady
 from towopt.errors import InputError
-from towopt.ocp import DepthChange, UTurn, Winch, optimize, resimulate
+from towopt.ocp import DepthChange, UTurn, Winch, optimize, resimulate, steady_tows
 
 SHORT = "scenarios/paper/cable125_straight.toml"
 
@@ -70,8 +70,6 @@ def test_a_uturn_whose_every_steady_end_breaks_the_bound_is_refused_before_solvi
     with pytest.raises(InputError, match="every steady tow with the body in the depth band"):
         optimize(system, UTurn(intervals=24, depth_band=2.0, max_tension=floor - 2 * step))
 
-    def steady_at(U):
-        return solve_steady(system, [U, 0.0, 0.0])
-
     bounded = UTurn(intervals=24, depth_band=2.0, max_tension=floor + step)
+    steady_at = steady_tows(system, system.parameters)
     assert bounded.warm_start(U0, steady_at)[0] > 0  # above the floor: on to IPOPT

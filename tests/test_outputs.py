@@ -111,12 +111,26 @@ def streamed(monkeypatch):
     monkeypatch.setattr(simulation, "STREAM_BLOCK", 7)
 
 
-@pytest.mark.parametrize("scenario", ["uturn", "scenarios/examples/payout.toml"])
+def _haul_in():
+    """The payout example hauled in fast, 460 m to 200 m from t = 10 s, its bare section's
+    breaking load below the pull the haul-in makes: a warning first seen after the first 7
+    samples, and a cable whose reach at the end (200 m) is less than the body's distance
+    from the tow point at the start (223 m)."""
+    from towopt.scenario import parse_scenario, read_toml
+
+    data = read_toml("scenarios/examples/payout.toml", "")
+    data["cable"]["sections"][0] |= {"length": 335.0, "breaking_load": 60e3}
+    data["winch"] |= {"commands": [[10.0, 200.0]], "max_rate": 5.0, "max_acceleration": 1.0}
+    return parse_scenario(data)
+
+
+@pytest.mark.parametrize("scenario", ["uturn", "payout", "haul-in"])
 def test_a_streamed_run_writes_the_file_a_run_in_memory_writes(scenario, tmp_path, monkeypatch):
     # a long run writes its samples as it goes (docs/model.md §8.2), holding only their
     # series; the file must be the one a run in memory writes: same variables, coordinates,
     # units and attributes (warnings, section loads and statistics of the whole run); also
-    # under a winch's schedule (each sample its own parameters)
+    # under a winch's schedule (each sample its own parameters), the cable's reach judged
+    # by its longest over the whole run and a warning's first time after the first block
     import numpy as np
     import xarray as xr
 
@@ -124,14 +138,24 @@ def test_a_streamed_run_writes_the_file_a_run_in_memory_writes(scenario, tmp_pat
 
     if scenario == "uturn":
         sc = make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 5.0})
+    elif scenario == "payout":
+        sc = load_scenario("scenarios/examples/payout.toml")
     else:
-        sc = load_scenario(scenario)
+        sc = _haul_in()
     system = build_system(sc)
-    kept = simulate(system, duration=40.0, dt=0.5, output_every=2, output=tmp_path / "kept.nc")
+    duration = 70.0 if scenario == "haul-in" else 40.0
+    kept = simulate(system, duration=duration, dt=0.5, output_every=2, output=tmp_path / "kept.nc")
+    if scenario == "haul-in":  # the case is what it claims: a warning from t = 13 s on
+        assert [w for w in kept.attrs["warnings"] if "first at t = 13.0 s" in w]
+        assert (
+            kept.cable_length[-1]
+            == 200.0
+            < np.linalg.norm(kept.body_position[0, :2] - kept.nodes[0, 0, :2])
+        )
     monkeypatch.setattr(simulation, "STREAM_BYTES", 0)
-    monkeypatch.setattr(simulation, "STREAM_BLOCK", 7)  # 21 samples: three blocks
+    monkeypatch.setattr(simulation, "STREAM_BLOCK", 7)  # 21 or 71 samples: 3 or 11 blocks
     out = tmp_path / "new" / "folder" / "run.nc"  # (made as a run in memory makes it)
-    run = simulate(system, duration=40.0, dt=0.5, output_every=2, output=out)
+    run = simulate(system, duration=duration, dt=0.5, output_every=2, output=out)
     kept_ds, run_ds = load_result(tmp_path / "kept.nc"), load_result(out)
     for ds in (kept_ds, run_ds):  # what differs by nature: the run's wall time
         ds.attrs.pop("wall_time")
@@ -243,7 +267,10 @@ def test_a_streamed_run_that_fails_unexpectedly_leaves_no_file(tmp_path, streame
     monkeypatch.setattr(simulation.Simulator, "_observed", broken)
     system = build_system(make())
     with pytest.raises(RuntimeError, match="a defect"):
-        simulate(system, duration=20.0, dt=0.5, output=tmp_path / "run.nc", backend="vm")
+        # 41 samples: the defect strikes at the first block's write, inside the run's loop
+        simulate(
+            system, duration=20.0, dt=0.5, output_every=1, output=tmp_path / "run.nc", backend="vm"
+        )
     assert list(tmp_path.iterdir()) == []
 
 

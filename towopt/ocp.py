@@ -28,7 +28,7 @@ from .frames import KNOT
 from .integrators import Newmark, newmark_update
 from .sea import ENVIRONMENT_PARAMETERS
 from .simulation import Simulator, simulate
-from .steady import SteadyResult, solve_steady
+from .steady import SteadyResult, solve_steady, solve_steady_turn
 from .system import OBSERVED, System, seabed
 from .towpath import Leg, TowPath, legs_path, sampled_path, start_velocity, track_path
 
@@ -232,10 +232,11 @@ class Problem:
     max_tension: float | None = None  # [N] bound on the cable's pull at the tow point
 
     def warm_start(
-        self, U0: float, steady_at: Callable[[float], SteadyResult]
+        self, U0: float, steady_at: Callable[..., SteadyResult]
     ) -> tuple[float, TowPath]:
         """A feasible manoeuvre from the straight tow at U0 [m/s]: (duration [s], path);
-        steady_at(U): the steady straight tow at speed U [m/s]."""
+        steady_at(U, rate=0): the steady tow at speed U [m/s], straight or turning at
+        `rate` [rad/s] (+ starboard)."""
         raise NotImplementedError
 
     def bound(self, nlp: Transcription):
@@ -289,13 +290,43 @@ class UTurn(Manoeuvre):
     heading_change: float = math.pi
     depth_band: float = 5.0
 
-    def warm_start(self, U0, steady_at):  # 30 s straight, then a turn at half the top rate
+    def warm_start(self, U0, steady_at):
+        """30 s straight, a turn at half the top rate at `turn_speed`, then straight on at
+        U0 (docs/model.md §10.3)."""
         if self.max_tension is not None:
             self._check_end_pull(U0, steady_at)
         rate = 0.5 * self.limits.turn_rate_max
-        radius = U0 / rate
-        legs = [Leg(U0 * 30.0), Leg(radius * self.heading_change, radius, 1)]
-        return self.heading_change / rate + 60.0, legs_path(legs, U0, 0.0, 30.0)
+        speed = self.turn_speed(U0, rate, steady_at)
+        radius = speed / rate
+        legs = [Leg(U0 * 30.0), Leg(radius * self.heading_change, radius, 1, speed)]
+        settle = 60.0
+        if speed != U0:  # back to U0 (a 30 s ramp) once round
+            legs.append(Leg(U0 * 60.0, speed=U0))
+            settle += 30.0
+        return self.heading_change / rate + settle, legs_path(legs, U0, 0.0, 30.0)
+
+    def turn_speed(self, U0, rate, steady_at) -> float:
+        """The warm start's speed [m/s] in its turn at `rate` [rad/s]: U0, unless U0's
+        steady turn sinks the body below the depth band (of the straight tow's depth at
+        U0); then the holding speed, whose steady turn has the body at that depth (a turn
+        sinks the body and speed raises it), at most the top speed. U0 when no steady turn
+        is found."""
+        from scipy.optimize import brentq  # here: scipy is slow to import
+
+        top = self.limits.speed_max
+        try:
+            z0 = steady_at(U0).depth
+
+            def sinking(U):
+                return steady_at(U, rate).depth - z0
+
+            if sinking(U0) <= self.depth_band:
+                return U0
+            if sinking(top) >= 0:
+                return top
+            return brentq(sinking, U0, top, xtol=1e-3)
+        except SteadyError:  # no steady turn to judge by: the speed unchanged
+            return U0
 
     def _check_end_pull(self, U0, steady_at):
         """Refuse a `max_tension` below every steady tow the turn may end in (IPOPT would run
@@ -803,14 +834,24 @@ def calm_sea_warnings(scenario) -> list[str]:
     ]
 
 
+def steady_tows(system: System, p: np.ndarray, guess=None) -> Callable[..., SteadyResult]:
+    """steady_at(U, rate=0) for `Problem.warm_start`: the steady tow at speed U [m/s],
+    straight (Newton from `guess`, q) or turning at `rate` [rad/s] (+ starboard)."""
+
+    def steady_at(U, rate=0.0):
+        if rate == 0:
+            return solve_steady(system, [U, 0.0, 0.0], p=p, guess=guess)
+        side = "starboard" if rate > 0 else "port"
+        return solve_steady_turn(system, U / abs(rate), side, [U, 0.0, 0.0], p=p)
+
+    return steady_at
+
+
 def _warm_start(system, problem, steady: SteadyResult, U0, p):
     """(duration [s], guesses by block [N+1, rows]): the kind's feasible manoeuvre simulated
     on the transcription's grid from the steady tow."""
 
-    def steady_at(U):
-        return solve_steady(system, [U, 0.0, 0.0], p=p, guess=steady.q)
-
-    T, path = problem.warm_start(U0, steady_at)
+    T, path = problem.warm_start(U0, steady_tows(system, p, steady.q))
     N = problem.intervals
     sim = Simulator(system, path, integrator=Newmark(), output_every=1, p=p)
     initial = (steady.q, system.translation_velocity([U0, 0, 0]), np.zeros(system.nq))

@@ -2,13 +2,16 @@
 scenarios/optimization/ solved, its plan replayed on the optimizer's grid (consistency) and
 flown by the simulator from its controls at a tenth of the step and on past its end
 (accuracy, and whether the manoeuvre really ends settled); the fastest U-turn's optimum
-against the number of intervals; the linearized modes.
+against the number of intervals; its warm start at the holding speed against one at the
+start speed; the linearized modes.
 
 Run: python studies/optimization/run_ocp.py
 Writes studies/optimization/REPORT.md and figures/.
 """
 
+import dataclasses
 import math
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -22,8 +25,24 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from reporting import figure_line, save, towopt_source  # noqa: E402
 
-from towopt import KNOT, build_system, linearize, load_problem, load_scenario  # noqa: E402
-from towopt.ocp import Manoeuvre, fly, optimize, resimulate  # noqa: E402
+from towopt import (  # noqa: E402
+    KNOT,
+    build_system,
+    linearize,
+    load_problem,
+    load_scenario,
+    solve_steady,
+)
+from towopt.ocp import (  # noqa: E402
+    Manoeuvre,
+    UTurn,
+    _warm_start,
+    fly,
+    optimize,
+    resimulate,
+    steady_tows,
+)
+from towopt.towpath import start_velocity  # noqa: E402
 
 HERE = Path(__file__).parent
 PROBLEMS = sorted((HERE.parents[1] / "scenarios" / "optimization").glob("*.toml"))
@@ -41,6 +60,66 @@ def solved(path: Path, systems: dict, **changes):
         systems[scenario] = build_system(load_scenario(scenario))
     system = systems[scenario]
     return spec, problem, system, optimize(system, problem, throw=False)
+
+
+class StartSpeedTurn(UTurn):
+    """The U-turn with its warm start's turn at the start speed (before the holding speed)."""
+
+    def turn_speed(self, U0, rate, steady_at):
+        return U0
+
+
+WARM_INTERVALS = (90, 100, 110)
+"""The U-turn's intervals solved from both warm starts: IPOPT's iteration count moves with
+small changes of the problem, so one grid alone would not say which start is better."""
+
+
+def warm_start_lines(path: Path, systems: dict) -> list[str]:
+    """The U-turn from its two warm starts on WARM_INTERVALS grids: the turn's speed, the
+    warm start's depth range against the band, IPOPT's iterations and time, the optimum."""
+    lines = [
+        "",
+        "## The fastest U-turn from two warm starts",
+        "",
+        "The warm start is a simulated turn at half the top rate after 30 s straight, at the",
+        "holding speed (the speed whose steady turn has the body at its start depth; shipped,",
+        "since the turn at the start speed sinks it below the band) or at the start speed (as",
+        "before). Depth range: the warm start's body depth less its start, against the band.",
+        "",
+        "| warm start | intervals | turn speed [kn] | depth range [m] | band [m] |"
+        " IPOPT iterations | IPOPT [s] | T [s] |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    spec, problem = load_problem(path)
+    system = systems[(path.parent / spec.scenario).resolve()]
+    p = system.parameters
+    U0 = float(np.linalg.norm(start_velocity(system.scenario)))
+    steady = solve_steady(system, [U0, 0.0, 0.0], p=p)
+    iz = system.layout.body_depth_index
+    fields = {f.name: getattr(problem, f.name) for f in dataclasses.fields(problem)}
+    iterations: dict[str, list[int]] = {}
+    for label, kind in (("holding speed", UTurn), ("start speed", StartSpeedTurn)):
+        for n in WARM_INTERVALS:
+            variant = kind(**(fields | {"intervals": n}))
+            rate = 0.5 * variant.limits.turn_rate_max
+            speed = variant.turn_speed(U0, rate, steady_tows(system, p, steady.q))
+            _, guess = _warm_start(system, variant, steady, U0, p)
+            dz = guess["q"][:, iz] - guess["q"][0, iz]
+            res = optimize(system, variant, throw=False)
+            iterations.setdefault(label, []).append(res.iterations)
+            lines.append(
+                f"| {label} | {n} | {speed / KNOT:.3f} | {dz.min():+.2f} to {dz.max():+.2f} |"
+                f" ±{variant.depth_band:g} | {res.iterations} | {res.wall_time:.1f} |"
+                f" {res.final_time:.3f} |"
+            )
+            print(lines[-1], flush=True)
+    lines += [
+        "",
+        "Median IPOPT iterations over the grids: "
+        + ", ".join(f"{k} {statistics.median(v):g}" for k, v in iterations.items())
+        + ".",
+    ]
+    return lines
 
 
 def plan_figure(name: str, res, flown, problem) -> str:
@@ -142,6 +221,7 @@ def main():
         f"Observed order of the optimum in the step, log2((T50 - T100) / (T100 - T200)) ="
         f" {order:.2f} (changes {d1:+.3f} s, {d2:+.3f} s).",
     ]
+    lines += warm_start_lines(uturn, systems)
     system = next(iter(systems.values()))
     start = time.perf_counter()
     lm = linearize(system)
