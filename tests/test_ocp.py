@@ -3,6 +3,7 @@ simulator and sensible optima."""
 
 import math
 
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -22,6 +23,8 @@ from towopt.ocp import (
     optimize,
     resimulate,
     steady_tows,
+    structured_derivatives,
+    transcribe,
 )
 from towopt.towpath import start_velocity
 
@@ -235,6 +238,41 @@ def test_a_solve_ipopt_does_not_finish_raises_or_returns_its_result(system):
     assert res.status is Status.NOT_SOLVED and not res.ok and res.iterations == 2 * tries
     assert res.ipopt_status == "Maximum_Iterations_Exceeded"
     assert optimize(system, problem, max_iter=2, throw=False).message == res.message
+
+
+@pytest.mark.parametrize(
+    "problem",
+    [
+        UTurn(intervals=6, depth_band=2.0, max_tension=6e4),  # settled end, the end force
+        Winch(intervals=6, duration=60.0, optimize_speed=True, clearance_penalty=1.0),
+    ],
+    ids=["uturn", "winch"],
+)
+def test_structured_derivatives_are_casadis_own_of_the_whole_nlp(system, problem):
+    # IPOPT's Jacobian and Hessian built from the node residual's own derivatives and the
+    # selection of each node's unknowns (docs/model.md §10.3) against CasADi's AD of the
+    # whole NLP, at a perturbed warm start with random multipliers: the same sparsity, and
+    # values equal to round-off. Both are sums of at most ~1e3 rounded terms per entry, so
+    # they may differ by 1e3 x 2.2e-16 of the largest entry: 1e-12 of it is allowed
+    nlp = transcribe(system, problem, system.parameters)
+    mine = structured_derivatives(nlp)
+    x, g = nlp.x.x, ca.vertcat(*nlp.g)
+    sigma, lam = ca.MX.sym("sigma"), ca.MX.sym("lam", g.numel())
+    hessian = ca.triu(ca.hessian(sigma * nlp.f + ca.dot(lam, g), x)[0])
+    rng = np.random.default_rng(0)
+    x0 = nlp.x.x0 * (1 + 1e-3 * rng.standard_normal(x.numel()))
+    lam0 = rng.standard_normal(g.numel())
+    pairs = (
+        (mine["jac_g"](x0, [])[1], ca.Function("J", [x], [ca.jacobian(g, x)])(x0)),
+        (
+            mine["hess_lag"](x0, [], 0.7, lam0),
+            ca.Function("H", [x, sigma, lam], [hessian])(x0, 0.7, lam0),
+        ),
+    )
+    for got, want in pairs:
+        assert got.sparsity() == want.sparsity()
+        scale = np.abs(want.nonzeros()).max()
+        np.testing.assert_allclose(got.nonzeros(), want.nonzeros(), rtol=0, atol=1e-12 * scale)
 
 
 def test_decision_vector_keeps_blocks_in_order_node_by_node():

@@ -172,6 +172,8 @@ class Transcription:
     translation: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # E [nq, 3]
     p_end: ca.MX = field(default_factory=ca.MX)  # the parameters at the last node
     bed: Callable[[Any], Any] | None = None  # the scenario's seabed depth [m] at global X
+    nodal: tuple[int, ca.Function, ca.MX] | None = None  # R = 0 at nodes 1..N: its index in
+    # g, the node's Function, and each node's unknowns it takes [nz, N] (`_node_residual`)
     g: list = field(default_factory=list)
     lbg: list = field(default_factory=list)
     ubg: list = field(default_factory=list)
@@ -625,6 +627,34 @@ def _trapezoid(y, h, *rate):
     )
 
 
+def _tow_and_parameters(system: System, p: np.ndarray, S, C, W, L):
+    """(tow point state [9, nodes], parameters [n_p, nodes]) from the ship's position and
+    heading S, controls C (U, r), horizontal tow-point acceleration W and winch L (the top
+    section's length and payout rate, the winch of runs: docs/model.md §7.5); MX or SX."""
+    U, psi = C[0, :], S[2, :]
+    zero = 0 * U
+    tow = ca.vertcat(
+        S[0, :], S[1, :], zero, U * ca.cos(psi), U * ca.sin(psi), zero, W[0, :], W[1, :], zero
+    )
+    i_len = system.parameter_index("cable.sections.0.length")
+    i_rate = system.parameter_index("cable.payout_rate")
+    rows: list[Any] = [value + zero for value in p]
+    rows[i_len], rows[i_rate] = L[0, :], L[1, :]
+    return tow, ca.vertcat(*rows)
+
+
+def _node_residual(system: System, p: np.ndarray) -> ca.Function:
+    """R at one node (SX) of that node's unknowns z = (q, v, a, ship, controls,
+    tow_acceleration, winch): a small Function whose own derivatives `structured_derivatives`
+    maps over the nodes."""
+    n = system.nq
+    z = ca.SX.sym("z", 3 * n + 9)
+    q, v, a = z[:n], z[n : 2 * n], z[2 * n : 3 * n]
+    S, C, W, L = z[3 * n : 3 * n + 3], z[3 * n + 3 : 3 * n + 5], z[-4:-2], z[-2:]
+    tow, P = _tow_and_parameters(system, p, S, C, W, L)
+    return ca.Function("node_residual", [z], [system.residual_sx(q, v, a, tow, P)])
+
+
 def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription:
     """The NLP of `problem` from the steady straight tow at the scenario's start speed
     (docs/model.md §10.3): unknowns, Newmark dynamics, ship kinematics, limits, the kind's
@@ -657,21 +687,17 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
 
     # dynamics: R = 0 at nodes 1..N (node 0 is the steady state), Newmark between nodes
     h, U, r, psi = nlp.h, C[0, :], C[1, :], S[2, :]
-    c, s = ca.cos(psi), ca.sin(psi)
-    zero = ca.MX.zeros(1, N + 1)
-    tow = ca.vertcat(S[0, :], S[1, :], zero, U * c, U * s, zero, W[0, :], W[1, :], zero)
-    # the winch as in runs (docs/model.md §7.5): the top section's length and payout rate
-    i_rate = system.parameter_index("cable.payout_rate")
-    rows: list[Any] = [ca.repmat(ca.DM([value]), 1, N + 1) for value in p]
-    rows[i_len], rows[i_rate] = L[0, :], L[1, :]
-    P = ca.vertcat(*rows)
+    tow, P = _tow_and_parameters(system, p, S, C, W, L)
     nlp.residual, nlp.p_end = system.residual_sx, P[:, -1]
     nlp.translation = system.layout.translation_matrix()
-    nlp.subject_to(system.residual_sx.map(N + 1)(Q, V, A, tow, P)[:, 1:])
+    node, Z = _node_residual(system, p), ca.vertcat(Q, V, A, S, C, W, L)[:, 1:]
+    nlp.nodal = (len(nlp.g), node, Z)
+    nlp.subject_to(node.map(N)(Z))
     observed = system.observe.map(N + 1)(Q, V, A, tow, P)
     nlp.tow_point_force = observed[OBSERVED.index("tow_point_force")]
     if problem.max_tension is not None:  # the end force's magnitude, squared (§8.3)
         nlp.subject_to(ca.sum1(nlp.tow_point_force**2)[1:], 0.0, problem.max_tension**2)
+    c, s = ca.cos(psi), ca.sin(psi)
     nm = Newmark()  # the simulator's average acceleration
     q1, v1 = newmark_update(Q[:, :-1], V[:, :-1], A[:, :-1], A[:, 1:], h, nm.beta, nm.gamma)
     nlp.subject_to(Q[:, 1:] - q1)
@@ -718,6 +744,41 @@ def fix_start(nlp: Transcription, **state):
         nlp.x.fix(name, value, node=0)
 
 
+def structured_derivatives(nlp: Transcription) -> dict[str, ca.Function]:
+    """IPOPT's constraint Jacobian and Lagrangian Hessian (nlpsol's `jac_g`, `hess_lag`)
+    built from the structure (docs/model.md §10.3): the residual's rows from the node
+    residual's own SX Jacobian and Hessian, mapped over the nodes and placed by the
+    constant selection of each node's unknowns from x; every other row by CasADi's AD of
+    its MX expression. The same derivatives as CasADi's of the whole NLP, at a fraction of
+    their cost (the residual's are most of it)."""
+    assert nlp.nodal is not None and nlp.f is not None
+    index, node, Z = nlp.nodal
+    x, p = nlp.x.x, ca.MX.sym("p", 0)
+    lam_f = ca.MX.sym("lam_f")
+    sizes = [g.numel() for g in nlp.g]
+    lam_g = ca.MX.sym("lam_g", sum(sizes))
+    lams = ca.vertsplit(lam_g, np.cumsum([0, *sizes]).tolist())
+    nz, nodes = Z.shape
+    select = ca.Function("select", [x], [ca.jacobian(ca.vec(Z), x)])(np.zeros(x.numel()))
+    z = ca.SX.sym("z", nz)
+    r = node(z)
+    lam = ca.SX.sym("lam", r.numel())
+    jac = ca.Function("node_jacobian", [z], [ca.jacobian(r, z)]).map(nodes)
+    hess = ca.Function("node_hessian", [z, lam], [ca.triu(ca.hessian(ca.dot(lam, r), z)[0])])
+    lam_nodes = ca.reshape(lams[index], r.numel(), nodes)
+    J_nodes = ca.diagcat(*ca.horzsplit(jac(Z), nz))
+    H_nodes = ca.diagcat(*ca.horzsplit(hess.map(nodes)(Z, lam_nodes), nz))
+    rows = [J_nodes @ select if k == index else ca.jacobian(g, x) for k, g in enumerate(nlp.g)]
+    rest = lam_f * nlp.f + sum(
+        ca.dot(lam_k, g) for k, (lam_k, g) in enumerate(zip(lams, nlp.g, strict=True)) if k != index
+    )
+    H = ca.triu(ca.hessian(rest, x)[0]) + select.T @ H_nodes @ select
+    return {
+        "jac_g": ca.Function("nlp_jac_g", [x, p], [ca.vertcat(*nlp.g), ca.vertcat(*rows)]),
+        "hess_lag": ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [H]),
+    }
+
+
 WARM_MU = 1e-5
 """IPOPT's initial barrier parameter in warm starts (`ipopt_solver`)."""
 PIVOT_ORDER = 5
@@ -735,13 +796,16 @@ def ipopt_solver(
     tol: float = 1e-8,
     expand: bool = False,
     warm: bool = False,
+    structured: bool = True,
 ) -> ca.Function:
     """IPOPT on the transcription's NLP (docs/model.md §10.3): exact Hessian, MUMPS without
     its permuting and scaling, METIS ordering, no banner (a command's stdout is its result).
-    expand: the NLP's functions expanded to SX, slower to build (4 s at 24 intervals of the
-    12-element model) but 4x faster to evaluate (for solvers built once and called often).
-    warm: IPOPT starts near the optimum, at barrier parameter WARM_MU, from the given
-    multipliers (a receding horizon's previous solution)."""
+    Derivatives: `structured_derivatives` (default), or with structured=False CasADi's AD
+    of the MX graph; expand: the NLP's functions expanded to SX and CasADi's AD of those,
+    slower to build (4 s at 24 intervals of the 12-element model) but cheap to evaluate
+    (for solvers built once and called often). warm: IPOPT starts near the optimum, at
+    barrier parameter WARM_MU, from the given multipliers (a receding horizon's previous
+    solution)."""
     options: dict[str, Any] = {
         "ipopt.print_level": print_level,
         "ipopt.sb": "yes",
@@ -754,6 +818,8 @@ def ipopt_solver(
         "ipopt.mu_strategy": strategy,
         "expand": expand,
     }
+    if structured and not expand and nlp.nodal is not None:
+        options |= structured_derivatives(nlp)
     if warm:  # from a nearby solution and its multipliers (lam_x0, lam_g0): near the end
         options |= {
             "ipopt.warm_start_init_point": "yes",

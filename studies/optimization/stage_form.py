@@ -1,5 +1,6 @@
 """Structure-exploiting solvers for the fastest U-turn (issue: usable optimal control, speed):
-what the shipped transcription costs with IPOPT on its MX graph and expanded to SX, and the
+what the shipped transcription costs with IPOPT, its derivatives structured (as shipped),
+by CasADi's AD of its MX graph or expanded to SX, and the
 same manoeuvre in stage form (x_{k+1} = F(x_k, u_k)) with IPOPT and with Fatrop, CasADi's
 Riccati-based interior-point solver.
 
@@ -52,11 +53,20 @@ def timers(stats: dict) -> str:
     return f"{stats.get('t_wall_nlp_hess_l', 0):.1f} / {stats.get('t_wall_nlp_jac_g', 0):.1f}"
 
 
-def shipped(system, problem, expand: bool) -> dict:
-    """The shipped transcription (`ocp.transcribe`) with IPOPT, its graph MX or SX."""
+SHIPPED = (
+    ("structured derivatives (as `optimize` runs it)", {}),
+    ("MX graph, CasADi's AD of it", {"structured": False}),
+    ("expanded to SX, CasADi's AD of it", {"expand": True}),
+)
+"""The shipped transcription's derivative paths (`ocp.ipopt_solver`'s options)."""
+
+
+def shipped(system, problem, options: dict) -> dict:
+    """The shipped transcription (`ocp.transcribe`) with IPOPT, its derivatives as
+    `options` to `ocp.ipopt_solver` say."""
     nlp = transcribe(system, problem, system.parameters)
     t0 = time.perf_counter()
-    solver = ipopt_solver(nlp, expand=expand)
+    solver = ipopt_solver(nlp, **options)
     t1 = time.perf_counter()
     sol = solver(x0=nlp.x.x0, **nlp.bounds)
     t2 = time.perf_counter()
@@ -233,12 +243,11 @@ def main():
     spec, problem = load_problem(PROBLEM)
     system = build_system(load_scenario((PROBLEM.parent / spec.scenario).resolve()))
     rows = []
-    for expand in (False, True):
-        r = shipped(system, problem, expand)
-        graph = "SX (expanded)" if expand else "MX graph"
+    for label, options in SHIPPED:
+        r = shipped(system, problem, options)
         rows.append(
             (
-                f"shipped transcription, {graph}",
+                f"shipped transcription, {label}",
                 "IPOPT",
                 f"{r['build']:.1f}",
                 f"{r['solve']:.1f}",
@@ -295,8 +304,9 @@ def main():
         f"`scenarios/optimization/fastest_uturn.toml`, {problem.intervals} intervals, "
         f"{system.nq} coordinates. Fatrop: at most {FATROP_ITERATIONS} iterations.",
         "",
-        "The shipped transcription's rows: `ocp.transcribe` and `ocp.ipopt_solver` as "
-        "`towopt optimize` uses them (build = `nlpsol`, solve = the call). The stage form "
+        "The shipped transcription's rows: `ocp.transcribe` and `ocp.ipopt_solver` (build = "
+        "`nlpsol`, including the structured derivatives' Functions; solve = the call), "
+        "`towopt optimize` as the first. The stage form "
         "(the module docstring: a_{k+1} the control, T a state, a simpler settled end, so "
         "another optimum) on an `Opti` stack, expanded to SX; its wall time includes "
         "building the solver. One run each; timers: IPOPT's Hessian / constraint-Jacobian "
