@@ -10,6 +10,7 @@ warm start from a simulation of the kind's feasible manoeuvre).
 
 import dataclasses
 import math
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -744,13 +745,21 @@ def fix_start(nlp: Transcription, **state):
         nlp.x.fix(name, value, node=0)
 
 
+def _cores() -> int:
+    """The CPU cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # (not on Linux)
+        return os.cpu_count() or 1
+
+
 def structured_derivatives(nlp: Transcription) -> dict[str, ca.Function]:
     """IPOPT's constraint Jacobian and Lagrangian Hessian (nlpsol's `jac_g`, `hess_lag`)
     built from the structure (docs/model.md §10.3): the residual's rows from the node
     residual's own SX Jacobian and Hessian, mapped over the nodes and placed by the
     constant selection of each node's unknowns from x; every other row by CasADi's AD of
     its MX expression. The same derivatives as CasADi's of the whole NLP, at a fraction of
-    their cost (the residual's are most of it)."""
+    their cost (the residual's are most of it), the nodes' side by side on every core."""
     assert nlp.nodal is not None and nlp.f is not None
     index, node, Z = nlp.nodal
     x, p = nlp.x.x, ca.MX.sym("p", 0)
@@ -763,11 +772,12 @@ def structured_derivatives(nlp: Transcription) -> dict[str, ca.Function]:
     z = ca.SX.sym("z", nz)
     r = node(z)
     lam = ca.SX.sym("lam", r.numel())
-    jac = ca.Function("node_jacobian", [z], [ca.jacobian(r, z)]).map(nodes)
+    threads = min(nodes, _cores())  # the nodes' derivatives evaluated side by side
+    jac = ca.Function("node_jacobian", [z], [ca.jacobian(r, z)]).map(nodes, "thread", threads)
     hess = ca.Function("node_hessian", [z, lam], [ca.triu(ca.hessian(ca.dot(lam, r), z)[0])])
     lam_nodes = ca.reshape(lams[index], r.numel(), nodes)
     J_nodes = ca.diagcat(*ca.horzsplit(jac(Z), nz))
-    H_nodes = ca.diagcat(*ca.horzsplit(hess.map(nodes)(Z, lam_nodes), nz))
+    H_nodes = ca.diagcat(*ca.horzsplit(hess.map(nodes, "thread", threads)(Z, lam_nodes), nz))
     rows = [J_nodes @ select if k == index else ca.jacobian(g, x) for k, g in enumerate(nlp.g)]
     rest = lam_f * nlp.f + sum(
         ca.dot(lam_k, g) for k, (lam_k, g) in enumerate(zip(lams, nlp.g, strict=True)) if k != index
