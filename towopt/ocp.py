@@ -180,6 +180,7 @@ class Transcription:
     ubg: list = field(default_factory=list)
     f: ca.MX | None = None
     _expanded: dict | None = None
+    _structured: dict | None = None
 
     @property
     def h(self) -> ca.MX:
@@ -209,6 +210,13 @@ class Transcription:
             xs = ca.SX.sym("x", x.numel())
             self._expanded = dict(zip("xfg", (xs, *f(xs)), strict=True))
         return self._expanded
+
+    def derivatives(self) -> dict[str, ca.Function]:
+        """`structured_derivatives` of the NLP, built once (solvers built again, e.g. for a
+        second barrier strategy, reuse them)."""
+        if self._structured is None:
+            self._structured = structured_derivatives(self)
+        return self._structured
 
     @property
     def bounds(self) -> dict[str, np.ndarray]:
@@ -829,7 +837,7 @@ def ipopt_solver(
         "expand": expand,
     }
     if structured and not expand and nlp.nodal is not None:
-        options |= structured_derivatives(nlp)
+        options |= nlp.derivatives()
     if warm:  # from a nearby solution and its multipliers (lam_x0, lam_g0): near the end
         options |= {
             "ipopt.warm_start_init_point": "yes",
