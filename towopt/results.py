@@ -359,7 +359,6 @@ class RunFile:
     and renames the file to `path`, trimmed to the samples a run that stopped short took."""
 
     def __init__(self, path: str | Path, capacity: int, n_elements: int, nq: int):
-
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.tmp = _temporary(self.path)
