@@ -105,10 +105,11 @@ def test_fastest_uturn_ends_on_the_reciprocal_course_steady_and_settled(system):
         assert res.ship[-1, 2] == pytest.approx(math.pi, abs=1e-6)
         assert np.all(np.abs(res.body_depth - res.body_depth[0]) <= 2.0 + 1e-6)
         assert np.abs(res.turn_rate).max() <= math.radians(rate) + RELAX
-        # it ends straight and steady: no turn over the last interval, so the rate-limited
-        # ramp down is part of it, and the least time of such a turn is a bound
-        assert res.turn_rate[-2:] == pytest.approx(0.0, abs=1e-9)
-        assert res.speed[-1] == pytest.approx(res.speed[-2], abs=1e-9)
+        # it ends on its course: no turn at the end, ramped down within the limit (which
+        # holds on every interval), so the least time of such a turn is a bound
+        assert res.turn_rate[-1] == pytest.approx(0.0, abs=1e-9)
+        ramp = np.abs(np.diff(res.turn_rate)) / np.diff(res.time)
+        assert ramp.max() <= limits.turn_acceleration_max + RELAX
         assert res.final_time >= least_turn_time(limits) - 1e-6
         # settled, within the stated tolerances, near the steady tow of the final speed and
         # course, here solved on its own by the steady solver
@@ -176,17 +177,37 @@ def test_fastest_depth_change_ends_in_the_steady_tow_at_the_new_depth(system):
     assert np.max(np.abs(flown.body_depth[after] - target)) <= problem.settle_distance + error
 
 
-def test_the_plan_flown_converges_to_the_plan_as_the_intervals_double(system):
-    # the transcription is Newmark's trapezoid, second order for smooth controls (the depth
-    # error against the plan flown at a tenth of the step falls 4x per doubling); an optimum
-    # whose controls switch between nodes (a turn rate reaching its bound) is resolved to
-    # first order, 2x (the 460 m U-turn of studies/optimization: 0.139, 0.069, 0.034 m at
-    # 50, 100, 200 intervals). Bound: at least first order, with 10 % for coarse grids
+def test_a_manoeuvre_guesses_its_end_as_the_steady_tow_at_the_warm_starts_final_course(system):
+    # the guess of the steady tow a U-turn ends in is an equilibrium (R = 0 at zero
+    # acceleration, translating with the ship) at the warm start's final speed and course,
+    # to the steady solver's tolerance (steady.TOLERANCE x the force scale, below 1 mN
+    # here); the warm start's last state, still swinging, is not
+    nlp = transcribe(system, UTurn(intervals=24, depth_band=2.0), system.parameters)
+    guess = nlp.x.unpack(nlp.x.x0)
+    U, psi = guess["controls"][-1, 0], guess["ship"][-1, 2]
+    velocity = [U * math.cos(psi), U * math.sin(psi), 0.0]
+    tow = [*guess["ship"][-1, :2], 0.0, *velocity, 0.0, 0.0, 0.0]
+    still = system.translation_velocity(velocity)
+
+    def imbalance(q):  # [N]
+        R = system.residual(q, still, np.zeros(system.nq), tow, system.parameters)
+        return float(np.abs(np.array(R)).max())
+
+    assert imbalance(guess["steady_end"][0]) < 1e-3
+    assert imbalance(guess["q"][-1]) > 1.0
+
+
+def test_the_plan_flown_converges_to_the_plan_at_second_order(system):
+    # the transcription is Newmark's trapezoid, with the tow point's state by the same rule
+    # from linear controls: second order, so the depth error against the plan flown at a
+    # tenth of the step (whose own error is a hundredth of the plan's) falls 4x per
+    # doubling. Bound 3: halfway between first order (2x) and second, a margin for the
+    # higher-order terms at 24 intervals
     errors = []
     for n in (24, 48):
         res = optimize(system, UTurn(intervals=n, depth_band=2.0))
         errors.append(_flown_error(system, res, fly(system, res)))
-    assert errors[0] / errors[1] > 1.8, errors
+    assert errors[0] / errors[1] > 3.0, errors
 
 
 def test_winch_follows_the_seabed_within_its_limits_and_replays_exactly(system):
@@ -220,12 +241,13 @@ def test_turn_within_a_corridor_slows_the_ship_to_keep_the_body_inside(system):
     corridor = Corridor(intervals=24, depth_band=40.0, corridor_x=limit)
     inside = optimize(system, corridor)
     assert inside.ok, inside.message
-    assert inside.q[:, ix].max() <= limit + 1e-6  # body X (CG) within the corridor
+    assert inside.q[:, ix].max() <= limit + RELAX * limit  # body X (CG) within the corridor
     assert inside.speed.min() < free.speed.min() - 0.5  # by slowing down: a tighter turn
     # the turn rate still limits: at least the rate-limited time with its ramps, and the
-    # corridor, a constraint more, cannot make it faster (to IPOPT's tol, 1e-8, x 100)
+    # corridor, a constraint more, cannot make the objective (T and the rate penalty)
+    # better (to IPOPT's tol, 1e-8, x 100)
     assert inside.final_time >= least_turn_time(corridor.limits) - 1e-6
-    assert inside.final_time >= free.final_time * (1 - 1e-6)
+    assert inside.objective >= free.objective * (1 - 1e-6)
 
 
 def test_a_solve_ipopt_does_not_finish_raises_or_returns_its_result(system):

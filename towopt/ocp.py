@@ -31,7 +31,7 @@ from .sea import ENVIRONMENT_PARAMETERS
 from .simulation import Simulator, simulate
 from .steady import SteadyResult, solve_steady, solve_steady_turn
 from .system import OBSERVED, System, seabed
-from .towpath import Leg, TowPath, legs_path, sampled_path, start_velocity, track_path
+from .towpath import Leg, TowPath, legs_path, sampled_path, start_velocity
 
 
 @dataclass(frozen=True)
@@ -232,6 +232,13 @@ class Transcription:
         self.ubg += np.broadcast_to(upper, expr.numel()).tolist()
 
 
+RATE_WEIGHT = 1e-3
+"""Weight [-] of the squared control rates (dU/dt / acceleration_max, dr/dt /
+turn_acceleration_max) integrated over the manoeuvre, added to T in the fastest kinds: it
+keeps the speed from switching between its acceleration limits at every node (a gain of the
+grid, not of the ship), at a cost in T of at most 2 RATE_WEIGHT T (docs/model.md §10.4)."""
+
+
 @dataclass(kw_only=True)
 class Problem:
     """What to optimize (docs/model.md §10.4): a kind's settings, its warm-start manoeuvre,
@@ -257,28 +264,33 @@ class Problem:
         """The kind's own constraints, by nlp.subject_to."""
 
     def objective(self, nlp: Transcription) -> ca.MX:
-        return nlp.T
+        """T plus RATE_WEIGHT x the squared control rates, each over its limit, integrated
+        (docs/model.md §10.4)."""
+        lim = self.limits
+        scale = ca.DM([lim.acceleration_max, lim.turn_acceleration_max])
+        rates = ca.diff(nlp.controls, 1, 1) / nlp.h / scale
+        return nlp.T + RATE_WEIGHT * nlp.h * ca.sumsqr(rates)
 
 
 @dataclass(kw_only=True)
 class Manoeuvre(Problem):
-    """A manoeuvre that ends in a new steady straight tow (docs/model.md §10.4): its last
-    interval straight at constant speed, and every node of the cable and the body within
+    """A manoeuvre that ends in a new steady straight tow (docs/model.md §10.4): at the last
+    node no turn and no tow-point acceleration, and every node of the cable and the body within
     `settle_distance` [m] of its place in the steady tow at the final speed and course,
     moving within `settle_rate` [m/s] of that tow's velocity."""
 
     settle_distance: float = 0.5
     settle_rate: float = 0.05
     turns: ClassVar[bool] = True  # False: the kind fixes the turn rate at 0 already
+    steady_end_guess: ClassVar[bool] = True  # False: guess the end by the warm start's own
 
     def constrain(self, nlp):
-        """The last interval straight at constant speed; the steady tow at the final speed
+        """No turn and no tow-point acceleration at the last node; the steady tow at the final speed
         and course (unknowns `steady_end`, solving R = 0); the whole system near it."""
         ship, psi, U = nlp.ship[:, -1], nlp.ship[2, -1], nlp.controls[0, -1]
         if self.turns:  # (a kind that never turns has these already)
-            nlp.subject_to(nlp.controls[1, -2:])
+            nlp.subject_to(nlp.controls[1, -1])
             nlp.subject_to(nlp.tow_acceleration[1, -1])
-        nlp.subject_to(U - nlp.controls[0, -2])
         nlp.subject_to(nlp.tow_acceleration[0, -1])
         course = ca.vertcat(ca.cos(psi), ca.sin(psi), 0)
         tow = ca.vertcat(ship[0], ship[1], 0, U * course, ca.MX.zeros(3))
@@ -379,6 +391,7 @@ class Corridor(UTurn):
 
     kind: ClassVar[str] = "corridor"
     corridor_x: float = 1000.0
+    steady_end_guess: ClassVar[bool] = False  # (544 IPOPT iterations from it, not 140: §10.3)
 
     def constrain(self, nlp):
         super().constrain(nlp)
@@ -684,7 +697,7 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     S = x.nodal("ship", 3)
     C, W, L = (x.nodal(name, 2) for name in ("controls", "tow_acceleration", "winch"))
     if isinstance(problem, Manoeuvre):  # its end: the steady tow it ends in
-        x.column("steady_end", n, guess["q"][-1])
+        x.column("steady_end", n, _steady_end_guess(system, problem, guess, p))
     for name, values in guess.items():
         x.guess(name, values)
     x.guess("winch", [length0, 0.0])
@@ -743,6 +756,19 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
         winch=[p[i_len], 0.0],
     )
     return nlp
+
+
+def _steady_end_guess(system: System, problem: Manoeuvre, guess, p) -> np.ndarray:
+    """The guess of the steady tow a manoeuvre ends in (q): the warm start's last state, or
+    (`Manoeuvre.steady_end_guess`) the steady tow at its final speed and course, solved
+    from that state (docs/model.md §10.3)."""
+    last = guess["q"][-1]
+    if not problem.steady_end_guess:
+        return last
+    U, psi = guess["controls"][-1, 0], guess["ship"][-1, 2]
+    velocity = [U * math.cos(psi), U * math.sin(psi), 0.0]
+    tow_point = [*guess["ship"][-1, :2], 0.0]
+    return solve_steady(system, velocity, p=p, tow_point=tow_point, guess=last).q
 
 
 def fix_start(nlp: Transcription, **state):
@@ -957,20 +983,26 @@ def _warm_start(system, problem, steady: SteadyResult, U0, p):
 
 def _controls_path(controls, T, grid=None):
     """The ship path of piecewise-linear speed and turn-rate controls on a grid (default
-    uniform over T [s]), integrated finely (for warm starts, replays and re-simulation)."""
+    uniform over T [s]): its states sampled 20 times per interval, the velocity and
+    acceleration those of the controls themselves (at an inner node, where the speed's slope
+    changes, the mean of its two sides), the position integrated by the trapezoid rule;
+    linear between samples (docs/model.md §10.6)."""
     n = len(controls) - 1
     grid = np.linspace(0.0, T, n + 1) if grid is None else np.asarray(grid, float)
     fine = np.unique(np.concatenate([np.linspace(a, b, 21) for a, b in pairwise(grid)]))
     U, r = np.interp(fine, grid, controls[:, 0]), np.interp(fine, grid, controls[:, 1])
+    slopes = np.diff(controls[:, 0]) / np.diff(grid)  # dU/dt on each interval
+    at_node = np.concatenate([[slopes[0]], (slopes[1:] + slopes[:-1]) / 2, [slopes[-1]]])
+    inside = np.clip(np.searchsorted(grid, fine, side="right") - 1, 0, n - 1)
+    dU = np.where(np.isin(fine, grid), np.interp(fine, grid, at_node), slopes[inside])
     dt = np.diff(fine)
     psi = np.concatenate([[0.0], np.cumsum((r[1:] + r[:-1]) / 2 * dt)])
-    X = np.concatenate(
-        [[0.0], np.cumsum((U[1:] * np.cos(psi[1:]) + U[:-1] * np.cos(psi[:-1])) / 2 * dt)]
-    )
-    Y = np.concatenate(
-        [[0.0], np.cumsum((U[1:] * np.sin(psi[1:]) + U[:-1] * np.sin(psi[:-1])) / 2 * dt)]
-    )
-    return track_path(np.column_stack([fine, X, Y, np.zeros_like(fine)]))
+    c, s = np.cos(psi), np.sin(psi)
+    u = np.column_stack([U * c, U * s])
+    xy = np.vstack([[0.0, 0.0], np.cumsum((u[1:] + u[:-1]) / 2 * dt[:, None], axis=0)])
+    w = dU[:, None] * np.column_stack([c, s]) + (U * r)[:, None] * np.column_stack([-s, c])
+    zero = np.zeros((len(fine), 1))
+    return sampled_path(fine, np.hstack([xy, zero, u, zero, w, zero]))
 
 
 def tow_states(result: OCPResult) -> np.ndarray:

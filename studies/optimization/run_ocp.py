@@ -200,26 +200,36 @@ def main():
         "",
         "## The fastest U-turn against the number of intervals",
         "",
-        "| intervals | T [s] | IPOPT iterations | IPOPT [s] | flown: max depth diff [m] |",
-        "|---:|---:|---:|---:|---:|",
+        "| intervals | T [s] | objective | IPOPT iterations | IPOPT [s] |"
+        " flown: max depth diff [m] |",
+        "|---:|---:|---:|---:|---:|---:|",
     ]
     uturn = HERE.parents[1] / "scenarios" / "optimization" / "fastest_uturn.toml"
-    optima = []
+    optima, errors = [], []
     for n in INTERVALS:
         _, problem, system, res = solved(uturn, systems, intervals=n)
         flown = fly(system, res)
         error = np.abs(np.interp(res.time, flown.time, flown.body_depth) - res.body_depth).max()
         optima.append(res.final_time)
+        errors.append(error)
         lines.append(
-            f"| {n} | {res.final_time:.3f} | {res.iterations} | {res.wall_time:.1f} | {error:.4f} |"
+            f"| {n} | {res.final_time:.3f} | {res.objective:.4f} | {res.iterations} |"
+            f" {res.wall_time:.1f} | {error:.4f} |"
         )
         print(lines[-1], flush=True)
     d1, d2 = optima[0] - optima[1], optima[1] - optima[2]
-    order = math.log2(abs(d1 / d2)) if d2 != 0 and d1 * d2 > 0 else math.nan
+    order = f"{math.log2(abs(d1 / d2)):.2f}" if d2 != 0 and d1 * d2 > 0 else "none (not monotone)"
+    spread = (max(optima) - min(optima)) / optima[-1]
     lines += [
         "",
-        f"Observed order of the optimum in the step, log2((T50 - T100) / (T100 - T200)) ="
-        f" {order:.2f} (changes {d1:+.3f} s, {d2:+.3f} s).",
+        f"The flown depth difference falls {errors[0] / errors[1]:.2f}x and"
+        f" {errors[1] / errors[2]:.2f}x per doubling: observed order"
+        f" {math.log2(errors[0] / errors[1]):.2f} and {math.log2(errors[1] / errors[2]):.2f}"
+        " (the transcription is second order: 2).",
+        f"T changes by {d1:+.3f} s and {d2:+.3f} s, {spread:.3%} over the three grids; its"
+        f" observed order, log2((T50 - T100) / (T100 - T200)): {order}.",
+        "*Interpretation:* the depth band is enforced at the nodes only, so a finer grid bounds",
+        "the body at more instants; T then need not follow a smooth expansion in the step.",
     ]
     lines += warm_start_lines(uturn, systems)
     system = next(iter(systems.values()))
