@@ -14,6 +14,7 @@ import math
 import statistics
 import sys
 import time
+from itertools import pairwise
 from pathlib import Path
 
 import matplotlib
@@ -218,19 +219,26 @@ def main():
         )
         print(lines[-1], flush=True)
     d1, d2 = optima[0] - optima[1], optima[1] - optima[2]
-    order = f"{math.log2(abs(d1 / d2)):.2f}" if d2 != 0 and d1 * d2 > 0 else "none (not monotone)"
+    monotone = d2 != 0 and d1 * d2 > 0
+    order = f"{math.log2(abs(d1 / d2)):.2f}" if monotone else "none (the changes differ in sign)"
     spread = (max(optima) - min(optima)) / optima[-1]
+    falls = [a / b for a, b in pairwise(errors)]
     lines += [
         "",
-        f"The flown depth difference falls {errors[0] / errors[1]:.2f}x and"
-        f" {errors[1] / errors[2]:.2f}x per doubling: observed order"
-        f" {math.log2(errors[0] / errors[1]):.2f} and {math.log2(errors[1] / errors[2]):.2f}"
-        " (the transcription is second order: 2).",
+        "The flown depth difference falls "
+        + " and ".join(f"{f:.2f}x" for f in falls)
+        + " per doubling: observed order "
+        + " and ".join(f"{math.log2(f):.2f}" if f > 0 else "nan" for f in falls)
+        + ".",
         f"T changes by {d1:+.3f} s and {d2:+.3f} s, {spread:.3%} over the three grids; its"
         f" observed order, log2((T50 - T100) / (T100 - T200)): {order}.",
-        "*Interpretation:* the depth band is enforced at the nodes only, so a finer grid bounds",
-        "the body at more instants; T then need not follow a smooth expansion in the step.",
     ]
+    if not monotone:
+        lines += [
+            "*Interpretation:* the depth band is enforced at the nodes only, so a finer grid",
+            "bounds the body at more instants, and the objective is T plus the rate penalty",
+            "(docs/model.md §10.4): T need not follow a smooth expansion in the step.",
+        ]
     lines += warm_start_lines(uturn, systems)
     system = next(iter(systems.values()))
     start = time.perf_counter()
