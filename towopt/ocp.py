@@ -242,7 +242,8 @@ grid, not of the ship), at a cost in T of at most 2 RATE_WEIGHT T (docs/model.md
 @dataclass(kw_only=True)
 class Problem:
     """What to optimize (docs/model.md §10.4): a kind's settings, its warm-start manoeuvre,
-    bounds, constraints and objective (default: the fastest, min T). `intervals` N."""
+    bounds, constraints and objective (default: the fastest, min T + the rate penalty,
+    `RATE_WEIGHT`). `intervals` N."""
 
     kind: ClassVar[str]
     intervals: int = 100
@@ -545,7 +546,7 @@ class OCPResult(Solved):
     body_depth: np.ndarray  # [N+1] m
     tension_tow_point: np.ndarray  # [N+1] N, |the cable's pull on the tow point|
     final_time: float  # [s]
-    objective: float  # the kind's objective at the solution (T [s] for the fastest kinds)
+    objective: float  # the kind's at the solution (T + the rate penalty [s], the fastest)
     status: Status  # SUCCESS when IPOPT reports success, else NOT_SOLVED
     message: str  # e.g. "IPOPT: Maximum_Iterations_Exceeded after 300 iterations"
     ipopt_status: str  # IPOPT's own return status
@@ -760,15 +761,17 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
 
 def _steady_end_guess(system: System, problem: Manoeuvre, guess, p) -> np.ndarray:
     """The guess of the steady tow a manoeuvre ends in (q): the warm start's last state, or
-    (`Manoeuvre.steady_end_guess`) the steady tow at its final speed and course, solved
-    from that state (docs/model.md §10.3)."""
+    (`Manoeuvre.steady_end_guess`) the steady tow at its final speed and course, the
+    steady solver started from it too; the last state if that solve fails (docs/model.md
+    §10.3)."""
     last = guess["q"][-1]
     if not problem.steady_end_guess:
         return last
     U, psi = guess["controls"][-1, 0], guess["ship"][-1, 2]
     velocity = [U * math.cos(psi), U * math.sin(psi), 0.0]
     tow_point = [*guess["ship"][-1, :2], 0.0]
-    return solve_steady(system, velocity, p=p, tow_point=tow_point, guess=last).q
+    steady = solve_steady(system, velocity, p=p, tow_point=tow_point, guess=last, throw=False)
+    return steady.q if steady.ok else last
 
 
 def fix_start(nlp: Transcription, **state):
@@ -985,8 +988,8 @@ def _controls_path(controls, T, grid=None):
     """The ship path of piecewise-linear speed and turn-rate controls on a grid (default
     uniform over T [s]): its states sampled 20 times per interval, the velocity and
     acceleration those of the controls themselves (at an inner node, where the speed's slope
-    changes, the mean of its two sides), the position integrated by the trapezoid rule;
-    linear between samples (docs/model.md §10.6)."""
+    changes, the mean of its two sides; at the ends, the one side's), the position
+    integrated by the trapezoid rule; linear between samples (docs/model.md §10.6)."""
     n = len(controls) - 1
     grid = np.linspace(0.0, T, n + 1) if grid is None else np.asarray(grid, float)
     fine = np.unique(np.concatenate([np.linspace(a, b, 21) for a, b in pairwise(grid)]))
