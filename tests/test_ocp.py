@@ -18,6 +18,7 @@ from towopt.ocp import (
     ShipLimits,
     UTurn,
     Winch,
+    _controls_path,
     fly,
     load_problem,
     optimize,
@@ -34,8 +35,9 @@ RELAX = 1e-8  # IPOPT's bound_relax_factor: bounds hold to 1e-8 max(1, |bound|)
 
 def least_turn_time(limits):
     """A half turn under |r| <= r_max, |dr/dt| <= r'_max from and to r = 0 takes at least
-    pi / r_max + r_max / r'_max [s]: the turn at the full rate, and ramping up and down."""
-    r, ramp = limits.turn_rate_max, limits.turn_acceleration_max
+    pi / r_max + r_max / r'_max [s]: the turn at the full rate, and ramping up and down; with
+    the limits as IPOPT holds them (relaxed by RELAX, about 3e-4 s less at 1 deg/s)."""
+    r, ramp = limits.turn_rate_max + RELAX, limits.turn_acceleration_max + RELAX
     return math.pi / r + r / ramp
 
 
@@ -66,9 +68,10 @@ def test_with_the_controls_fixed_the_transcription_is_a_simulation(system):
 
 
 def test_the_shipped_short_cable_uturn_replays_without_halvings(system):
-    # at its 5.3 s intervals two steps need more than the runs' 25 Newton iterations from the
-    # last acceleration; halved, they would take the tow point between nodes (3.4 cm off):
-    # the replay allows REPLAY_NEWTON, so it reproduces the plan to the solvers' tolerances
+    # at its 5.2 s intervals a step may need more than the runs' 25 Newton iterations from
+    # the last acceleration (two did, on an earlier formulation's plan); halved, it would
+    # take the tow point between nodes: the replay allows REPLAY_NEWTON, so it reproduces
+    # the plan to the solvers' tolerances
     _, problem = load_problem("scenarios/optimization/fastest_uturn_short_cable.toml")
     res = optimize(system, problem)
     sim = resimulate(system, res)
@@ -105,12 +108,11 @@ def test_fastest_uturn_ends_on_the_reciprocal_course_steady_and_settled(system):
         assert res.ship[-1, 2] == pytest.approx(math.pi, abs=1e-6)
         assert np.all(np.abs(res.body_depth - res.body_depth[0]) <= 2.0 + 1e-6)
         assert np.abs(res.turn_rate).max() <= math.radians(rate) + RELAX
-        # it ends on its course: no turn at the end, ramped down within the limit (which
-        # holds on every interval), so the least time of such a turn is a bound
+        # it ends on its course, unaccelerated: no turn and no tow-point acceleration at
+        # the end (to IPOPT's tolerance), so the least time of such a turn is a bound
         assert res.turn_rate[-1] == pytest.approx(0.0, abs=1e-9)
-        ramp = np.abs(np.diff(res.turn_rate)) / np.diff(res.time)
-        assert ramp.max() <= limits.turn_acceleration_max + RELAX
-        assert res.final_time >= least_turn_time(limits) - 1e-6
+        np.testing.assert_allclose(res.tow_acceleration[-1], 0.0, atol=1e-9)
+        assert res.final_time >= least_turn_time(limits)
         # settled, within the stated tolerances, near the steady tow of the final speed and
         # course, here solved on its own by the steady solver
         assert_settled(system, res, problem)
@@ -120,7 +122,7 @@ def test_fastest_uturn_ends_on_the_reciprocal_course_steady_and_settled(system):
         flown = fly(system, res, after=300.0)
         after = flown.time > res.final_time
         error = _flown_error(system, res, flown)
-        assert error < 0.5  # a tenth of a metre at 24 intervals (docs/model.md §10.6)
+        assert error < 0.5  # a quarter of the band, so the drift check below means something
         drift = np.abs(flown.body_depth[after] - res.body_depth[0])
         assert np.max(drift) <= 2.0 + problem.settle_distance + error
         times.append(res.final_time)
@@ -194,20 +196,62 @@ def test_a_manoeuvre_guesses_its_end_as_the_steady_tow_at_the_warm_starts_final_
         return float(np.abs(np.array(R)).max())
 
     assert imbalance(guess["steady_end"][0]) < 1e-3
+    # (the premise: 374 N here, so the first assertion tells the two guesses apart)
     assert imbalance(guess["q"][-1]) > 1.0
+    # the corridor keeps the last state as its guess (docs/model.md §10.3)
+    corridor = transcribe(system, Corridor(intervals=24, depth_band=2.0), system.parameters)
+    guess = corridor.x.unpack(corridor.x.x0)
+    np.testing.assert_array_equal(guess["steady_end"][0], guess["q"][-1])
+
+
+def test_the_fastest_uturns_speed_does_not_chatter_between_its_limits(system):
+    # where the depth band is active, minimizing T alone made the speed switch between its
+    # acceleration limits at every node (a gain of the grid: docs/model.md §10.4; 24 such
+    # reversals at 48 intervals, 66 at 96, by hand with RATE_WEIGHT = 0); with the rate
+    # penalty a reversal from one limit to the other is rare: a bang-bang optimum switches
+    # a few times, so at most 2
+    problem = UTurn(intervals=48, depth_band=2.0)
+    res = optimize(system, problem)
+    rate = np.diff(res.speed) / np.diff(res.time) / problem.limits.acceleration_max
+    at_limits = (np.abs(rate[1:]) > 0.9) & (np.abs(rate[:-1]) > 0.9)
+    reversals = np.sum(at_limits & (rate[1:] * rate[:-1] < 0))
+    assert reversals <= 2, reversals
 
 
 def test_the_plan_flown_converges_to_the_plan_at_second_order(system):
     # the transcription is Newmark's trapezoid, with the tow point's state by the same rule
     # from linear controls: second order, so the depth error against the plan flown at a
     # tenth of the step (whose own error is a hundredth of the plan's) falls 4x per
-    # doubling. Bound 3: halfway between first order (2x) and second, a margin for the
-    # higher-order terms at 24 intervals
+    # doubling. Bound 3 per doubling: first order (2x) fails it by 1.5x; second order passes
+    # with 25 % for the higher-order terms (the old spline path, first order at t = 0, and
+    # the old chattering speed both fail it from 48 to 96 intervals)
     errors = []
-    for n in (24, 48):
+    for n in (24, 48, 96):
         res = optimize(system, UTurn(intervals=n, depth_band=2.0))
         errors.append(_flown_error(system, res, fly(system, res)))
-    assert errors[0] / errors[1] > 3.0, errors
+    assert errors[0] / errors[1] > 3.0 and errors[1] / errors[2] > 3.0, errors
+
+
+def test_the_path_of_the_controls_starts_at_the_start_speed_and_is_consistent():
+    # the ship path `fly` runs on: at t = 0 the start velocity exactly (the steady start is
+    # solved at it; the spline through the positions it replaces was 1.8e-3 m/s off), and in
+    # each interval its velocity and acceleration the time derivatives of its position and
+    # velocity: central differences over its samples (h_s = 0.25 s), exact to h_s^2 / 4
+    # times the jerk, ~1e-5 m/s here
+    t = np.linspace(0.0, 100.0, 21)
+    speed = 5.0 + 0.02 * t - 1e-4 * t**2  # [m/s]
+    rate = np.radians(1.0) * np.sin(t / 30.0)  # [rad/s]
+    path = _controls_path(np.column_stack([speed, rate]), 100.0)
+
+    def state(time):
+        return [np.ravel(part) for part in path.state(time)]
+
+    np.testing.assert_allclose(state(0.0)[1], [5.0, 0.0, 0.0], atol=1e-12)
+    hs = 0.25
+    for middle in t[:-1] + 2.5:  # the samples on either side lie in the same interval
+        (x0, v0, _), (_, v1, a1), (x2, v2, _) = (state(middle + d) for d in (-hs, 0.0, hs))
+        np.testing.assert_allclose((x2 - x0) / (2 * hs), v1, atol=1e-4)
+        np.testing.assert_allclose((v2 - v0) / (2 * hs), a1, atol=1e-4)
 
 
 def test_winch_follows_the_seabed_within_its_limits_and_replays_exactly(system):
@@ -241,12 +285,13 @@ def test_turn_within_a_corridor_slows_the_ship_to_keep_the_body_inside(system):
     corridor = Corridor(intervals=24, depth_band=40.0, corridor_x=limit)
     inside = optimize(system, corridor)
     assert inside.ok, inside.message
-    assert inside.q[:, ix].max() <= limit + RELAX * limit  # body X (CG) within the corridor
+    # body X (CG) within the corridor: the bound relaxed by RELAX, and IPOPT's tol, 1e-8
+    assert inside.q[:, ix].max() <= limit + RELAX * max(1.0, abs(limit)) + 1e-8
     assert inside.speed.min() < free.speed.min() - 0.5  # by slowing down: a tighter turn
     # the turn rate still limits: at least the rate-limited time with its ramps, and the
     # corridor, a constraint more, cannot make the objective (T and the rate penalty)
     # better (to IPOPT's tol, 1e-8, x 100)
-    assert inside.final_time >= least_turn_time(corridor.limits) - 1e-6
+    assert inside.final_time >= least_turn_time(corridor.limits)
     assert inside.objective >= free.objective * (1 - 1e-6)
 
 

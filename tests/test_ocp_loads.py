@@ -23,7 +23,7 @@ def test_a_tension_bound_slows_the_fastest_rise_and_holds(system):
     free = optimize(system, DepthChange(depth_change=-5.0, intervals=24))
     limit = (free.tension_tow_point.max() + free.tension_tow_point[-1]) / 2
     bounded = optimize(system, DepthChange(depth_change=-5.0, intervals=24, max_tension=limit))
-    assert bounded.final_time > free.final_time
+    assert bounded.objective > free.objective  # (T and the rate penalty, §10.4)
     # IPOPT's constraint tolerance (1e-8, on the squared force) is far below 1e-6 of it
     assert bounded.tension_tow_point.max() <= limit * (1 + 1e-6)
     assert bounded.tension_tow_point.max() >= limit * (1 - 1e-6)  # active

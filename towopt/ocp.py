@@ -1046,9 +1046,10 @@ def _winch_schedule(system: System, p: np.ndarray, grid, lengths):
 REPLAY_NEWTON = 200
 """Newton iterations a replay's step may take (runs: `integrators.NEWTON_ITERATIONS`). A
 replay steps at the plan's interval, where a start from the last acceleration can be far
-from the step's solution: on the 125 m U-turn (5.3 s intervals) two steps needed more than
-25, so they were halved, and the halves took the tow point between nodes, which the plan
-never sees (3.4 cm of depth). With 200 none is halved."""
+from the step's solution: on an earlier formulation's plan of the 125 m U-turn (5.3 s
+intervals) two steps needed more than 25, so they were halved, and the halves took the tow
+point between nodes, which the plan never sees (3.4 cm of depth). With 200 none is halved
+(today's plan of that U-turn replays within 25)."""
 
 
 def resimulate(system: System, result: OCPResult, *, p: np.ndarray | None = None):
