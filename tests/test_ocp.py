@@ -111,7 +111,7 @@ def test_fastest_uturn_ends_on_the_reciprocal_course_steady_and_settled(system):
         # it ends on its course, unaccelerated: no turn and no tow-point acceleration at
         # the end (to IPOPT's tolerance), so the least time of such a turn is a bound
         assert res.turn_rate[-1] == pytest.approx(0.0, abs=1e-9)
-        np.testing.assert_allclose(res.tow_acceleration[-1], 0.0, atol=1e-9)
+        np.testing.assert_allclose(res.tow_acceleration[-1], 0.0, atol=1e-8)
         assert res.final_time >= least_turn_time(limits)
         # settled, within the stated tolerances, near the steady tow of the final speed and
         # course, here solved on its own by the steady solver

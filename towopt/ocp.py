@@ -990,14 +990,13 @@ def _controls_path(controls, T, grid=None):
     acceleration those of the controls themselves (at an inner node, where the speed's slope
     changes, the mean of its two sides; at the ends, the one side's), the position
     integrated by the trapezoid rule; linear between samples (docs/model.md §10.6)."""
-    n = len(controls) - 1
+    n, per = len(controls) - 1, 20  # samples per interval: node k is sample per * k
     grid = np.linspace(0.0, T, n + 1) if grid is None else np.asarray(grid, float)
-    fine = np.unique(np.concatenate([np.linspace(a, b, 21) for a, b in pairwise(grid)]))
+    fine = np.unique(np.concatenate([np.linspace(a, b, per + 1) for a, b in pairwise(grid)]))
     U, r = np.interp(fine, grid, controls[:, 0]), np.interp(fine, grid, controls[:, 1])
     slopes = np.diff(controls[:, 0]) / np.diff(grid)  # dU/dt on each interval
-    at_node = np.concatenate([[slopes[0]], (slopes[1:] + slopes[:-1]) / 2, [slopes[-1]]])
-    inside = np.clip(np.searchsorted(grid, fine, side="right") - 1, 0, n - 1)
-    dU = np.where(np.isin(fine, grid), np.interp(fine, grid, at_node), slopes[inside])
+    dU = np.append(np.repeat(slopes, per), slopes[-1])
+    dU[per:-1:per] = (slopes[1:] + slopes[:-1]) / 2  # the inner nodes
     dt = np.diff(fine)
     psi = np.concatenate([[0.0], np.cumsum((r[1:] + r[:-1]) / 2 * dt)])
     c, s = np.cos(psi), np.sin(psi)
