@@ -2,6 +2,7 @@
 an input is never overwritten, and a result whose file cannot be written after the run is
 saved elsewhere, with the message saying where."""
 
+import numpy as np
 import pytest
 
 from towopt import OutputError, SimulationError, build_system, load_result, simulate
@@ -59,9 +60,10 @@ def test_a_result_that_cannot_be_written_after_the_run_is_rescued(tmp_path, monk
 
 
 def test_a_run_file_written_without_xarray_reads_back_as_xarray_writes_it(tmp_path):
-    # towopt writes run files with h5netcdf directly (xarray's Dataset costs ~1 s of a short
-    # run); xarray is the reference for the layout: variables, coordinates, units and
-    # every attribute must read back identical to the Dataset xarray itself writes
+    # towopt writes run files with h5py directly (towopt.netcdf: xarray's Dataset costs ~1 s
+    # of a short run, h5netcdf's writer ~0.1 s); xarray is the reference for the layout:
+    # variables, coordinates, units and every attribute must read back identical to the
+    # Dataset xarray itself writes (with h5netcdf)
     import xarray as xr
 
     system = build_system(make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 5.0}))
@@ -71,6 +73,29 @@ def test_a_run_file_written_without_xarray_reads_back_as_xarray_writes_it(tmp_pa
     run.to_dataset().to_netcdf(reference, engine="h5netcdf")
     xr.testing.assert_identical(load_result(direct), load_result(reference))
     assert load_result(direct)["body_depth"].attrs["units"] == "m"
+
+
+def test_a_run_file_reads_in_netcdf_c_as_in_xarray(tmp_path):
+    # netCDF-C (the netCDF4 package) is the format's own reader, independent of h5py and
+    # h5netcdf: it must see the NetCDF-4 file with xarray's dimensions, values and attributes
+    netCDF4 = pytest.importorskip("netCDF4")
+
+    system = build_system(make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 5.0}))
+    path = simulate(system, duration=10.0, dt=0.5, backend="vm").write(tmp_path / "run.nc")
+    ds = load_result(path)
+    with netCDF4.Dataset(path) as nc:
+        assert nc.data_model == "NETCDF4"
+        assert {k: len(d) for k, d in nc.dimensions.items()} == dict(ds.sizes)
+        assert set(nc.variables) == set(ds.variables)
+        for name, var in nc.variables.items():
+            assert var.dimensions == ds[name].dims, name
+            assert var.ncattrs() == [
+                *(["_FillValue"] if var.dtype == float else []),
+                *ds[name].attrs,
+            ]
+            values = var[...]
+            assert np.array_equal(np.ma.getdata(values), ds[name].values), name
+        assert {k: nc.getncattr(k) for k in nc.ncattrs()} == ds.attrs
 
 
 def test_observations_of_a_long_run_are_each_samples_own(monkeypatch):

@@ -240,20 +240,18 @@ class SimulationResult(Solved):
 
     def write(self, path: str | Path) -> Path:
         """Write NetCDF atomically: a temporary file in the same folder, then renamed. Written
-        with h5netcdf directly (xarray reads it as `to_dataset`; building the Dataset would
-        cost most of a short run's time: xarray's array-type detection imports dask)."""
+        with h5py (`netcdf.NetCDFWriter`; xarray reads it as `to_dataset`: building the
+        Dataset would cost most of a short run's time, its array-type detection imports dask)."""
         variables, coords, attrs = self._contents()
 
         def dump(tmp: Path) -> None:
-            import h5netcdf
+            from .netcdf import NetCDFWriter
 
-            with h5netcdf.File(tmp, "w") as f:
-                f.dimensions = {"q": self.q.shape[1]} | {
-                    k: len(v) for k, (_, v, _) in coords.items()
-                }
+            sizes = {"q": self.q.shape[1]} | {k: len(v) for k, (_, v, _) in coords.items()}
+            with NetCDFWriter(tmp, _dimensions(sizes)) as f:
                 for name, (dims, data, meta) in {**coords, **variables}.items():
-                    _variable(f, name, dims, meta, data=data)
-                f.attrs.update(attrs)
+                    f.variable(name, dims, meta, data=data)
+                f.attributes(attrs)
 
         return _atomic(path, dump)
 
@@ -326,19 +324,15 @@ def write_text(path: str | Path, text: str) -> Path:
     return _atomic(path, lambda tmp: Path(tmp).write_text(text))
 
 
-def _variable(f, name: str, dims, meta: dict, data=None, dtype=None):
-    """A NetCDF variable as xarray writes it (NaN fill for floats), from `data` or empty of
-    `dtype` (filled later)."""
-    import h5py
+COORDINATES = {"time": np.float64, "node": np.int64, "element": np.int64, "xyz": object}
+"""The coordinate variables of a run's file (`SimulationResult._contents`) and their types;
+`angle` too, as `xyz`. Its other dimension, `q`, has none."""
 
-    kind = data.dtype if data is not None else np.dtype(dtype)
-    fill = np.nan if kind.kind == "f" else None
-    text = kind.kind == "O"
-    var = f.create_variable(
-        name, dims, dtype=h5py.string_dtype() if text else kind, data=data, fillvalue=fill
-    )
-    var.attrs.update(meta)
-    return var
+
+def _dimensions(sizes: dict[str, int]) -> dict[str, tuple[int, object]]:
+    """A run file's dimensions for `NetCDFWriter`: sizes by name, with the coordinates' types."""
+    types = COORDINATES | {"angle": object}
+    return {name: (size, types.get(name)) for name, size in sizes.items()}
 
 
 STREAMED = {
@@ -370,7 +364,7 @@ class RunFile:
         """The next samples: the result's fields of STREAMED [m, ...] by field name."""
         m = len(fields["q"])
         for name, (key, _) in STREAMED.items():
-            self.file.variables[name][self.count : self.count + m] = fields[key]
+            self.file.file[name][self.count : self.count + m] = fields[key]
         self.count += m
 
     def finish(self, result: "SimulationResult") -> Path:
@@ -382,8 +376,8 @@ class RunFile:
         variables, coords, attrs = result._contents()
         for name, (dims, data, meta) in {**coords, **variables}.items():
             if name not in STREAMED:
-                _variable(self.file, name, dims, meta, data=data)
-        self.file.attrs.update(attrs)
+                self.file.variable(name, dims, meta, data=data)
+        self.file.attributes(attrs)
         self.file.close()
         os.replace(self.tmp, self.path)
         return self.path
@@ -403,12 +397,11 @@ class RunFile:
 
     def _opened(self):
         """A new file at `tmp` with the dimensions of `sizes` and the STREAMED variables."""
-        import h5netcdf
+        from .netcdf import NetCDFWriter
 
-        f = h5netcdf.File(self.tmp, "w")
-        f.dimensions = self.sizes | {"xyz": 3, "angle": 3}
+        f = NetCDFWriter(self.tmp, _dimensions(self.sizes | {"xyz": 3, "angle": 3}))
         for name, (_, dims) in STREAMED.items():
-            _variable(f, name, dims, {"units": UNITS[name]}, dtype=np.float64)
+            f.variable(name, dims, {"units": UNITS[name]}, dtype=np.float64)
         return f
 
     def _trimmed(self, n: int):
@@ -420,7 +413,7 @@ class RunFile:
         for name in STREAMED:
             for start in range(0, n, OBSERVE_BLOCK):
                 rows = slice(start, min(start + OBSERVE_BLOCK, n))
-                self.file.variables[name][rows] = old.variables[name][rows]
+                self.file.file[name][rows] = old.file[name][rows]
         old.close()
         os.unlink(old_tmp)
 
