@@ -2,6 +2,7 @@
 simulator and sensible optima."""
 
 import math
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -11,6 +12,7 @@ from towopt import KNOT, build_system, load_scenario, solve_steady, solve_steady
 from towopt.errors import OptimizationError, Status
 from towopt.ocp import (
     BARRIER_STRATEGIES,
+    RATE_WEIGHT,
     Corridor,
     DecisionVector,
     DepthChange,
@@ -207,15 +209,17 @@ def test_a_manoeuvre_guesses_its_end_as_the_steady_tow_at_the_warm_starts_final_
 def test_the_fastest_uturns_speed_does_not_chatter_between_its_limits(system):
     # where the depth band is active, minimizing T alone made the speed switch between its
     # acceleration limits at every node (a gain of the grid: docs/model.md §10.4; 24 such
-    # reversals at 48 intervals, 66 at 96, by hand with RATE_WEIGHT = 0); with the rate
-    # penalty a reversal from one limit to the other is rare: a bang-bang optimum switches
-    # a few times, so at most 2
-    problem = UTurn(intervals=48, depth_band=2.0)
-    res = optimize(system, problem)
-    rate = np.diff(res.speed) / np.diff(res.time) / problem.limits.acceleration_max
-    at_limits = (np.abs(rate[1:]) > 0.9) & (np.abs(rate[:-1]) > 0.9)
-    reversals = np.sum(at_limits & (rate[1:] * rate[:-1] < 0))
-    assert reversals <= 2, reversals
+    # reversals at 48 intervals, 66 at 96, by hand); with the rate penalty a reversal from
+    # one limit to the other is rare: a bang-bang optimum switches a few times, so at most 2
+    def reversals(rate_weight):
+        problem = UTurn(intervals=48, depth_band=2.0, rate_weight=rate_weight)
+        res = optimize(system, problem)
+        rate = np.diff(res.speed) / np.diff(res.time) / problem.limits.acceleration_max
+        at_limits = (np.abs(rate[1:]) > 0.9) & (np.abs(rate[:-1]) > 0.9)
+        return np.sum(at_limits & (rate[1:] * rate[:-1] < 0))
+
+    assert reversals(RATE_WEIGHT) <= 2
+    assert reversals(0.0) > 2  # the premise: without the penalty (a problem file's 0) it chatters
 
 
 def test_the_plan_flown_converges_to_the_plan_at_second_order(system):
@@ -358,7 +362,7 @@ def test_decision_vector_keeps_blocks_in_order_node_by_node():
     np.testing.assert_array_equal(parts["u"], [[1, 2], [3, 4], [5, 6]])
 
 
-def test_problem_files_load_as_their_kinds():
+def test_problem_files_load_as_their_kinds(tmp_path):
     kinds = {"corridor_turn": Corridor, "fastest_dive": DepthChange}
     kinds |= {"fastest_uturn": UTurn, "terrain_following": Winch}
     for stem, kind in kinds.items():
@@ -368,3 +372,8 @@ def test_problem_files_load_as_their_kinds():
     assert winch.length_bounds == (100.0, 800.0) and winch.hills == ((1800.0, 80.0, 400.0),)
     _, turn = load_problem("scenarios/optimization/fastest_uturn.toml")
     assert turn.heading_change == pytest.approx(math.pi) and turn.limits.speed_min == 4.0 * KNOT
+    assert turn.rate_weight == RATE_WEIGHT  # the default, where a file does not set it
+    shipped = Path("scenarios/optimization/fastest_uturn.toml")
+    unpenalized = tmp_path / "unpenalized.toml"
+    unpenalized.write_text(shipped.read_text().replace("kind =", "rate_weight = 0.0\nkind =", 1))
+    assert load_problem(unpenalized)[1].rate_weight == 0.0

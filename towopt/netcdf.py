@@ -9,6 +9,7 @@ variable) took ~0.1 s for the 23 variables of a run's file, most of a short run'
 (issue "speed", studies/benchmarks/RESULTS.md); the layout written here is the one it writes."""
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,7 +23,7 @@ class NetCDFWriter:
     created with their dimensions (their values written by `variable` later); the other
     variables by `variable`. Use as a context manager, or `close`."""
 
-    def __init__(self, path: str | Path, dimensions: dict[str, tuple[int, object]]):
+    def __init__(self, path: str | Path, dimensions: dict[str, tuple[int, Any]]):
         import h5py
 
         self.file = h5py.File(path, "w", track_order=True)

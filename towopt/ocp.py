@@ -233,22 +233,24 @@ class Transcription:
 
 
 RATE_WEIGHT = 1e-3
-"""Weight [-] of the squared control rates (dU/dt / acceleration_max, dr/dt /
-turn_acceleration_max) integrated over the manoeuvre, added to T in the fastest kinds: it
-keeps the speed from switching between its acceleration limits at every node (a gain of the
-grid, not of the ship), at a cost in T of at most 2 RATE_WEIGHT T (docs/model.md §10.4)."""
+"""The default weight [-] (`Problem.rate_weight`, a problem file's `rate_weight`) of the
+squared control rates (dU/dt / acceleration_max, dr/dt / turn_acceleration_max) integrated
+over the manoeuvre, added to T in the fastest kinds: it keeps the speed from switching
+between its acceleration limits at every node (a gain of the grid, not of the ship), at a
+cost in T of at most 2 RATE_WEIGHT T (docs/model.md §10.4)."""
 
 
 @dataclass(kw_only=True)
 class Problem:
     """What to optimize (docs/model.md §10.4): a kind's settings, its warm-start manoeuvre,
     bounds, constraints and objective (default: the fastest, min T + the rate penalty,
-    `RATE_WEIGHT`). `intervals` N."""
+    `rate_weight`). `intervals` N."""
 
     kind: ClassVar[str]
     intervals: int = 100
     limits: ShipLimits = field(default_factory=ShipLimits)
     max_tension: float | None = None  # [N] bound on the cable's pull at the tow point
+    rate_weight: float = RATE_WEIGHT  # [-] of the rate penalty in the fastest kinds' objective
 
     def warm_start(
         self, U0: float, steady_at: Callable[..., SteadyResult]
@@ -265,12 +267,12 @@ class Problem:
         """The kind's own constraints, by nlp.subject_to."""
 
     def objective(self, nlp: Transcription) -> ca.MX:
-        """T plus RATE_WEIGHT x the squared control rates, each over its limit, integrated
+        """T plus `rate_weight` x the squared control rates, each over its limit, integrated
         (docs/model.md §10.4)."""
         lim = self.limits
         scale = ca.DM([lim.acceleration_max, lim.turn_acceleration_max])
         rates = ca.diff(nlp.controls, 1, 1) / nlp.h / scale
-        return nlp.T + RATE_WEIGHT * nlp.h * ca.sumsqr(rates)
+        return nlp.T + self.rate_weight * nlp.h * ca.sumsqr(rates)
 
 
 @dataclass(kw_only=True)
@@ -613,6 +615,11 @@ class ProblemFile(BaseModel):
     speed and course [m] (uturn, corridor, depth)."""
     settle_rate: Annotated[float, Field(gt=0)] = 0.05
     """How near their velocities end to that steady tow's [m/s] (uturn, corridor, depth)."""
+    rate_weight: Annotated[float, Field(ge=0, le=1)] = RATE_WEIGHT
+    """Weight of the squared control rates, each over its limit, integrated and added to T
+    [-] (uturn, corridor, depth; docs/model.md §10.4): 0 is the fastest alone, whose speed
+    can switch between its acceleration limits at every node; it costs at most 2 x the
+    weight x T."""
 
 
 def load_problem(path) -> tuple[ProblemFile, Problem]:

@@ -329,7 +329,7 @@ COORDINATES = {"time": np.float64, "node": np.int64, "element": np.int64, "xyz":
 `angle` too, as `xyz`. Its other dimension, `q`, has none."""
 
 
-def _dimensions(sizes: dict[str, int]) -> dict[str, tuple[int, object]]:
+def _dimensions(sizes: dict[str, int]) -> dict[str, tuple[int, Any]]:
     """A run file's dimensions for `NetCDFWriter`: sizes by name, with the coordinates' types."""
     types = COORDINATES | {"angle": object}
     return {name: (size, types.get(name)) for name, size in sizes.items()}
