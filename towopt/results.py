@@ -457,11 +457,12 @@ def load_result(path: str | Path) -> "xr.Dataset":
         return ds.load()
 
 
-def observe_samples(system, time, q, v, a, tow_function, p) -> dict:
+def observe_samples(system, time, q, v, a, tow_function, p, observe=None) -> dict:
     """Derived outputs at the samples: nodes, tensions, end forces, body position, attitude,
     velocity; tow_function: t -> (x, v, a) of the tow point (a TowPath's function, or its
     compiled twin); p [n_p] (None: the system's), or one column per sample [n_p, n] (a
-    schedule)."""
+    schedule); observe: `System.observe` or its compiled twin (default: the system's, SX
+    where it prefers SX)."""
     n = len(time)
     tow = np.vstack([np.array(w) for w in tow_function.map(n)(np.reshape(time, (1, n)))])
     p = system.parameters if p is None else np.asarray(p, float)
@@ -470,7 +471,9 @@ def observe_samples(system, time, q, v, a, tow_function, p) -> dict:
     length = np.broadcast_to(np.sum(p[rows], axis=0), (n,))
     if system.layout.winch:  # a tension winch: the length is a coordinate
         length = np.asarray(q)[:, system.layout.winch_index]
-    obs = _observed(system.observe_sx if system.prefers_sx else system.observe, q, v, a, tow, p)
+    if observe is None:
+        observe = system.observe_sx if system.prefers_sx else system.observe
+    obs = _observed(observe, q, v, a, tow, p)
     lay = system.layout
     nodes = obs["nodes"].reshape(3, lay.n_elements + 1, n, order="F").transpose(2, 1, 0)
     body_v = lay.body_velocity(v)

@@ -386,7 +386,8 @@ class Simulator:
         a) [n, nq], p [n_p] or [n_p, n] (a schedule's) before the prescribed parameters."""
         if self.parameter_path is not None:  # each sample's own prescribed parameters
             p = np.array(self.parameter_path.map(len(times))(times.reshape(1, -1), p))
-        derived = observe_samples(self.system, times, *states, self.tow_function, p)
+        observe = None if self.stepper is None else self.stepper.observe  # compiled: its own
+        derived = observe_samples(self.system, times, *states, self.tow_function, p, observe)
         checks = sample_checks(
             self.system.scenario,
             nodes=derived["nodes"],

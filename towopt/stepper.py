@@ -57,15 +57,21 @@ def stepper_model(
     system: System, integrator: Integrator, sx: bool
 ) -> tuple[list[ca.Function], str]:
     """The step equation towopt_g (a1, params) -> R and towopt_jg -> (dR/da1, R), params =
-    [q0; v0; a0; tow (9); dt; p], and the C constants stepper.c takes them with."""
+    [q0; v0; a0; tow (9); dt; p], the system's outputs towopt_observe (`System.observe`),
+    and the C constants stepper.c takes them with."""
     g = step_residual(system, None, integrator, sx)
     S: SymbolClass = ca.SX if sx else ca.MX
     a1, params = S.sym("a1", g.size1_in(0)), S.sym("params", g.size1_in(1))
     R = g(a1, params)
     J = ca.jacobian(R, a1)
+    observe = system.observe_sx if sx else system.observe
+    inputs = [S.sym(name, observe.sparsity_in(name)) for name in observe.name_in()]
     functions = [
         ca.Function("towopt_g", [a1, params], [R]),
         ca.Function("towopt_jg", [a1, params], [J, R]),
+        ca.Function(  # the outputs, compiled with the step (`CompiledStepper.observe`)
+            "towopt_observe", inputs, observe(*inputs), observe.name_in(), observe.name_out()
+        ),
     ]
     border = int(system.layout.winch)
     kl, ku = band_of(J.sparsity(), border)
@@ -100,7 +106,8 @@ class CompiledStepper:
     of chunks per call (`block`). The tow point's states (and, with a parameter_path, the
     parameters) of the steps are evaluated here, for many chunks at once, and passed in.
     `stats` accumulates [Newton iterations, Jacobians, residual-only evaluations, seconds in
-    Jacobians, in residuals, in factorizations]."""
+    Jacobians, in residuals, in factorizations]. `observe`: the system's outputs
+    (`System.observe`) compiled in the same library, for the run's samples."""
 
     BLOCK = 200
     """Chunks whose tow states are evaluated in one call of the tow path."""
@@ -127,6 +134,7 @@ class CompiledStepper:
         ]  # the model's structure, not its numbers: the source is generated only to compile
         source = lambda: stepper_source(system, integrator, sx)  # noqa: E731
         self.library = library_for(key, "towopt_stepper", source)
+        self.observe = ca.external("towopt_observe", str(self.library))
         lib = ctypes.CDLL(str(self.library))
         lib.towopt_stepper_new.restype = ctypes.c_void_p
         lib.towopt_stepper_free.argtypes = [ctypes.c_void_p]
