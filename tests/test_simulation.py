@@ -79,9 +79,10 @@ def test_uturn_long_cable_dives_and_runs_inside_the_ship_circle():
 def test_compiled_backend_matches_the_virtual_machine():
     # a consistency check, not a validation: the same equations through two evaluators and
     # two Newton solvers (exact Newton with CasADi's LU; modified Newton with a banded LU in
-    # C; the outputs by CasADi's VM and by their C compiled with the step). Each step stops within the Newton tolerance tol [N] of R = 0, the modified one
-    # just under it, the exact one far below: the forces differ by about tol, the
-    # bounds leave 10x for what carries over from step to step.
+    # C; the outputs by CasADi's VM and by their C compiled with the step). Each step stops
+    # within the Newton tolerance tol [N] of R = 0, the modified one just under it, the
+    # exact one far below: the forces differ by about tol, the bounds leave 10x for what
+    # carries over from step to step.
     system = build_system(load_scenario(UTURN))
     vm = simulate(system, duration=300.0, backend="vm")
     c = simulate(system, duration=300.0, backend="compiled")
