@@ -656,6 +656,7 @@ def _cmd_optimize(args) -> int:
     tension = np.interp(res.time, flown.time, flown.tension_tow_point)
     flown_dz = float(np.abs(depth - res.body_depth).max())
     flown_dt = float(np.abs(tension - res.tension_tow_point).max())
+    peak, flown_peak = float(res.tension_tow_point.max()), float(flown.tension_tow_point.max())
     summary = {
         "kind": spec.kind,
         "final_time": res.final_time,
@@ -668,6 +669,8 @@ def _cmd_optimize(args) -> int:
         "resimulation_max_depth_difference": dz,
         "flown_max_depth_difference": flown_dz,
         "flown_max_tension_difference": flown_dt,
+        "peak_tension_tow_point": peak,
+        "flown_peak_tension_tow_point": flown_peak,
         "time": res.time.tolist(),
         "speed": res.speed.tolist(),
         "turn_rate": res.turn_rate.tolist(),
@@ -690,11 +693,13 @@ def _cmd_optimize(args) -> int:
             f"{length:.1f} m of cable ({args.problem}): optimum T = "
             f"{res.final_time:.1f} s ({res.iterations} IPOPT iterations, {res.wall_time:.1f} s, "
             f"{res.n_variables} variables); re-simulated body depth within {dz:.2e} m; peak "
-            f"tension at the tow point {_kn(float(res.tension_tow_point.max()))}"
+            f"tension at the tow point {_kn(peak)}"
         )
         print(
             f"  flown from its controls at a tenth of its step: body depth within "
-            f"{flown_dz:.3f} m of the plan, tow-point tension within {_kn(flown_dt)}"
+            f"{flown_dz:.3f} m of the plan, tow-point tension within {_kn(flown_dt)}; peak "
+            f"tension at the tow point {_kn(flown_peak)} (the more accurate: docs/model.md "
+            "§10.6)"
         )
         if args.output:
             print(f"  plan: {args.output}")
