@@ -385,8 +385,15 @@ def test_optimize_writes_valid_json_the_plan_as_a_run_file_and_its_figures(tmp_p
     }
     # the plan flown from its controls: accurate to 2 % of the 5 m it plans (0.1 m)
     assert 0 < result["flown_max_depth_difference"] < 0.1
-    # the peak pull of the plan and of the plan flown (the accurate one, §10.6): the plan's
-    # at its nodes, where the two differ by at most the largest difference there
-    plan_peak, flown_peak = result["peak_tension_tow_point"], result["flown_peak_tension_tow_point"]
-    assert plan_peak == max(result["tension_tow_point"])
-    assert plan_peak <= flown_peak + result["flown_max_tension_difference"] + 1e-9
+    # the peak pull of the plan, and of the plan flown (the accurate one, §10.6): that of the
+    # run `fly` makes of the same plan here (IPOPT and the simulator are deterministic)
+    from towopt import build_system, load_scenario
+    from towopt.ocp import fly, load_problem, optimize
+
+    spec, problem_ = load_problem(problem)
+    system = build_system(load_scenario(spec.scenario))
+    flown = fly(system, optimize(system, problem_))
+    assert result["peak_tension_tow_point"] == max(result["tension_tow_point"])
+    assert result["flown_peak_tension_tow_point"] == pytest.approx(
+        float(flown.tension_tow_point.max()), rel=1e-9
+    )

@@ -75,13 +75,26 @@ def test_a_run_file_written_without_xarray_reads_back_as_xarray_writes_it(tmp_pa
     assert load_result(direct)["body_depth"].attrs["units"] == "m"
 
 
-def test_a_run_file_reads_in_netcdf_c_as_in_xarray(tmp_path):
+@pytest.mark.parametrize("written", ["in memory", "streamed", "streamed, stopped short"])
+def test_a_run_file_reads_in_netcdf_c_as_in_xarray(written, tmp_path, monkeypatch):
     # netCDF-C (the netCDF4 package) is the format's own reader, independent of h5py and
-    # h5netcdf: it must see the NetCDF-4 file with xarray's dimensions, values and attributes
+    # h5netcdf: it must see the NetCDF-4 file with xarray's dimensions, values and
+    # attributes, whichever way the file was written (whole at the end; streamed block by
+    # block; streamed, then trimmed to the samples of a run that stopped short)
     netCDF4 = pytest.importorskip("netCDF4")
+    from towopt import simulation
 
-    system = build_system(make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 5.0}))
-    path = simulate(system, duration=10.0, dt=0.5, backend="vm").write(tmp_path / "run.nc")
+    path = tmp_path / "run.nc"
+    if written.startswith("streamed"):
+        monkeypatch.setattr(simulation, "STREAM_BYTES", 0)
+        monkeypatch.setattr(simulation, "STREAM_BLOCK", 7)
+    if written.endswith("stopped short"):  # as in test_simulation: it cannot converge
+        sc = make(tow={"type": "turn", "speed_knots": 15.0, "radius": 10.0, "angle_deg": 720.0})
+        with pytest.raises(SimulationError):
+            simulate(build_system(sc), duration=600.0, dt=100.0, backend="vm", output=path)
+    else:
+        system = build_system(make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 5.0}))
+        simulate(system, duration=10.0, dt=0.5, backend="vm", output=path)
     ds = load_result(path)
     with netCDF4.Dataset(path) as nc:
         assert nc.data_model == "NETCDF4"
@@ -89,13 +102,25 @@ def test_a_run_file_reads_in_netcdf_c_as_in_xarray(tmp_path):
         assert set(nc.variables) == set(ds.variables)
         for name, var in nc.variables.items():
             assert var.dimensions == ds[name].dims, name
-            assert var.ncattrs() == [
-                *(["_FillValue"] if var.dtype == float else []),
-                *ds[name].attrs,
-            ]
+            fill = ["_FillValue"] if var.dtype == float else []
+            assert var.ncattrs() == [*fill, *ds[name].attrs], name
             values = var[...]
             assert np.array_equal(np.ma.getdata(values), ds[name].values), name
         assert {k: nc.getncattr(k) for k in nc.ncattrs()} == ds.attrs
+
+
+def test_the_netcdf_writer_refuses_what_netcdf_cannot_hold(tmp_path):
+    # NetCDF has no boolean type: h5py would write an HDF5 enum that netCDF-C skips
+    # without a word, so the writer refuses one (the results store 0 and 1)
+    from towopt.netcdf import NetCDFWriter
+
+    with NetCDFWriter(tmp_path / "x.nc", {"n": (2, None)}) as f:
+        with pytest.raises(TypeError, match="booleans"):
+            f.attributes({"flag": True})
+        with pytest.raises(TypeError, match="booleans"):
+            f.variable("flags", ("n",), {}, data=np.array([True, False]))
+        f.variable("labels", ("n",), {}, data=np.array(["a", "b"]))  # text: strings
+    assert list(load_result(tmp_path / "x.nc")["labels"].values) == ["a", "b"]
 
 
 def test_observations_of_a_long_run_are_each_samples_own(monkeypatch):

@@ -82,6 +82,30 @@ def test_every_step_the_compiled_stepper_accepts_satisfies_the_step_equation():
     assert sim.stepper.stats[1] < 0.5 * sim.stepper.stats[0]  # Jacobians kept across iterations
 
 
+@pytest.mark.parametrize("factor", [1, 6], ids=["SX-expanded C", "C from the MX graph"])
+def test_the_compiled_outputs_are_the_systems_own(factor):
+    # the compiled backend's samples are observed by System.observe compiled with the step
+    # (towopt_observe); on the same inputs every output must be CasADi's own evaluation of
+    # it: bit for bit but for round-off (the MX graph's C sums in another order than the SX
+    # expansion: ~1e-16 per operation over ~1e3 operations, bounded at 1e-10 relative)
+    from towopt.compile import SX_CODEGEN_ELEMENTS
+
+    data = scenario_dict(tow=UTURN)
+    for section in data["cable"]["sections"]:
+        section["elements"] *= factor
+    system = build_system(parse_scenario(data))
+    assert (system.layout.n_elements > SX_CODEGEN_ELEMENTS) == (factor > 1)
+    sim = Simulator(system, scenario_tow_path(system.scenario), backend="compiled")
+    run = sim.run(30.0, 0.5)  # states of a turn: tensions, angles and speeds all vary
+    n = len(run.time)
+    tow = np.array(sim.tow_function.map(n)(run.time.reshape(1, -1))).reshape(-1, n)
+    args = dict(q=run.q.T, v=run.v.T, a=run.a.T, tow=tow, p=system.parameters)
+    compiled, own = sim.stepper.observe.map(n)(**args), system.observe_sx.map(n)(**args)
+    assert set(compiled) == set(own) == set(system.observe.name_out())
+    for name, value in own.items():
+        np.testing.assert_allclose(compiled[name], value, rtol=1e-10, atol=1e-10, err_msg=name)
+
+
 def test_one_compiled_library_serves_every_tow_path_of_a_model(tmp_path, monkeypatch):
     monkeypatch.setenv("TOWOPT_CACHE", str(tmp_path))
     for tow in (UTURN, {"type": "straight", "speed_knots": 4.0}):

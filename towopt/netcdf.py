@@ -27,8 +27,17 @@ class NetCDFWriter:
         import h5py
 
         self.file = h5py.File(path, "w", track_order=True)
+        try:
+            self._begin(dimensions)
+        except BaseException:
+            self.file.close()
+            raise
+
+    def _begin(self, dimensions):
+        import h5py
+
         versions = f"hdf5={h5py.version.hdf5_version},h5py={h5py.__version__}"
-        self.file.attrs["_NCProperties"] = np.bytes_(f"version=2,towopt,{versions}")
+        self.file.attrs["_NCProperties"] = np.bytes_(f"version=2,towopt=1,{versions}")
         self.sizes = {name: size for name, (size, _) in dimensions.items()}
         self.ids = {name: np.int32(k) for k, name in enumerate(dimensions)}
         self.coordinates = {name for name, (_, dtype) in dimensions.items() if dtype is not None}
@@ -43,12 +52,16 @@ class NetCDFWriter:
 
     def _dataset(self, name: str, shape, kind: np.dtype, data=None):
         """A contiguous dataset (memory-mappable: `results.mapped`): floats filled with NaN
-        (and `_FillValue` NaN, as xarray writes them), text as variable-length strings."""
+        (and `_FillValue` NaN, as xarray writes them), text as variable-length strings;
+        TypeError for booleans (NetCDF has no such type: write 0 and 1)."""
         import h5py
 
+        if kind.kind == "b":
+            raise TypeError(f"NetCDF variable {name}: booleans have no NetCDF type")
         if kind.kind in "OUS":
+            text = None if data is None else np.asarray(data, dtype=object)
             return self.file.create_dataset(
-                name, shape, h5py.string_dtype(), data=data, track_order=True
+                name, shape, h5py.string_dtype(), data=text, track_order=True
             )
         fill = np.nan if kind.kind == "f" else None
         ds = self.file.create_dataset(
@@ -64,7 +77,7 @@ class NetCDFWriter:
         if name in self.coordinates:  # made with its dimension: its values now
             ds = self.file[name]
             if data is not None:
-                ds[...] = data.astype(object) if data.dtype.kind == "U" else data
+                ds[...] = np.asarray(data, dtype=object) if data.dtype.kind in "US" else data
         else:
             kind = np.asarray(data).dtype if data is not None else np.dtype(dtype)
             ds = self._dataset(name, tuple(self.sizes[d] for d in dims), kind, data)
@@ -89,6 +102,9 @@ class NetCDFWriter:
 
 
 def set_attributes(obj, attrs: dict):
-    """Attributes as netCDF-C writes them: text as strings, a number as a one-element array."""
+    """Attributes as netCDF-C writes them: text as strings, a number as a one-element array;
+    TypeError for a boolean (NetCDF has none: write 0 and 1)."""
     for key, value in attrs.items():
+        if isinstance(value, bool | np.bool_):
+            raise TypeError(f"NetCDF attribute {key}: booleans have no NetCDF type")
         obj.attrs[key] = value if isinstance(value, str) else np.atleast_1d(value)

@@ -136,8 +136,8 @@ class SimulationResult(Solved):
         }
         coords = {
             "time": (("time",), np.asarray(self.time, float), {"units": "s"}),
-            "node": (("node",), np.arange(n_nodes), {}),
-            "element": (("element",), np.arange(n_nodes - 1), {}),
+            "node": (("node",), np.arange(n_nodes, dtype=COORDINATES["node"]), {}),
+            "element": (("element",), np.arange(n_nodes - 1, dtype=COORDINATES["element"]), {}),
             "xyz": (("xyz",), np.array(["x", "y", "z"], dtype=object), {}),
             "angle": (("angle",), np.array(["roll", "pitch", "yaw"], dtype=object), {}),
         }
@@ -146,10 +146,7 @@ class SimulationResult(Solved):
             "status": self.status.value,
             "message": self.message,
             "frame": "global: X forward, Y starboard, Z down; start: tow_point_position[0]",
-            **{
-                k: v if isinstance(v, (str, int, float, np.generic)) else json.dumps(v)
-                for k, v in self.attrs.items()
-            },
+            **{k: _attribute(v) for k, v in self.attrs.items()},
         }
         return variables, coords, attrs
 
@@ -322,6 +319,14 @@ def write_dataset(ds: "xr.Dataset", path: str | Path) -> Path:
 def write_text(path: str | Path, text: str) -> Path:
     """A text file written atomically (never left half written)."""
     return _atomic(path, lambda tmp: Path(tmp).write_text(text))
+
+
+def _attribute(value):
+    """A result attribute as NetCDF holds it: text and numbers as they are, a boolean as 0 or
+    1 (NetCDF has no boolean), anything else as JSON."""
+    if isinstance(value, bool | np.bool_):
+        return int(value)
+    return value if isinstance(value, str | int | float | np.generic) else json.dumps(value)
 
 
 COORDINATES = {"time": np.float64, "node": np.int64, "element": np.int64, "xyz": object}
@@ -505,7 +510,9 @@ def _observed(observe, q, v, a, tow, p) -> dict[str, np.ndarray]:
     for start in range(0, n, OBSERVE_BLOCK):
         k = slice(start, min(start + OBSERVE_BLOCK, n))
         m = k.stop - k.start
-        f = mapped.setdefault(m, observe.map(m))
+        if m not in mapped:
+            mapped[m] = observe.map(m)
+        f = mapped[m]
         pk = p[:, k] if np.ndim(p) == 2 else p
         for name, w in f(q=q[k].T, v=v[k].T, a=a[k].T, tow=tow[:, k], p=pk).items():
             w = np.array(w)

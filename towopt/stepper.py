@@ -57,21 +57,15 @@ def stepper_model(
     system: System, integrator: Integrator, sx: bool
 ) -> tuple[list[ca.Function], str]:
     """The step equation towopt_g (a1, params) -> R and towopt_jg -> (dR/da1, R), params =
-    [q0; v0; a0; tow (9); dt; p], the system's outputs towopt_observe (`System.observe`),
-    and the C constants stepper.c takes them with."""
+    [q0; v0; a0; tow (9); dt; p], and the C constants stepper.c takes them with."""
     g = step_residual(system, None, integrator, sx)
     S: SymbolClass = ca.SX if sx else ca.MX
     a1, params = S.sym("a1", g.size1_in(0)), S.sym("params", g.size1_in(1))
     R = g(a1, params)
     J = ca.jacobian(R, a1)
-    observe = system.observe_sx if sx else system.observe
-    inputs = [S.sym(name, observe.sparsity_in(name)) for name in observe.name_in()]
     functions = [
         ca.Function("towopt_g", [a1, params], [R]),
         ca.Function("towopt_jg", [a1, params], [J, R]),
-        ca.Function(  # the outputs, compiled with the step (`CompiledStepper.observe`)
-            "towopt_observe", inputs, observe(*inputs), observe.name_in(), observe.name_out()
-        ),
     ]
     border = int(system.layout.winch)
     kl, ku = band_of(J.sparsity(), border)
@@ -93,10 +87,22 @@ def stepper_model(
     return functions, "\n".join(constants) + "\n"
 
 
+def observe_function(system: System, sx: bool) -> ca.Function:
+    """`System.observe` (SX-expanded when `sx`) named towopt_observe, for the stepper's
+    library: the run's outputs evaluated in C (`CompiledStepper.observe`)."""
+    observe = system.observe_sx if sx else system.observe
+    S: SymbolClass = ca.SX if sx else ca.MX
+    inputs = [S.sym(name, observe.sparsity_in(name)) for name in observe.name_in()]
+    outputs = observe(*inputs)
+    return ca.Function("towopt_observe", inputs, outputs, observe.name_in(), observe.name_out())
+
+
 def stepper_source(system: System, integrator: Integrator, sx: bool) -> str:
     """The C of the stepper for a system's structure, one file: its generated step equation
-    (the tow state and the parameters as inputs), the constants, the templates."""
+    (the tow state and the parameters as inputs) and outputs (`observe_function`), the
+    constants, the templates."""
     functions, constants = stepper_model(system, integrator, sx)
+    functions.append(observe_function(system, sx))
     templates = [(TEMPLATES / name).read_text() for name in ("towopt_work.h", "stepper.c")]
     return "\n".join([generate_source(functions, "towopt_stepper"), constants, *templates])
 
