@@ -29,7 +29,7 @@ from .frames import KNOT
 from .integrators import Newmark, newmark_update
 from .sea import ENVIRONMENT_PARAMETERS
 from .simulation import Simulator, simulate
-from .steady import SteadyResult, solve_steady, solve_steady_turn
+from .steady import SteadyResult, SteadySolver, solve_steady, solve_steady_turn
 from .system import OBSERVED, System, seabed
 from .towpath import Leg, TowPath, legs_path, sampled_path, start_velocity
 
@@ -694,18 +694,19 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     if ix is None or iz is None:
         raise InputError("an anchored cable tows nothing: no ship manoeuvre to optimize")
     U0 = float(np.linalg.norm(start_velocity(system.scenario)))
-    steady = solve_steady(system, [U0, 0.0, 0.0], p=p)
+    solver = SteadySolver(system)  # every steady tow below: one build of its Functions
+    steady = solve_steady(system, [U0, 0.0, 0.0], p=p, solver=solver)
     i_len = system.parameter_index("cable.sections.0.length")
     z0, length0 = float(steady.q[iz]), float(p[i_len])
 
     x = DecisionVector(N + 1)  # the order of x: T, q, v, a, ship, controls, W, winch, steady_end
-    duration, guess = _warm_start(system, problem, steady, U0, p)
+    duration, guess = _warm_start(system, problem, steady, U0, p, solver)
     T = x.scalar("T", 10.0, 20000.0, guess=duration)
     Q, V, A = (x.nodal(name, n) for name in "qva")
     S = x.nodal("ship", 3)
     C, W, L = (x.nodal(name, 2) for name in ("controls", "tow_acceleration", "winch"))
     if isinstance(problem, Manoeuvre):  # its end: the steady tow it ends in
-        x.column("steady_end", n, _steady_end_guess(system, problem, guess, p))
+        x.column("steady_end", n, _steady_end_guess(system, problem, guess, p, solver))
     for name, values in guess.items():
         x.guess(name, values)
     x.guess("winch", [length0, 0.0])
@@ -766,7 +767,7 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     return nlp
 
 
-def _steady_end_guess(system: System, problem: Manoeuvre, guess, p) -> np.ndarray:
+def _steady_end_guess(system: System, problem: Manoeuvre, guess, p, solver) -> np.ndarray:
     """The guess of the steady tow a manoeuvre ends in (q): the warm start's last state, or
     (`Manoeuvre.steady_end_guess`) the steady tow at its final speed and course, the
     steady solver started from it too; the last state if that solve fails (docs/model.md
@@ -777,7 +778,9 @@ def _steady_end_guess(system: System, problem: Manoeuvre, guess, p) -> np.ndarra
     U, psi = guess["controls"][-1, 0], guess["ship"][-1, 2]
     velocity = [U * math.cos(psi), U * math.sin(psi), 0.0]
     tow_point = [*guess["ship"][-1, :2], 0.0]
-    steady = solve_steady(system, velocity, p=p, tow_point=tow_point, guess=last, throw=False)
+    steady = solve_steady(
+        system, velocity, p=p, tow_point=tow_point, guess=last, solver=solver, throw=False
+    )
     return steady.q if steady.ok else last
 
 
@@ -954,24 +957,28 @@ def calm_sea_warnings(scenario) -> list[str]:
     ]
 
 
-def steady_tows(system: System, p: np.ndarray, guess=None) -> Callable[..., SteadyResult]:
+def steady_tows(
+    system: System, p: np.ndarray, guess=None, solver: SteadySolver | None = None
+) -> Callable[..., SteadyResult]:
     """steady_at(U, rate=0) for `Problem.warm_start`: the steady tow at speed U [m/s],
-    straight (Newton from `guess`, q) or turning at `rate` [rad/s] (+ starboard)."""
+    straight (Newton from `guess`, q) or turning at `rate` [rad/s] (+ starboard), every one
+    by the same `solver` (default: one built here)."""
+    solver = solver or SteadySolver(system)
 
     def steady_at(U, rate=0.0):
         if rate == 0:
-            return solve_steady(system, [U, 0.0, 0.0], p=p, guess=guess)
+            return solve_steady(system, [U, 0.0, 0.0], p=p, guess=guess, solver=solver)
         side = "starboard" if rate > 0 else "port"
-        return solve_steady_turn(system, U / abs(rate), side, [U, 0.0, 0.0], p=p)
+        return solve_steady_turn(system, U / abs(rate), side, [U, 0.0, 0.0], p=p, solver=solver)
 
     return steady_at
 
 
-def _warm_start(system, problem, steady: SteadyResult, U0, p):
+def _warm_start(system, problem, steady: SteadyResult, U0, p, solver=None):
     """(duration [s], guesses by block [N+1, rows]): the kind's feasible manoeuvre simulated
-    on the transcription's grid from the steady tow."""
+    on the transcription's grid from the steady tow (steady tows by `solver`)."""
 
-    T, path = problem.warm_start(U0, steady_tows(system, p, steady.q))
+    T, path = problem.warm_start(U0, steady_tows(system, p, steady.q, solver))
     N = problem.intervals
     sim = Simulator(system, path, integrator=Newmark(), output_every=1, p=p)
     initial = (steady.q, system.translation_velocity([U0, 0, 0]), np.zeros(system.nq))
