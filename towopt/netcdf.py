@@ -26,29 +26,24 @@ class NetCDFWriter:
     def __init__(self, path: str | Path, dimensions: dict[str, tuple[int, Any]]):
         import h5py
 
-        self.file = h5py.File(path, "w", track_order=True)
-        try:
-            self._begin(dimensions)
-        except BaseException:
-            self.file.close()
-            raise
-
-    def _begin(self, dimensions):
-        import h5py
-
-        versions = f"hdf5={h5py.version.hdf5_version},h5py={h5py.__version__}"
-        self.file.attrs["_NCProperties"] = np.bytes_(f"version=2,towopt=1,{versions}")
         self.sizes = {name: size for name, (size, _) in dimensions.items()}
         self.ids = {name: np.int32(k) for k, name in enumerate(dimensions)}
         self.coordinates = {name for name, (_, dtype) in dimensions.items() if dtype is not None}
-        for name, (size, dtype) in dimensions.items():
-            if dtype is None:  # netCDF-C's placeholder: no values are ever written
-                scale = self.file.create_dataset(name, (size,), ">f4", track_order=True)
-                scale.make_scale(PLACEHOLDER.format(size))
-            else:
-                scale = self._dataset(name, (size,), np.dtype(dtype))
-                scale.make_scale(name)
-            scale.attrs["_Netcdf4Dimid"] = self.ids[name]
+        self.file = h5py.File(path, "w", track_order=True)
+        try:
+            versions = f"hdf5={h5py.version.hdf5_version},h5py={h5py.__version__}"
+            self.file.attrs["_NCProperties"] = np.bytes_(f"version=2,towopt=1,{versions}")
+            for name, (size, dtype) in dimensions.items():
+                if dtype is None:  # netCDF-C's placeholder: no values are ever written
+                    scale = self.file.create_dataset(name, (size,), ">f4", track_order=True)
+                    scale.make_scale(PLACEHOLDER.format(size))
+                else:
+                    scale = self._dataset(name, (size,), np.dtype(dtype))
+                    scale.make_scale(name)
+                scale.attrs["_Netcdf4Dimid"] = self.ids[name]
+        except BaseException:
+            self.file.close()
+            raise
 
     def _dataset(self, name: str, shape, kind: np.dtype, data=None):
         """A contiguous dataset (memory-mappable: `results.mapped`): floats filled with NaN
@@ -59,9 +54,8 @@ class NetCDFWriter:
         if kind.kind == "b":
             raise TypeError(f"NetCDF variable {name}: booleans have no NetCDF type")
         if kind.kind in "OUS":
-            text = None if data is None else np.asarray(data, dtype=object)
             return self.file.create_dataset(
-                name, shape, h5py.string_dtype(), data=text, track_order=True
+                name, shape, h5py.string_dtype(), data=_stored(data), track_order=True
             )
         fill = np.nan if kind.kind == "f" else None
         ds = self.file.create_dataset(
@@ -77,7 +71,7 @@ class NetCDFWriter:
         if name in self.coordinates:  # made with its dimension: its values now
             ds = self.file[name]
             if data is not None:
-                ds[...] = np.asarray(data, dtype=object) if data.dtype.kind in "US" else data
+                ds[...] = _stored(data)
         else:
             kind = np.asarray(data).dtype if data is not None else np.dtype(dtype)
             ds = self._dataset(name, tuple(self.sizes[d] for d in dims), kind, data)
@@ -99,6 +93,14 @@ class NetCDFWriter:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def _stored(data):
+    """Values as h5py stores them: numpy text (fixed-width) as Python strings (h5py writes
+    those, variable-length); anything else as it is."""
+    if data is not None and np.asarray(data).dtype.kind in "US":
+        return np.asarray(data, dtype=object)
+    return data
 
 
 def set_attributes(obj, attrs: dict):

@@ -138,8 +138,8 @@ class SimulationResult(Solved):
             "time": (("time",), np.asarray(self.time, float), {"units": "s"}),
             "node": (("node",), np.arange(n_nodes, dtype=COORDINATES["node"]), {}),
             "element": (("element",), np.arange(n_nodes - 1, dtype=COORDINATES["element"]), {}),
-            "xyz": (("xyz",), np.array(["x", "y", "z"], dtype=object), {}),
-            "angle": (("angle",), np.array(["roll", "pitch", "yaw"], dtype=object), {}),
+            "xyz": (("xyz",), np.array(["x", "y", "z"], dtype=COORDINATES["xyz"]), {}),
+            "angle": (("angle",), np.array(["roll", "pitch", "yaw"], COORDINATES["angle"]), {}),
         }
         attrs = {
             "complete": int(self.complete),
@@ -329,15 +329,20 @@ def _attribute(value):
     return value if isinstance(value, str | int | float | np.generic) else json.dumps(value)
 
 
-COORDINATES = {"time": np.float64, "node": np.int64, "element": np.int64, "xyz": object}
-"""The coordinate variables of a run's file (`SimulationResult._contents`) and their types;
-`angle` too, as `xyz`. Its other dimension, `q`, has none."""
+COORDINATES = {
+    "time": np.float64,
+    "node": np.int64,
+    "element": np.int64,
+    "xyz": object,
+    "angle": object,
+}
+"""The coordinate variables of a run's file (`SimulationResult._contents`) and their types.
+Its other dimension, `q`, has none."""
 
 
 def _dimensions(sizes: dict[str, int]) -> dict[str, tuple[int, Any]]:
     """A run file's dimensions for `NetCDFWriter`: sizes by name, with the coordinates' types."""
-    types = COORDINATES | {"angle": object}
-    return {name: (size, types.get(name)) for name, size in sizes.items()}
+    return {name: (size, COORDINATES.get(name)) for name, size in sizes.items()}
 
 
 STREAMED = {
