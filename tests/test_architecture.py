@@ -15,8 +15,9 @@ import towopt
 PACKAGE = Path(towopt.__file__).parent
 
 LAYERS = (
-    ("errors", "frames", "reference", "netcdf"),  # no towopt imports (reference: schema
-    # tables; netcdf: the NetCDF-4 writer)
+    ("errors", "frames", "reference", "netcdf", "evaluation"),  # no towopt imports
+    # (reference: schema tables; netcdf: the NetCDF-4 writer; evaluation: Functions on
+    # numpy memory)
     ("sea", "waves"),  # the water: current profile; the sea state and ship motion
     ("cable", "scenario"),  # the element law; the file schema
     ("body",),  # the body law (shares the cable's flow regularization)

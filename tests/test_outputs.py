@@ -123,33 +123,48 @@ def test_the_netcdf_writer_refuses_what_netcdf_cannot_hold(tmp_path):
     assert list(load_result(tmp_path / "x.nc")["labels"].values) == ["a", "b"]
 
 
-def test_observations_of_a_long_run_are_each_samples_own(monkeypatch):
-    # runs observe their samples a block at a time (results.OBSERVE_BLOCK, bounded memory):
-    # with blocks of 7, every sample's end forces, tensions and nodes must be exactly those
-    # of observing that sample alone, across the blocks' seams and a last, shorter block
+def test_samples_evaluated_on_numpy_memory_are_casadis_own_call():
+    # evaluate_samples (CasADi's buffers) against the ordinary call, sample by sample: a
+    # matrix output in column-major order, a structurally sparse one densified, an input
+    # per sample and one shared by all
+    import casadi as ca
     import numpy as np
 
-    from towopt import results
+    from towopt.evaluation import evaluate_samples
+
+    x, c = ca.SX.sym("x", 2), ca.SX.sym("c", 3)
+    square = ca.horzcat(ca.vertcat(x[0], x[1] * c[0]), ca.vertcat(c[2], x[0] * x[1]))
+    sparse = ca.vertcat(ca.sin(x[0]), ca.SX(1, 1), c[1] * x[1])  # the middle: structural 0
+    f = ca.Function("f", [x, c], [square, sparse])
+    assert not f.sparsity_out(1).is_dense()
+    xs, shared = np.array([[0.3, -1.2], [2.0, 0.5], [-0.7, 4.0]]), np.array([1.5, -2.0, 0.25])
+    square_rows, sparse_rows = evaluate_samples(f, 3, [xs, shared])
+    for i, xi in enumerate(xs):
+        want_square, want_sparse = (np.array(ca.densify(w)) for w in f(xi, shared))
+        assert np.array_equal(square_rows[i].reshape(2, 2, order="F"), want_square)
+        assert np.array_equal(sparse_rows[i], want_sparse.ravel())
+
+
+def test_observations_of_a_run_are_each_samples_own():
+    # a run's outputs are evaluated for all its samples at once, into its arrays
+    # (evaluation.evaluate_samples: CasADi's buffers, one row per sample): every sample's
+    # end forces, tensions and nodes must be exactly those of calling the system's own
+    # observation on that sample alone (CasADi's ordinary call, DM in and out)
+    import numpy as np
+
     from towopt.towpath import scenario_tow_path
 
     system = build_system(make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 5.0}))
-    monkeypatch.setattr(results, "OBSERVE_BLOCK", 7)
     run = simulate(system, duration=20.0, dt=0.5, output_every=1, backend="vm")
-    assert len(run.time) == 41  # five whole blocks and one of six
     tow = scenario_tow_path(system.scenario).function
+    observe = system.observe_sx if system.prefers_sx else system.observe
     for i in (0, 6, 7, 13, 35, 40):
-        alone = results.observe_samples(
-            system,
-            run.time[i : i + 1],
-            run.q[i : i + 1],
-            run.v[i : i + 1],
-            run.a[i : i + 1],
-            tow,
-            None,
-        )
-        assert np.array_equal(alone["tow_point_force"][0], run.tow_point_force[i])
-        assert np.array_equal(alone["element_tension"][0], run.element_tension[i])
-        assert np.array_equal(alone["nodes"][0], run.nodes[i])
+        state = np.concatenate([np.array(w).ravel() for w in tow(run.time[i])])
+        alone = observe(q=run.q[i], v=run.v[i], a=run.a[i], tow=state, p=system.parameters)
+        assert np.array_equal(np.array(alone["tow_point_force"]).ravel(), run.tow_point_force[i])
+        assert np.array_equal(np.array(alone["tension"]).ravel(), run.element_tension[i])
+        assert np.array_equal(np.array(alone["nodes"]).T, run.nodes[i])
+        assert np.array_equal(state[:3], run.tow_point[i])
 
 
 @pytest.fixture
@@ -248,7 +263,7 @@ def test_a_streamed_run_interrupted_after_several_blocks_keeps_the_samples_it_to
 
     system = build_system(make(tow={"type": "uturn", "speed_knots": 10.0, "turn_start": 2.0}))
     whole = simulate(system, duration=20.0, dt=0.5, output_every=1, backend="vm")
-    monkeypatch.setattr(results, "OBSERVE_BLOCK", 3)
+    monkeypatch.setattr(results, "COPY_ROWS", 3)
     samples, calls = simulation.Simulator._samples, []
 
     def interrupted(self, *args, **kwargs):

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from .errors import InputError, OutputError, SimulationError, Solved, Status
+from .evaluation import evaluate_samples
 from .frames import lead_angles
 from .loads import tension_statistics
 
@@ -354,6 +355,8 @@ STREAMED = {
 }
 """The variables a streamed run writes as it goes (`RunFile`): file name -> (the result's
 field, dimensions). The rest of the layout is written at the run's end."""
+COPY_ROWS = 256
+"""Samples per copy when a stopped run's file is trimmed (`RunFile`): bounded memory."""
 
 
 class RunFile:
@@ -415,14 +418,14 @@ class RunFile:
         return f
 
     def _trimmed(self, n: int):
-        """The file remade with its first n samples (copied OBSERVE_BLOCK at a time)."""
+        """The file remade with its first n samples (copied COPY_ROWS at a time)."""
         old, old_tmp = self.file, self.tmp
         self.tmp = _temporary(self.path)
         self.sizes["time"] = n
         self.file = self._opened()
         for name in STREAMED:
-            for start in range(0, n, OBSERVE_BLOCK):
-                rows = slice(start, min(start + OBSERVE_BLOCK, n))
+            for start in range(0, n, COPY_ROWS):
+                rows = slice(start, min(start + COPY_ROWS, n))
                 self.file.file[name][rows] = old.file[name][rows]
         old.close()
         os.unlink(old_tmp)
@@ -472,9 +475,10 @@ def observe_samples(system, time, q, v, a, tow_function, p, observe=None) -> dic
     velocity; tow_function: t -> (x, v, a) of the tow point (a TowPath's function, or its
     compiled twin); p [n_p] (None: the system's), or one column per sample [n_p, n] (a
     schedule); observe: `System.observe` or its compiled twin (default: the system's, SX
-    where it prefers SX)."""
+    where it prefers SX). Evaluated into the result's arrays (`evaluate_samples`): a run's
+    peak memory is its samples and their outputs, no copies of them."""
     n = len(time)
-    tow = np.vstack([np.array(w) for w in tow_function.map(n)(np.reshape(time, (1, n)))])
+    tow = np.hstack(evaluate_samples(tow_function, n, [np.reshape(time, (n, 1))]))
     p = system.parameters if p is None else np.asarray(p, float)
     sections = range(len(system.scenario.cable.sections))
     rows = [system.parameter_index(f"cable.sections.{s}.length") for s in sections]
@@ -483,46 +487,19 @@ def observe_samples(system, time, q, v, a, tow_function, p, observe=None) -> dic
         length = np.asarray(q)[:, system.layout.winch_index]
     if observe is None:
         observe = system.observe_sx if system.prefers_sx else system.observe
-    obs = _observed(observe, q, v, a, tow, p)
+    inputs = {"q": q, "v": v, "a": a, "tow": tow, "p": p.T}  # p.T: [n, n_p] or [n_p]
+    values = evaluate_samples(observe, n, [inputs[name] for name in observe.name_in()])
+    obs = dict(zip(observe.name_out(), values, strict=True))
     lay = system.layout
-    nodes = obs["nodes"].reshape(3, lay.n_elements + 1, n, order="F").transpose(2, 1, 0)
-    body_v = lay.body_velocity(v)
     return {
-        "nodes": nodes,
-        "element_tension": obs["tension"].reshape(n, lay.n_elements),
-        "tow_point_force": obs["tow_point_force"].T,
-        "body_force": obs["body_force"].T,
-        "body_position": obs["body_position"].T,
-        "body_euler": obs["body_euler"].T,
-        "body_velocity": body_v,
-        "tow_point": tow[:3].T,
-        "tow_point_velocity": tow[3:6].T,
+        "nodes": obs["nodes"].reshape(n, lay.n_elements + 1, 3),
+        "element_tension": obs["tension"],
+        "tow_point_force": obs["tow_point_force"],
+        "body_force": obs["body_force"],
+        "body_position": obs["body_position"],
+        "body_euler": obs["body_euler"],
+        "body_velocity": lay.body_velocity(v),
+        "tow_point": tow[:, :3],
+        "tow_point_velocity": tow[:, 3:6],
         "cable_length": np.array(length, float),
     }
-
-
-OBSERVE_BLOCK = 256
-"""Samples observed per call of the mapped observation (`observe_samples`): CasADi copies
-its inputs and outputs, so blocks bound those copies whatever the run's length."""
-
-
-def _observed(observe, q, v, a, tow, p) -> dict[str, np.ndarray]:
-    """The observations of n samples ([n, nq] states, [9, n] tow point states, p [n_p] or
-    [n_p, n]) as the map over all n would give them, one block of samples at a time."""
-    n = len(q)
-    mapped: dict[int, Any] = {}
-    out: dict[str, np.ndarray] = {}
-    for start in range(0, n, OBSERVE_BLOCK):
-        k = slice(start, min(start + OBSERVE_BLOCK, n))
-        m = k.stop - k.start
-        if m not in mapped:
-            mapped[m] = observe.map(m)
-        f = mapped[m]
-        pk = p[:, k] if np.ndim(p) == 2 else p
-        for name, w in f(q=q[k].T, v=v[k].T, a=a[k].T, tow=tow[:, k], p=pk).items():
-            w = np.array(w)
-            per = w.shape[1] // m  # columns per sample
-            if name not in out:
-                out[name] = np.empty((w.shape[0], per * n))
-            out[name][:, per * k.start : per * k.stop] = w
-    return out

@@ -12,6 +12,7 @@ marked incomplete. The same happens on Ctrl-C.
 
 import contextlib
 import dataclasses
+import functools
 import io
 import math
 import signal
@@ -27,6 +28,7 @@ from .body import PITCH_LIMIT
 from .cable import FLOW_REGULARIZATION
 from .compile import SX_CODEGEN_ELEMENTS, compiled, expand_for, find_compiler
 from .errors import InputError, OutputError, SimulationError, Status
+from .evaluation import evaluate_samples
 from .integrators import (
     ACCEPT,
     NEGLIGIBLE_STEP,
@@ -173,14 +175,7 @@ class Simulator:
         self.accept = accept_factor * self.tolerance  # [N], see integrators.ACCEPT
         self.output_every = output_every
         self.parameter_path = parameter_path  # (t, p) -> p: a winch's length in time
-        self.step = step_function(
-            system,
-            tow_path.function,
-            integrator,
-            self.tolerance,
-            newton_iterations,
-            parameter_path=parameter_path,
-        )
+        self.newton_iterations = newton_iterations
         self.pitch_index = system.layout.pitch_index
         self.stepper: CompiledStepper | None = None
         self.tow_function = tow_path.function
@@ -203,6 +198,20 @@ class Simulator:
             )
         else:
             self.chunk = chunk_function(self.step, output_every, self.pitch_index)
+
+    @functools.cached_property
+    def step(self) -> ca.Function:
+        """One step in CasADi's VM (`integrators.step_function`): the VM backend's chunks,
+        and the replay of failed steps on both backends (built on first use: a compiled run
+        that fails no step never needs it)."""
+        return step_function(
+            self.system,
+            self.tow_path.function,
+            self.integrator,
+            self.tolerance,
+            self.newton_iterations,
+            parameter_path=self.parameter_path,
+        )
 
     def initial_state(self, steady_solver: SteadySolver | None = None):
         """(q, v, a) of the steady straight tow at the path's t = 0 state (`steady_start`)."""
@@ -372,7 +381,7 @@ class Simulator:
         """How far from the origin [m] the run's positions can reach: the farthest of the
         start's and of the tow path's over the run (1000 samples), plus the cable."""
         times = np.linspace(t0, t0 + duration, 1000)
-        tow = np.array(self.tow_path.function.map(times.size)(times.reshape(1, -1))[0])
+        tow = evaluate_samples(self.tow_path.function, times.size, [times[:, None]])[0]
         start = np.abs(q * self.system.layout.position_mask).max(initial=0.0)
         return max(start, np.abs(tow).max()) + self.system.cable_length(self.p)
 
@@ -385,7 +394,7 @@ class Simulator:
         """(derived outputs, `loads.sample_checks`) of samples: times [n] s, states (q, v,
         a) [n, nq], p [n_p] or [n_p, n] (a schedule's) before the prescribed parameters."""
         if self.parameter_path is not None:  # each sample's own prescribed parameters
-            p = np.array(self.parameter_path.map(len(times))(times.reshape(1, -1), p))
+            p = evaluate_samples(self.parameter_path, len(times), [times[:, None], p])[0].T
         observe = None if self.stepper is None else self.stepper.observe  # compiled: its own
         derived = observe_samples(self.system, times, *states, self.tow_function, p, observe)
         checks = sample_checks(

@@ -15,6 +15,7 @@ import casadi as ca
 import numpy as np
 
 from .compile import generate_source, library_for, package_digest
+from .evaluation import evaluate_samples
 from .integrators import NEGLIGIBLE_STEP, NEWTON_ITERATIONS, Integrator, step_residual
 from .system import SymbolClass, System, structure_key
 
@@ -189,13 +190,11 @@ class CompiledStepper:
         ):
             count, i = max(self.BLOCK * self.steps, steps), 0
             times = t0 + dt * np.arange(count + 1)
-            states = np.vstack(
-                [np.array(w) for w in self._tow_path.map(count + 1)(times.reshape(1, -1))]
-            ).T
+            states = np.hstack(evaluate_samples(self._tow_path, count + 1, [times[:, None]]))
             tow = np.ascontiguousarray((1 - self._weight) * states[1:] + self._weight * states[:-1])
             params = np.ascontiguousarray(np.ravel(p), float)
             if self._parameter_path is not None:  # averaged with alpha_f, as step_residual
-                path = np.array(self._parameter_path.map(count + 1)(times.reshape(1, -1), p)).T
+                (path,) = evaluate_samples(self._parameter_path, count + 1, [times[:, None], p])
                 params = np.ascontiguousarray(
                     (1 - self._alpha_f) * path[1:] + self._alpha_f * path[:-1]
                 )

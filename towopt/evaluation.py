@@ -1,0 +1,55 @@
+"""Numeric evaluation of a CasADi Function over many samples, straight into numpy arrays.
+
+Calling a Function from Python converts every numpy input to a DM and every DM output back:
+for the simulator's samples (the tow point's states of a block of steps, a run's outputs)
+those copies cost ten times the evaluation itself. `evaluate_samples` maps the Function over
+the samples and evaluates it on numpy memory through CasADi's buffer interface instead.
+"""
+
+import functools
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:  # the Functions come from the caller: casadi is not imported here
+    import casadi as ca
+
+
+def evaluate_samples(f: "ca.Function", n: int, inputs: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """f at n samples: inputs[i] is [n, f.numel_in(i)] (one row per sample, each row the
+    input in CasADi's column-major order) or a 1-D array of f.numel_in(i) values shared by
+    every sample (inputs must be dense). Returns, per output, [n, f.numel_out(k)] (dense,
+    each row column-major), as `f.map(n)` would give them."""
+    shared = tuple(i for i, x in enumerate(inputs) if np.ndim(x) == 1)
+    buffer, evaluate = _mapped(f, n, shared).buffer()
+    held = []  # the memory the buffer points to, alive until evaluated
+    for i, x in enumerate(inputs):
+        if not f.sparsity_in(i).is_dense():
+            raise ValueError(f"{f.name()}: input {f.name_in(i)} is sparse")
+        rows = 1 if i in shared else n
+        w = np.ascontiguousarray(x, float).reshape(rows, f.numel_in(i))
+        held.append(w)
+        buffer.set_arg(i, w.reshape(-1).data)  # type: ignore[call-arg]  # (size: from the view)
+    outputs = [np.empty((n, f.nnz_out(k))) for k in range(f.n_out())]
+    for k, w in enumerate(outputs):
+        buffer.set_res(k, w.reshape(-1).data)  # type: ignore[call-arg]
+    evaluate()
+    if buffer.ret():  # as CasADi's own call reports a failed evaluation
+        raise RuntimeError(f"{f.name()} failed at one of {n} samples (code {buffer.ret()})")
+    dense = []
+    for k, w in enumerate(outputs):
+        sparsity = f.sparsity_out(k)
+        if not sparsity.is_dense():  # the structural nonzeros in their places
+            full = np.zeros((n, sparsity.numel()))
+            full[:, sparsity.find()] = w
+            w = full
+        dense.append(w)
+    return dense
+
+
+@functools.lru_cache(maxsize=32)
+def _mapped(f: "ca.Function", n: int, shared: tuple[int, ...]) -> "ca.Function":
+    """f mapped over n samples, the `shared` inputs not repeated (kept: mapping a compiled
+    Function takes milliseconds, and a run maps the same ones block after block)."""
+    return f.map(f"{f.name()}_samples", "serial", n, list(shared), [])
