@@ -79,6 +79,30 @@ def test_elastic_force_is_axial_EA_strain_and_independent_of_rotation(ax, angle,
     np.testing.assert_allclose(energy, U, rtol=2 * rel)
 
 
+@settings(max_examples=40)  # derandomized by the conftest profile
+@given(
+    ax=axis,
+    strain=st.floats(-3e-5, 1e-2),  # across the slack blend (|eps| < 1e-5) into Hooke
+    compression=st.sampled_from(["none", "bilateral"]),
+)
+def test_elastic_force_is_the_gradient_of_the_strain_energy(ax, strain, compression):
+    # the element writes its elastic force in closed form, T(eps) [-t; t] (docs/model.md
+    # §2.1): it must be CasADi's own derivative of the element's energy output, in and out
+    # of the blend; still water and no gravity leave the elastic force alone in r
+    import casadi as ca
+
+    f = element_function(DragLaw("crossflow"), compression=compression, blend=BLEND)
+    Xs = ca.SX.sym("X", 6)
+    r_sym, _, energy = f(Xs, ZERO, ZERO, PE, STILL)
+    gradient = ca.Function("g", [Xs], [r_sym, ca.gradient(energy, Xs)])
+    t = _rotation(ax, 0.7) @ np.array([1.0, 0, 0])
+    X = np.concatenate([np.zeros(3), PE[0] * (1 + strain) * t])
+    r, dU = (np.array(w).ravel() for w in gradient(X))
+    # both are T t to round-off: T from eps (EA times its round-off) and the blend's slope
+    scale = PE[1] * (abs(strain) + BLEND)
+    np.testing.assert_allclose(r, dU, rtol=0, atol=10 * strain_roundoff(X) * PE[1] + 1e-12 * scale)
+
+
 def test_tension_only_element_carries_no_compression_beyond_the_blend():
     f = element_function(DragLaw("crossflow"), compression="none", blend=1e-5)
     for strain in (-1e-5 * 1.01, -1e-3, -0.3):

@@ -142,7 +142,7 @@ def element_function(
     eps, ea = ca.SX.sym("eps"), ca.SX.sym("ea")
     law = tension_law(eps, ea, compression, blend)
     tension, slope = ca.Function("tension", [eps, ea], [law, ca.jacobian(law, eps)])(strain, EA)
-    elastic = ca.gradient(energy, X)
+    elastic = tension * ca.vertcat(-t, t)  # dU/dX: T(eps) = dW/d eps, d eps/dX = [-t; t] / L0
 
     area = np.pi * D**2 / 4
     m_struct, m_added = mu * L0 / 6, Cm * rho * area * L0 / 6
@@ -160,7 +160,7 @@ def element_function(
     feed = (1 + strain) * t
     stretch_rate = ca.dot(t, V[:3] - V[3:]) + (f1 - f2) * (1 + strain)  # [m/s], of material
     strain_rate_force = slope / L0 * stretch_rate * ca.vertcat(t, -t)  # K V
-    damped = b_damp * mass_times(V) + c_damp * strain_rate_force
+    damped = c_damp * strain_rate_force  # and b M V, with the inertia: M (A + b V)
 
     # drag: Gauss-Legendre quadrature of N^T f(zeta) L along the element
     zeta, weight = np.polynomial.legendre.leggauss(quadrature)
@@ -189,7 +189,7 @@ def element_function(
 
     wet_weight = (mu - rho * area) * g  # [N/m]
     gravity = wet_weight * L0 / 2 * ca.DM([0, 0, 1, 0, 0, 1])
-    r = mass_times(A) + damped + elastic - drag_force - bed_force - gravity
+    r = mass_times(A + b_damp * V) + damped + elastic - drag_force - bed_force - gravity
     return ca.Function(
         "cable_element",
         [X, V, A, pe, env],
