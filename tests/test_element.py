@@ -1,7 +1,7 @@
 """The NPFEM element (docs/model.md §2.1, §12): rigid motions carry no strain and no force."""
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from towopt.cable import ELEMENT_PARAMETERS, DragLaw, element_function
@@ -85,6 +85,9 @@ def test_elastic_force_is_axial_EA_strain_and_independent_of_rotation(ax, angle,
     strain=st.floats(-3e-5, 1e-2),  # across the slack blend (|eps| < 1e-5) into Hooke
     compression=st.sampled_from(["none", "bilateral"]),
 )
+@example(ax=[1.0, 0.0, 0.0], strain=0.0, compression="none")  # inside the blend, for sure
+@example(ax=[0.3, -1.0, 0.2], strain=-6e-6, compression="none")
+@example(ax=[0.0, 0.5, 1.0], strain=1e-5, compression="none")  # at its edge
 def test_elastic_force_is_the_gradient_of_the_strain_energy(ax, strain, compression):
     # the element writes its elastic force in closed form, T(eps) [-t; t] (docs/model.md
     # §2.1): it must be CasADi's own derivative of the element's energy output, in and out

@@ -143,6 +143,8 @@ def test_samples_evaluated_on_numpy_memory_are_casadis_own_call():
         want_square, want_sparse = (np.array(ca.densify(w)) for w in f(xi, shared))
         assert np.array_equal(square_rows[i].reshape(2, 2, order="F"), want_square)
         assert np.array_equal(sparse_rows[i], want_sparse.ravel())
+    with pytest.raises(ValueError, match="not"):  # transposed samples would fit a reshape
+        evaluate_samples(f, 3, [xs.T, shared])
 
 
 def test_observations_of_a_run_are_each_samples_own():

@@ -21,14 +21,18 @@ def evaluate_samples(f: "ca.Function", n: int, inputs: Sequence[np.ndarray]) -> 
     input in CasADi's column-major order) or a 1-D array of f.numel_in(i) values shared by
     every sample (inputs must be dense). Returns, per output, [n, f.numel_out(k)] (dense,
     each row column-major), as `f.map(n)` would give them."""
+    if len(inputs) != f.n_in():
+        raise ValueError(f"{f.name()} takes {f.n_in()} inputs, not {len(inputs)}")
     shared = tuple(i for i, x in enumerate(inputs) if np.ndim(x) == 1)
     buffer, evaluate = _mapped(f, n, shared).buffer()
     held = []  # the memory the buffer points to, alive until evaluated
     for i, x in enumerate(inputs):
         if not f.sparsity_in(i).is_dense():
             raise ValueError(f"{f.name()}: input {f.name_in(i)} is sparse")
-        rows = 1 if i in shared else n
-        w = np.ascontiguousarray(x, float).reshape(rows, f.numel_in(i))
+        shape = (f.numel_in(i),) if i in shared else (n, f.numel_in(i))
+        if np.shape(x) != shape:  # a transposed one would fit a reshape and scramble
+            raise ValueError(f"{f.name()}: input {f.name_in(i)} is {np.shape(x)}, not {shape}")
+        w = np.ascontiguousarray(x, float)
         held.append(w)
         buffer.set_arg(i, w.reshape(-1).data)  # type: ignore[call-arg]  # (size: from the view)
     outputs = [np.empty((n, f.nnz_out(k))) for k in range(f.n_out())]

@@ -475,8 +475,8 @@ def observe_samples(system, time, q, v, a, tow_function, p, observe=None) -> dic
     velocity; tow_function: t -> (x, v, a) of the tow point (a TowPath's function, or its
     compiled twin); p [n_p] (None: the system's), or one column per sample [n_p, n] (a
     schedule); observe: `System.observe` or its compiled twin (default: the system's, SX
-    where it prefers SX). Evaluated into the result's arrays (`evaluate_samples`): a run's
-    peak memory is its samples and their outputs, no copies of them."""
+    where it prefers SX). Evaluated for all samples at once into arrays that become the
+    result's (`evaluate_samples`), no block-by-block copies."""
     n = len(time)
     tow = np.hstack(evaluate_samples(tow_function, n, [np.reshape(time, (n, 1))]))
     p = system.parameters if p is None else np.asarray(p, float)

@@ -175,7 +175,7 @@ class Simulator:
         self.accept = accept_factor * self.tolerance  # [N], see integrators.ACCEPT
         self.output_every = output_every
         self.parameter_path = parameter_path  # (t, p) -> p: a winch's length in time
-        self.newton_iterations = newton_iterations
+        self._newton = (self.tolerance, newton_iterations)  # the VM step's, fixed here
         self.pitch_index = system.layout.pitch_index
         self.stepper: CompiledStepper | None = None
         self.tow_function = tow_path.function
@@ -202,14 +202,16 @@ class Simulator:
     @functools.cached_property
     def step(self) -> ca.Function:
         """One step in CasADi's VM (`integrators.step_function`): the VM backend's chunks,
-        and the replay of failed steps on both backends (built on first use: a compiled run
-        that fails no step never needs it)."""
+        a schedule's steps and the replay of failed steps on both backends; built on first
+        use (a compiled run that fails no step never needs it), with the Newton tolerance
+        and iterations the simulator was made with."""
+        tolerance, iterations = self._newton
         return step_function(
             self.system,
             self.tow_path.function,
             self.integrator,
-            self.tolerance,
-            self.newton_iterations,
+            tolerance,
+            iterations,
             parameter_path=self.parameter_path,
         )
 
@@ -394,7 +396,8 @@ class Simulator:
         """(derived outputs, `loads.sample_checks`) of samples: times [n] s, states (q, v,
         a) [n, nq], p [n_p] or [n_p, n] (a schedule's) before the prescribed parameters."""
         if self.parameter_path is not None:  # each sample's own prescribed parameters
-            p = evaluate_samples(self.parameter_path, len(times), [times[:, None], p])[0].T
+            inputs = [times[:, None], np.transpose(p)]  # p: [n_p] or per sample [n, n_p]
+            p = evaluate_samples(self.parameter_path, len(times), inputs)[0].T
         observe = None if self.stepper is None else self.stepper.observe  # compiled: its own
         derived = observe_samples(self.system, times, *states, self.tow_function, p, observe)
         checks = sample_checks(

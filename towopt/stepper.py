@@ -194,7 +194,9 @@ class CompiledStepper:
             tow = np.ascontiguousarray((1 - self._weight) * states[1:] + self._weight * states[:-1])
             params = np.ascontiguousarray(np.ravel(p), float)
             if self._parameter_path is not None:  # averaged with alpha_f, as step_residual
-                (path,) = evaluate_samples(self._parameter_path, count + 1, [times[:, None], p])
+                (path,) = evaluate_samples(
+                    self._parameter_path, count + 1, [times[:, None], np.ravel(p)]
+                )
                 params = np.ascontiguousarray(
                     (1 - self._alpha_f) * path[1:] + self._alpha_f * path[:-1]
                 )
