@@ -123,14 +123,17 @@ def test_the_netcdf_writer_refuses_what_netcdf_cannot_hold(tmp_path):
     assert list(load_result(tmp_path / "x.nc")["labels"].values) == ["a", "b"]
 
 
-def test_samples_evaluated_on_numpy_memory_are_casadis_own_call():
+def test_samples_evaluated_on_numpy_memory_are_casadis_own_call(monkeypatch):
     # evaluate_samples (CasADi's buffers) against the ordinary call, sample by sample: a
     # matrix output in column-major order, a structurally sparse one densified, an input
-    # per sample and one shared by all
+    # per sample and one shared by all, in blocks of 2 (a whole block and a shorter last)
     import casadi as ca
     import numpy as np
 
+    from towopt import evaluation
     from towopt.evaluation import evaluate_samples
+
+    monkeypatch.setattr(evaluation, "BLOCK", 2)
 
     x, c = ca.SX.sym("x", 2), ca.SX.sym("c", 3)
     square = ca.horzcat(ca.vertcat(x[0], x[1] * c[0]), ca.vertcat(c[2], x[0] * x[1]))
