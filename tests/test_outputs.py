@@ -151,7 +151,7 @@ def test_samples_evaluated_on_numpy_memory_are_casadis_own_call(monkeypatch):
 
 
 def test_observations_of_a_run_are_each_samples_own():
-    # a run's outputs are evaluated for all its samples at once, into its arrays
+    # a run's outputs are evaluated into its arrays, a block of samples at a time
     # (evaluation.evaluate_samples: CasADi's buffers, one row per sample): every sample's
     # end forces, tensions and nodes must be exactly those of calling the system's own
     # observation on that sample alone (CasADi's ordinary call, DM in and out)

@@ -339,12 +339,13 @@ def _time_scale(scenario, tow_path, duration: float) -> tuple[float, str] | None
     the wave period (peak or regular). None for a cable at rest in still water."""
     import numpy as np
 
+    from .towpath import states_at
+
     sections = scenario.cable.sections
     element = min(s.length / s.elements for s in sections)
     end = duration if tow_path.end_time is None else min(duration, tow_path.end_time)
-    times = np.linspace(0.0, end, 201).reshape(1, -1)
-    velocity = np.array(tow_path.function.map(times.size)(times)[1])
-    flow = float(np.linalg.norm(velocity, axis=0).max()) + _current_speed(scenario.environment)
+    velocity = states_at(tow_path.function, np.linspace(0.0, end, 201))[:, 3:6]
+    flow = float(np.linalg.norm(velocity, axis=1).max()) + _current_speed(scenario.environment)
     scales = []
     if flow > 0:
         tau = element / flow

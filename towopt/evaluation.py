@@ -2,8 +2,8 @@
 
 Calling a Function from Python converts every numpy input to a DM and every DM output back:
 for the simulator's samples (the tow point's states of a block of steps, a run's outputs)
-those copies cost ten times the evaluation itself. `evaluate_samples` maps the Function over
-the samples and evaluates it on numpy memory through CasADi's buffer interface instead.
+those copies cost about ten times the evaluation itself. `evaluate_samples` maps the Function
+over the samples and evaluates it on numpy memory through CasADi's buffer interface instead.
 """
 
 import functools

@@ -15,6 +15,7 @@ from .errors import InputError, OutputError, SimulationError, Solved, Status
 from .evaluation import evaluate_samples
 from .frames import lead_angles
 from .loads import tension_statistics
+from .towpath import states_at
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -475,10 +476,10 @@ def observe_samples(system, time, q, v, a, tow_function, p, observe=None) -> dic
     velocity; tow_function: t -> (x, v, a) of the tow point (a TowPath's function, or its
     compiled twin); p [n_p] (None: the system's), or one column per sample [n_p, n] (a
     schedule); observe: `System.observe` or its compiled twin (default: the system's, SX
-    where it prefers SX). Evaluated for all samples at once into arrays that become the
-    result's (`evaluate_samples`), no block-by-block copies."""
+    where it prefers SX). Evaluated into arrays that become the result's
+    (`evaluate_samples`, a block of samples at a time)."""
     n = len(time)
-    tow = np.hstack(evaluate_samples(tow_function, n, [np.reshape(time, (n, 1))]))
+    tow = states_at(tow_function, time)
     p = system.parameters if p is None else np.asarray(p, float)
     sections = range(len(system.scenario.cable.sections))
     rows = [system.parameter_index(f"cable.sections.{s}.length") for s in sections]

@@ -383,7 +383,7 @@ class Simulator:
         """How far from the origin [m] the run's positions can reach: the farthest of the
         start's and of the tow path's over the run (1000 samples), plus the cable."""
         times = np.linspace(t0, t0 + duration, 1000)
-        tow = evaluate_samples(self.tow_path.function, times.size, [times[:, None]])[0]
+        tow = self.tow_path.sample(times)
         start = np.abs(q * self.system.layout.position_mask).max(initial=0.0)
         return max(start, np.abs(tow).max()) + self.system.cable_length(self.p)
 

@@ -18,6 +18,7 @@ from .compile import generate_source, library_for, package_digest
 from .evaluation import evaluate_samples
 from .integrators import NEGLIGIBLE_STEP, NEWTON_ITERATIONS, Integrator, step_residual
 from .system import SymbolClass, System, structure_key
+from .towpath import states_at
 
 TEMPLATES = Path(__file__).parent / "templates"
 THETA = 0.5
@@ -190,7 +191,7 @@ class CompiledStepper:
         ):
             count, i = max(self.BLOCK * self.steps, steps), 0
             times = t0 + dt * np.arange(count + 1)
-            states = np.hstack(evaluate_samples(self._tow_path, count + 1, [times[:, None]]))
+            states = states_at(self._tow_path, times)
             tow = np.ascontiguousarray((1 - self._weight) * states[1:] + self._weight * states[:-1])
             params = np.ascontiguousarray(np.ravel(p), float)
             if self._parameter_path is not None:  # averaged with alpha_f, as step_residual

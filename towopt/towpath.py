@@ -18,6 +18,7 @@ import numpy as np
 
 from . import waves
 from .errors import InputError, ScenarioError
+from .evaluation import evaluate_samples
 from .frames import KNOT
 
 
@@ -77,8 +78,14 @@ class TowPath:
 
     def sample(self, times) -> np.ndarray:
         """Positions [len(times), 3] at the given times [s]."""
-        f = self.function.map(len(times))
-        return np.array(f(np.asarray(times, float).reshape(1, -1))[0]).T
+        return states_at(self.function, times)[:, :3]
+
+
+def states_at(function: ca.Function, times) -> np.ndarray:
+    """A tow path's function (or its compiled twin) at many times [s]: [len(times), 9],
+    each row the position, velocity and acceleration (`evaluation.evaluate_samples`)."""
+    times = np.asarray(times, float).reshape(-1, 1)
+    return np.hstack(evaluate_samples(function, len(times), [times]))
 
 
 def _from_position(x_of_t, t, name, description) -> TowPath:
