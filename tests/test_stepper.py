@@ -1,13 +1,22 @@
 """The compiled stepper (docs/model.md §7.4): its banded factorization solves what a dense
 solver solves, every step it accepts satisfies the step equation as CasADi's own
 evaluation of it says, one library serves every tow path of a model, and the residual's
-round-off floor that sets a run's tolerance is where the theory puts it."""
+round-off floor that sets a run's tolerance is where the theory puts it; Newton's
+predictor follows the integrator's stiff modes, saves iterations and changes no step."""
 
 import casadi as ca
 import numpy as np
 import pytest
 
-from towopt.integrators import ROUNDOFF, STEP_TOLERANCE, Newmark, step_residual, step_tolerance
+from towopt.integrators import (
+    ROUNDOFF,
+    STEP_TOLERANCE,
+    GeneralizedAlpha,
+    Newmark,
+    step_residual,
+    step_tolerance,
+    stiff_ratio,
+)
 from towopt.scenario import parse_scenario
 from towopt.simulation import Simulator
 from towopt.stepper import CompiledStepper
@@ -139,3 +148,44 @@ def test_the_residual_round_off_floor_is_where_the_tolerance_puts_it():
         assert change <= floor
         assert step_tolerance(system, None, X) == max(base, floor)
     assert floor > base  # at 1000 km, 1e-9 of the force scale is below round-off
+
+
+@pytest.mark.parametrize("gamma", [0.5, 0.55, 0.6, 0.75])
+def test_the_predictor_weight_is_the_newmark_spectral_radius_at_infinity(gamma):
+    # Newmark with beta = (gamma + 1/2)^2 / 4: in the stiff limit q1 = 0 and (v, a) follow a
+    # 2x2 map of trace 2 - (gamma + 1/2) / beta and determinant (1/2 + beta - gamma) / beta,
+    # whose double eigenvalue is -(3/2 - gamma) / (gamma + 1/2) (by hand, from the update
+    # formulas). stiff_ratio gets it from a numerical eigenvalue of the 3x3 limit, which
+    # round-off moves by ~sqrt(eps |M|) at a double root: 1e-6 leaves a factor ~10.
+    s = gamma + 0.5
+    assert abs(stiff_ratio(Newmark(s**2 / 4, gamma)) - (2 - s) / s) < 1e-6
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.3, 0.8, 1.0])
+def test_the_predictor_weight_is_the_generalized_alphas_rho_inf(rho):
+    # Chung and Hulbert choose alpha_m, alpha_f, beta, gamma so that all three eigenvalues at
+    # infinite frequency are -rho_inf: a triple root, which round-off moves by
+    # ~(eps |M|)^(1/3) ~ 2e-5 (|M| <~ 30 here): 2e-4 leaves a factor ~10.
+    assert abs(stiff_ratio(GeneralizedAlpha(rho)) - rho) < 2e-4
+
+
+def test_the_predictor_saves_newton_iterations_and_changes_no_step():
+    # at dt 1 s the cable's axial modes are far above 1/dt; average acceleration does not damp
+    # them, so their accelerations alternate and a_{k-1} is a better start than a_k. Both runs
+    # stop every step within the Newton tolerance tol of R = 0: forces agree to about tol, and
+    # the bound leaves 10x for what carries over (as compiled against the VM, test_simulation)
+    system = build_system(parse_scenario(scenario_dict(tow=UTURN)))
+    path = scenario_tow_path(system.scenario)
+    runs, iterations = [], []
+    for predictor in (True, False):
+        sim = Simulator(system, path, output_every=5, backend="compiled")
+        sim.stepper.predictor = predictor
+        runs.append(sim.run(400.0, 1.0))
+        iterations.append(sim.stepper.stats[0])
+        assert runs[-1].attrs["steps_above_tolerance"] == 0
+        assert runs[-1].attrs["replayed_chunks"] == 0
+    tol = runs[0].attrs["newton_tolerance"]
+    assert iterations[0] < iterations[1]
+    np.testing.assert_allclose(runs[0].body_depth, runs[1].body_depth, rtol=1e-9)
+    for name in ("element_tension", "tow_point_force"):
+        np.testing.assert_allclose(getattr(runs[0], name), getattr(runs[1], name), atol=10 * tol)

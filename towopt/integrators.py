@@ -76,6 +76,23 @@ class GeneralizedAlpha:
 Integrator: TypeAlias = Newmark | GeneralizedAlpha
 
 
+def stiff_ratio(integrator: Integrator) -> float:
+    """rho_inf of the integrator: each step multiplies an infinitely stiff mode's (q, v, a)
+    by a matrix whose dominant eigenvalue is -rho_inf (1 for average acceleration, the
+    generalized-alpha's own rho_inf, 0 where such modes are annihilated): the first weight
+    of the compiled stepper's Newton predictor (docs/model.md §7.4). From the scalar
+    a + omega^2 q = 0 as omega dt -> inf (dt = 1), where the step's residual leaves
+    (1 - af) q1 + af q0 = 0."""
+    _, af, beta, gamma = integrator.coefficients
+    columns = []
+    for q0, v0, a0 in np.eye(3):
+        a1 = -((1 - af) * (q0 + v0 + (0.5 - beta) * a0) + af * q0) / ((1 - af) * beta)
+        columns.append([*newmark_update(q0, v0, a0, a1, 1.0, beta, gamma), a1])
+    eigenvalues = np.linalg.eigvals(np.array(columns).T)
+    dominant = eigenvalues[np.argmax(np.abs(eigenvalues))]
+    return float(np.clip(-dominant.real, 0.0, 1.0))
+
+
 def integrator_from(settings: Simulation) -> Integrator:
     """The integrator a scenario's [simulation] table asks for."""
     if settings.integrator == "generalized-alpha":

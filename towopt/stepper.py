@@ -1,7 +1,8 @@
 """The compiled time stepper (docs/model.md §7.4, §11.2): the step equation generated as C by
 CasADi, driven by hand-written C (templates/stepper.c) that solves it by Newton with a banded
 factorization of the Jacobian, kept across iterations and steps while it still contracts
-(modified Newton), and loaded with ctypes.
+(modified Newton), each step's Newton started from a predictor of its end acceleration, and
+loaded with ctypes.
 
 The simulator's compiled backend steps through `CompiledStepper.block`: (q, v, a, t0, dt, p,
 chunks) -> the state after each chunk, and each step's residual and pitch.
@@ -16,7 +17,13 @@ import numpy as np
 
 from .compile import generate_source, library_for, package_digest
 from .evaluation import evaluate_samples
-from .integrators import NEGLIGIBLE_STEP, NEWTON_ITERATIONS, Integrator, step_residual
+from .integrators import (
+    NEGLIGIBLE_STEP,
+    NEWTON_ITERATIONS,
+    Integrator,
+    step_residual,
+    stiff_ratio,
+)
 from .system import SymbolClass, System, structure_key
 from .towpath import states_at
 
@@ -82,6 +89,7 @@ def stepper_model(
         f"#define TOWOPT_KU {ku}",
         f"#define TOWOPT_BETA {beta!r}",
         f"#define TOWOPT_GAMMA {gamma!r}",
+        f"#define TOWOPT_STIFF_RATIO {stiff_ratio(integrator)!r}",
         f"#define TOWOPT_PITCH_INDEX {-1 if pitch is None else pitch}",
         f"#define TOWOPT_JAC_NNZ {len(places)}",
         f"static const int TOWOPT_JAC_PLACE[] = {{{', '.join(map(str, places))}, 0}};",
@@ -115,7 +123,9 @@ class CompiledStepper:
     parameters) of the steps are evaluated here, for many chunks at once, and passed in.
     `stats` accumulates [Newton iterations, Jacobians, residual-only evaluations, seconds in
     Jacobians, in residuals, in factorizations]. `observe`: the system's outputs
-    (`System.observe`) compiled in the same library, for the run's samples."""
+    (`System.observe`) compiled in the same library, for the run's samples. `predictor`:
+    each step's Newton starts from a_k + w (a_{k-1} - a_k) (docs/model.md §7.4); False:
+    from a_k."""
 
     BLOCK = 200
     """Chunks whose tow states are evaluated in one call of the tow path."""
@@ -157,6 +167,7 @@ class CompiledStepper:
             *[ctypes.c_double] * 3,
             ctypes.c_int,
             ctypes.c_double,
+            ctypes.c_int,
             *[address] * 6,
         ]
         lib.towopt_stepper_solve.argtypes = [ctypes.c_void_p, _double, _double]
@@ -175,6 +186,7 @@ class CompiledStepper:
         self._block: tuple = (None, None, 0, None, None)  # (t0, dt, steps, tow, p)
         self.tolerance = (tolerance, accept)  # [N]: Newton's, and the accepted residual
         self.settings = (NEGLIGIBLE_STEP, max_iter, theta)
+        self.predictor = True
         self.stats = np.zeros(6)
 
     def _inputs(self, t0: float, dt: float, p: np.ndarray, steps: int):
@@ -226,6 +238,7 @@ class CompiledStepper:
             k,
             *self.tolerance,
             *self.settings,
+            int(self.predictor),
             *(w.ctypes.data for w in (Q, V, A, residual, pitch, self.stats)),
         )
         return Q, V, A, residual, pitch

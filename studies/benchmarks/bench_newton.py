@@ -8,9 +8,12 @@ residual evaluations, Jacobian evaluations and factorizations. The estimate coun
 operations: CasADi's SX instruction count of the step residual and of its Jacobian (the
 same expressions the C evaluates, before gcc's optimization; for the models compiled from
 the MX graph the SX expansion is counted), and 2 n kl (kl + ku) flops for the band LU,
-at one operation per clock cycle. Writes newton.md.
+at one operation per clock cycle. Then the predictor lever: the same runs at dt 1 and 2 s
+with each step's Newton started from a_k (stepper.predictor False) and from the predictor
+(docs/model.md §7.4), alternating. Writes newton.md.
 """
 
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -34,6 +37,7 @@ from towopt.towpath import build_tow_path  # noqa: E402
 UTURN = {"type": "uturn", "speed_knots": 10.0, "radius": 1000.0, "turn_start": 200.0}
 FACTORS = (1, 5, 10, 20)
 DT, DURATION = 1.0, 2000.0
+LEVER_DTS, LEVER_REPEATS = (1.0, 2.0), 3
 
 
 def clock_hz() -> float:
@@ -56,6 +60,58 @@ def operations(system) -> tuple[int, int, int, int]:
     return res, jac, kl, ku
 
 
+def simulator(factor):
+    sc = parse_scenario(peer_scenario_data(335.0, 9, 10.0, UTURN, refine=factor))
+    system = build_system(sc)
+    sim = Simulator(system, build_tow_path(sc.tow), integrator=Newmark(), backend="compiled")
+    return system, sim, sim.initial_state()
+
+
+def timed(sim, start, dt, predictor=True):
+    """(run, wall [s], stepper counters) of the 2000 s run at dt."""
+    sim.stepper.predictor = predictor
+    sim.stepper.stats[:] = 0
+    clock = time.perf_counter()
+    run = sim.run(DURATION, dt, initial=start)
+    return run, time.perf_counter() - clock, sim.stepper.stats.copy()
+
+
+def predictor_lever(factors) -> list[str]:
+    """The predictor's table: per step, median (min-max) of alternating repeats."""
+    lines = [
+        "",
+        "### The predictor lever",
+        "",
+        "Each step's Newton started from the step's start acceleration a_k ('off') and from the",
+        "predictor a_k + w (a_{k-1} - a_k) ('on', docs/model.md §7.4); the same runs,",
+        f"{LEVER_REPEATS} alternating repeats (off, on, off, ...); wall per step: median (min-max).",
+        "",
+        "| elements | dt [s] | iterations / step off | on | Jacobians / step off | on |"
+        " wall per step off [us] | on [us] | on / off | max body depth difference [m] |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for factor in factors:
+        system, sim, start = simulator(factor)
+        for dt in LEVER_DTS:
+            walls, counts, depths = {True: [], False: []}, {}, {}
+            for _ in range(LEVER_REPEATS):
+                for on in (False, True):
+                    run, wall, stats = timed(sim, start, dt, on)
+                    walls[on].append(1e6 * wall / run.attrs["steps"])
+                    counts[on] = stats[:2] / run.attrs["steps"]
+                    depths[on] = run.body_depth
+            med = {on: statistics.median(w) for on, w in walls.items()}
+            spread = {on: f"{med[on]:.0f} ({min(w):.0f}-{max(w):.0f})" for on, w in walls.items()}
+            lines.append(
+                f"| {system.layout.n_elements} | {dt:g} | {counts[False][0]:.2f} |"
+                f" {counts[True][0]:.2f} | {counts[False][1]:.3f} | {counts[True][1]:.3f} |"
+                f" {spread[False]} | {spread[True]} | {med[True] / med[False]:.2f} |"
+                f" {abs(depths[True] - depths[False]).max():.1e} |"
+            )
+            print(lines[-1], flush=True)
+    return lines
+
+
 def main():
     factors = FACTORS[:2] if "--quick" in sys.argv else FACTORS
     hz = clock_hz()
@@ -76,15 +132,9 @@ def main():
         "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for factor in factors:
-        sc = parse_scenario(peer_scenario_data(335.0, 9, 10.0, UTURN, refine=factor))
-        system = build_system(sc)
-        sim = Simulator(system, build_tow_path(sc.tow), integrator=Newmark(), backend="compiled")
-        start = sim.initial_state()
-        sim.stepper.stats[:] = 0
-        clock = time.perf_counter()
-        run = sim.run(DURATION, DT, initial=start)
-        wall = time.perf_counter() - clock
-        iterations, jacobians, residuals, t_jac, t_res, t_lu = sim.stepper.stats
+        system, sim, start = simulator(factor)
+        run, wall, stats = timed(sim, start, DT)
+        iterations, jacobians, residuals, t_jac, t_res, t_lu = stats
         steps = run.attrs["steps"]
         res_ops, jac_ops, kl, ku = operations(system)
         n = system.nq
@@ -108,6 +158,7 @@ def main():
         "evaluations, Jacobians, solves, the Python driver, the outputs); its estimate: the",
         "operations of the run's Jacobians and residuals over its iterations. A replayed",
         "chunk is one the virtual machine redid step by step (its time is in the wall time).",
+        *predictor_lever(factors),
     ]
     (HERE / "newton.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

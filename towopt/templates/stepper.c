@@ -10,7 +10,12 @@
  * iterations and steps (modified Newton) and refreshed when an iteration contracts the
  * residual by less than `theta` (from the better of the last two iterates if the last
  * diverged), or when dt changes; an iteration with a fresh Jacobian that does not reduce
- * the residual backtracks along its direction.
+ * the residual backtracks along its direction. With `predict`, Newton starts from
+ * a0 + w (a_prev - a0), a_prev the acceleration at the start of the step before, when the
+ * stepper took that step with this dt and ended where this one starts (else from a0): the
+ * integrator multiplies a stiff mode's acceleration by -rho_inf each step, and
+ * w = rho_inf (TOWOPT_STIFF_RATIO) follows it; after the first such step, w is the one that
+ * would have predicted the step before best (docs/model.md §7.4).
  * Convergence is the same test as elsewhere: |R|_inf <= tol, or an update below
  * `negligible`; a step that does not converge in max_iter iterations is reported by its
  * residual, and the caller replays it. */
@@ -46,6 +51,10 @@ struct towopt_stepper {
   int factored;  /* a factorization is held ... */
   double dt; /* ... for this step */
   double params[NPARAMS], a1[TOWOPT_NQ], last[TOWOPT_NQ], best[TOWOPT_NQ], dir[TOWOPT_NQ], r[TOWOPT_NQ], jac[TOWOPT_JAC_NNZ + 1];
+  double before[TOWOPT_NQ]; /* the acceleration at the start of the last step ... */
+  double end[3 * TOWOPT_NQ]; /* ... that ended in this state (q, v, a) */
+  int history;   /* `before` and `end` hold a step of this dt */
+  double weight; /* the predictor's, for the next step */
   towopt_work m;
   double stats[6]; /* iterations, Jacobians, residuals, s in Jacobians, in residuals, in LU */
 };
@@ -216,7 +225,6 @@ static double evaluate(towopt_stepper *s, int jacobian) {
  * `accept`: the round-off floor; above it: the step failed, and says so by its residual). */
 static double newton(towopt_stepper *s, double tol, double accept, double negligible,
                      int max_iter, double theta) {
-  memcpy(s->a1, s->params + 2 * TOWOPT_NQ, TOWOPT_NQ * sizeof(double));
   int fresh = !s->factored;
   double norm = evaluate(s, fresh), previous = INFINITY;
   double best = isnan(norm) ? INFINITY : norm; /* a NaN start is no iterate to return */
@@ -250,6 +258,18 @@ static double newton(towopt_stepper *s, double tol, double accept, double neglig
   return norm;
 }
 
+/* The w in [0, 1] that would have predicted a1 best from a0 and the acceleration before
+ * it, a_prev: least squares of a1 - a0 - w (a_prev - a0). */
+static double fitted_weight(const double *a1, const double *a0, const double *a_prev) {
+  double num = 0.0, den = 0.0;
+  for (int i = 0; i < TOWOPT_NQ; ++i) {
+    double d = a_prev[i] - a0[i];
+    num += (a1[i] - a0[i]) * d, den += d * d;
+  }
+  double w = den > 0.0 ? num / den : 0.0;
+  return w < 0.0 || isnan(w) ? 0.0 : w > 1.0 ? 1.0 : w;
+}
+
 /* `steps` fixed steps of dt from (q, v, a): step i with the tow point's state tow[9 i ..]
  * (x, v, a, averaged over the step as the integrator weighs it) and the parameters
  * p[p_stride i ..] (p_stride 0: the same for every step). The state after them in
@@ -261,11 +281,16 @@ CASADI_SYMBOL_EXPORT int towopt_stepper_chunk(towopt_stepper *s, const double *q
                                               const double *tow, double dt, const double *p,
                                               int p_stride, int steps, double tol,
                                               double accept, double negligible, int max_iter,
-                                              double theta, double *q1, double *v1, double *a1,
-                                              double *residual, double *pitch, double *stats) {
+                                              double theta, int predict, double *q1,
+                                              double *v1, double *a1, double *residual,
+                                              double *pitch, double *stats) {
   double *Q = s->params, *V = Q + TOWOPT_NQ, *A = V + TOWOPT_NQ, *T = A + TOWOPT_NQ;
-  if (s->factored && s->dt != dt) s->factored = 0;
+  if (s->dt != dt) s->factored = 0, s->history = 0;
   s->dt = dt;
+  if (s->history && (memcmp(s->end, q, TOWOPT_NQ * sizeof(double)) ||
+                     memcmp(s->end + TOWOPT_NQ, v, TOWOPT_NQ * sizeof(double)) ||
+                     memcmp(s->end + 2 * TOWOPT_NQ, a, TOWOPT_NQ * sizeof(double))))
+    s->history = 0; /* not where the last step ended */
   memcpy(Q, q, TOWOPT_NQ * sizeof(double));
   memcpy(V, v, TOWOPT_NQ * sizeof(double));
   memcpy(A, a, TOWOPT_NQ * sizeof(double));
@@ -275,7 +300,13 @@ CASADI_SYMBOL_EXPORT int towopt_stepper_chunk(towopt_stepper *s, const double *q
   for (; done < steps; ++done) {
     memcpy(T, tow + 9 * done, 9 * sizeof(double));
     memcpy(T + 10, p + p_stride * done, TOWOPT_NP * sizeof(double));
+    const int predicted = predict && s->history;
+    for (int i = 0; i < TOWOPT_NQ; ++i) /* Newton's start */
+      s->a1[i] = predicted ? A[i] + s->weight * (s->before[i] - A[i]) : A[i];
     double norm = newton(s, tol, accept, negligible, max_iter, theta);
+    s->weight = predicted ? fitted_weight(s->a1, A, s->before) : TOWOPT_STIFF_RATIO;
+    memcpy(s->before, A, TOWOPT_NQ * sizeof(double));
+    s->history = 1;
     for (int i = 0; i < TOWOPT_NQ; ++i) { /* the Newmark update, in place */
       double a0 = A[i], an = s->a1[i];
       Q[i] += dt * V[i] + dt * dt * ((0.5 - TOWOPT_BETA) * a0 + TOWOPT_BETA * an);
@@ -289,7 +320,7 @@ CASADI_SYMBOL_EXPORT int towopt_stepper_chunk(towopt_stepper *s, const double *q
     pitch[done] = 0.0;
 #endif
     if (!(norm <= accept)) {
-      s->factored = 0;
+      s->factored = 0, s->history = 0;
       ++done;
       break;
     }
@@ -297,6 +328,7 @@ CASADI_SYMBOL_EXPORT int towopt_stepper_chunk(towopt_stepper *s, const double *q
   memcpy(q1, Q, TOWOPT_NQ * sizeof(double));
   memcpy(v1, V, TOWOPT_NQ * sizeof(double));
   memcpy(a1, A, TOWOPT_NQ * sizeof(double));
+  memcpy(s->end, Q, 3 * TOWOPT_NQ * sizeof(double)); /* params: q, v, a in a row */
   for (int k = 0; k < 6; ++k) stats[k] += s->stats[k];
   return done;
 }
@@ -319,8 +351,9 @@ CASADI_SYMBOL_EXPORT int towopt_stepper_block(towopt_stepper *s, const double *q
                                               const double *tow, double dt, const double *p,
                                               int p_stride, int chunks, int every, double tol,
                                               double accept, double negligible, int max_iter,
-                                              double theta, double *q1, double *v1, double *a1,
-                                              double *residual, double *pitch, double *stats) {
+                                              double theta, int predict, double *q1,
+                                              double *v1, double *a1, double *residual,
+                                              double *pitch, double *stats) {
   int done = 0;
   if (every <= 0) return 0;
   for (int c = 0; c < chunks; ++c) {
@@ -329,7 +362,7 @@ CASADI_SYMBOL_EXPORT int towopt_stepper_block(towopt_stepper *s, const double *q
                  *a0 = c ? a1 + n - TOWOPT_NQ : a;
     int steps = towopt_stepper_chunk(s, q0, v0, a0, tow + 9 * done, dt, p + p_stride * done,
                                      p_stride, every, tol, accept, negligible, max_iter, theta,
-                                     q1 + n, v1 + n, a1 + n, residual + done, pitch + done, stats);
+                                     predict, q1 + n, v1 + n, a1 + n, residual + done, pitch + done, stats);
     done += steps;
     if (steps < every || !(residual[done - 1] <= accept)) break;
   }

@@ -99,7 +99,7 @@ static int attempt(towopt_sim *s, double dt, const double end[9]) {
   for (i = 0; i < TOWOPT_NP; ++i) p1[i] = (1.0 - TOWOPT_ALPHA_F) * p1[i] + TOWOPT_ALPHA_F * p0[i];
   towopt_stepper_block(s->stepper, s->q, s->v, s->a, mid, dt, p1, 0, 1, 1, TOWOPT_TOLERANCE,
                        TOWOPT_ACCEPT_RESIDUAL, TOWOPT_NEGLIGIBLE_STEP, TOWOPT_NEWTON_ITERATIONS,
-                       TOWOPT_REFRESH, q1, v1, a1, &r, &pitch, s->stats);
+                       TOWOPT_REFRESH, 1, q1, v1, a1, &r, &pitch, s->stats);
   s->residual = r;
   if (!(r <= TOWOPT_ACCEPT_RESIDUAL) || !finite_state(q1, v1)) return TOWOPT_NOT_CONVERGED;
   if (TOWOPT_PITCH_INDEX >= 0 && fabs(q1[TOWOPT_PITCH_INDEX]) >= TOWOPT_PITCH_LIMIT_RAD)
