@@ -40,7 +40,7 @@ FINE = [(20, 1.0)]  # with --fine: 240 elements (MoorDyn then takes minutes a ru
 COURANT = 0.8
 """MoorDyn's dtM: this fraction of the shortest segment's axial wave transit l / sqrt(EA/mu),
 halved until the run is stable (its explicit RK2 is unstable near the transit time)."""
-REPEATS = {1: 5, 5: 3, 10: 3, 20: 1}  # alternating repeats per element factor
+REPEATS = {1: 9, 5: 3, 10: 3, 20: 1}  # alternating repeats per element factor
 MOORDYN_TIME = {1: 2000.0, 5: 2000.0, 10: 200.0, 20: 40.0}
 """[s] simulated by MoorDyn per element factor: its step, limited by the stiffness damping
 (below), makes 2000 s take tens of minutes on fine meshes; its cost per step does not
