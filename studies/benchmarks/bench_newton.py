@@ -85,26 +85,32 @@ def predictor_lever(factors) -> list[str]:
         "Each step's Newton started from the step's start acceleration a_k ('off') and from the",
         "predictor a_k + w (a_{k-1} - a_k) ('on', docs/model.md §7.4); the same runs,",
         f"{LEVER_REPEATS} alternating repeats (off, on, off, ...); wall per step: median (min-max).",
+        "A replayed chunk is redone step by step by the virtual machine, halving steps that",
+        "fail: a halved step is another discretization, so the runs then differ by more than",
+        "the Newton tolerance.",
         "",
         "| elements | dt [s] | iterations / step off | on | Jacobians / step off | on |"
+        " replayed chunks (step halvings) off | on |"
         " wall per step off [us] | on [us] | on / off | max body depth difference [m] |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for factor in factors:
         system, sim, start = simulator(factor)
         for dt in LEVER_DTS:
-            walls, counts, depths = {True: [], False: []}, {}, {}
+            walls, counts, depths, replays = {True: [], False: []}, {}, {}, {}
             for _ in range(LEVER_REPEATS):
                 for on in (False, True):
                     run, wall, stats = timed(sim, start, dt, on)
                     walls[on].append(1e6 * wall / run.attrs["steps"])
                     counts[on] = stats[:2] / run.attrs["steps"]
                     depths[on] = run.body_depth
+                    replays[on] = f"{run.attrs['replayed_chunks']} ({run.attrs['halvings']})"
             med = {on: statistics.median(w) for on, w in walls.items()}
             spread = {on: f"{med[on]:.0f} ({min(w):.0f}-{max(w):.0f})" for on, w in walls.items()}
             lines.append(
                 f"| {system.layout.n_elements} | {dt:g} | {counts[False][0]:.2f} |"
                 f" {counts[True][0]:.2f} | {counts[False][1]:.3f} | {counts[True][1]:.3f} |"
+                f" {replays[False]} | {replays[True]} |"
                 f" {spread[False]} | {spread[True]} | {med[True] / med[False]:.2f} |"
                 f" {abs(depths[True] - depths[False]).max():.1e} |"
             )

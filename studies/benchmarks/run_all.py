@@ -67,7 +67,8 @@ def main():
         _load(HERE / "bench_whole.py").main()
         parts.append((HERE / "whole.md").read_text())
         lines = []
-        _load(ROOT / "studies/peers/moordyn/compare.py").accuracy_and_speed(lines)
+        peers = _load(ROOT / "studies/peers/moordyn/compare.py")
+        peers.accuracy_and_speed(lines, figure=HERE / "accuracy_speed.png")
         parts.append("\n".join(lines) + "\n")
     parts.append(f"\nTotal benchmark time: {time.perf_counter() - t0:.0f} s.\n")
     (HERE / "RESULTS.md").write_text("\n".join(parts))

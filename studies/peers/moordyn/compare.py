@@ -774,7 +774,7 @@ def alternating_repeats(sims, towopt_row, moordyn_row):
     return walls
 
 
-def work_precision_figure(rows, tolerances, n_elements):
+def work_precision_figure(rows, tolerances, n_elements, figure):
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for code, style in (("towopt", "o-"), ("MoorDyn", "s--")):
         for factor in sorted({r[1] for r in rows if r[0] == code}):
@@ -790,7 +790,7 @@ def work_precision_figure(rows, tolerances, n_elements):
     ax.legend(fontsize=8)
     ax.set_title("460 m U-turn at 10 kn: error against the common reference")
     fig.tight_layout()
-    fig.savefig(HERE / "accuracy_speed.png", dpi=110)
+    fig.savefig(figure, dpi=110)
     plt.close(fig)
 
 
@@ -798,7 +798,9 @@ def _fmt(x, spec):
     return "" if x is None else format(x, spec)
 
 
-def accuracy_and_speed(lines):
+def accuracy_and_speed(lines, figure=HERE / "accuracy_speed.png"):
+    """Section (c) into `lines`, its work-precision figure into `figure` (beside the report
+    the lines go to: each report's figure from its own run)."""
     n_elements = build_system(uturn_scenario()).layout.n_elements
     fine = towopt_simulator(uturn_scenario(REFERENCE_REFINE), REFERENCE_DT, SAMPLE, REFERENCE_EVERY)
     reference = on_grid(towopt_depth(fine, REFERENCE_DT)[0])
@@ -820,7 +822,8 @@ def accuracy_and_speed(lines):
         return max(errors) if errors else None
 
     levels = {f: moordyn_level(f) for f in TIMED_LEVELS}
-    work_precision_figure(rows, [t for t in levels.values() if t is not None], n_elements)
+    tolerances = [t for t in levels.values() if t is not None]
+    work_precision_figure(rows, tolerances, n_elements, figure)
     mesh_change = depth_error(mesh_check["time"], mesh_check["depth"], reference)
     lines += [
         f"## (c) Wall time for {TIMED:.0f} s simulated at equal accuracy (460 m U-turn, 10 kn)",
@@ -854,7 +857,7 @@ def accuracy_and_speed(lines):
         f"{COUPLING} s ({TIMED / COUPLING:.0f} `Step` calls from Python), after a",
         f"{SPINUP:.0f} s spin-up from rest (not timed; the tow path evaluated before timing);",
         "each scan stops at its first failure. Wall times here: one run each (the timing below",
-        "is the repeated one). Figure: `accuracy_speed.png`.",
+        f"is the repeated one). Figure: `{Path(figure).name}`.",
         "",
         "| code | elements | step [s] | wall, one run [s] | error [m] | change error [m] | note |",
         "|---|---:|---:|---:|---:|---:|---|",
