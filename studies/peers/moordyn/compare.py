@@ -40,7 +40,9 @@ from towopt import (  # noqa: E402
     parse_scenario,
     solve_steady,
 )
+from towopt.cable import ELEMENT_PARAMETERS  # noqa: E402
 from towopt.moordyn import moordyn_input  # noqa: E402
+from towopt.sea import ENVIRONMENT_PARAMETERS  # noqa: E402
 from towopt.system import section_element  # noqa: E402
 from towopt.towpath import Leg, build_tow_path, legs_path  # noqa: E402
 
@@ -255,17 +257,25 @@ def towopt_drag_stretch(strain):
     at zero strain, both moving at tow speed with the same direction (no weight, EA = 0:
     the element's residual is its drag alone)."""
     sc = parse_scenario(peer_scenario_data(335.0, 9, 10.0))
-    sec, env = sc.cable.sections[0], sc.environment
+    sec = sc.cable.sections[0]
     element = section_element(sc, 0)
     length = sec.length / sec.elements
-    pe = [length, 0.0, sec.mass_per_length, sec.diameter, sec.added_mass_coefficient]
-    pe += [sec.drag.normal, sec.drag.tangential, 0.0, 0.0]
+    pe = dict.fromkeys(ELEMENT_PARAMETERS, 0.0) | {
+        "length": length,
+        "mass_per_length": sec.mass_per_length,
+        "diameter": sec.diameter,
+        "added_mass_coefficient": sec.added_mass_coefficient,
+        "drag_normal": sec.drag.normal,
+        "drag_tangential": sec.drag.tangential,
+    }  # EA, damping and payout 0
+    env = build_system(sc).parameters[: len(ENVIRONMENT_PARAMETERS)].copy()
+    env[ENVIRONMENT_PARAMETERS.index("gravity")] = 0.0  # no weight
     velocity = np.tile([10.0 * KNOT, 0.0, 0.0], 2)
     direction = np.array([np.cos(0.5), 0.0, np.sin(0.5)])  # an oblique element
 
     def drag(e):
         x = np.concatenate([np.zeros(3), (1 + e) * length * direction])
-        r = element(x, velocity, np.zeros(6), pe, [env.water_density, 0.0, 0.0, 0.0, 0.0])[0]
+        r = element(x, velocity, np.zeros(6), list(pe.values()), env)[0]
         return _norm(np.array(r).ravel())
 
     return drag(strain) / drag(0.0)
