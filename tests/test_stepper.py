@@ -2,7 +2,8 @@
 solver solves, every step it accepts satisfies the step equation as CasADi's own
 evaluation of it says, one library serves every tow path of a model, and the residual's
 round-off floor that sets a run's tolerance is where the theory puts it; Newton's
-predictor follows the integrator's stiff modes, saves iterations and changes no step."""
+predictor follows the integrator's stiff modes, saves iterations, carries across chunks and
+blocks, and moves the run by no more than the Newton tolerance."""
 
 import casadi as ca
 import numpy as np
@@ -165,11 +166,11 @@ def test_the_predictor_weight_is_the_newmark_spectral_radius_at_infinity(gamma):
 def test_the_predictor_weight_is_the_generalized_alphas_rho_inf(rho):
     # Chung and Hulbert choose alpha_m, alpha_f, beta, gamma so that all three eigenvalues at
     # infinite frequency are -rho_inf: a triple root, which round-off moves by
-    # ~(eps |M|)^(1/3) ~ 2e-5 (|M| <~ 30 here): 2e-4 leaves a factor ~10.
+    # ~(eps |M|)^(1/3) ~ 1.2e-5 (|M| <= 8 here): 2e-4 leaves a factor ~15.
     assert abs(stiff_ratio(GeneralizedAlpha(rho)) - rho) < 2e-4
 
 
-def test_the_predictor_saves_newton_iterations_and_changes_no_step():
+def test_the_predictor_saves_newton_iterations_and_moves_the_run_by_at_most_the_tolerance():
     # at dt 1 s the cable's axial modes are far above 1/dt; average acceleration does not damp
     # them, so their accelerations alternate and a_{k-1} is a better start than a_k. Both runs
     # stop every step within the Newton tolerance tol of R = 0: forces agree to about tol, and
@@ -189,3 +190,23 @@ def test_the_predictor_saves_newton_iterations_and_changes_no_step():
     np.testing.assert_allclose(runs[0].body_depth, runs[1].body_depth, rtol=1e-9)
     for name in ("element_tension", "tow_point_force"):
         np.testing.assert_allclose(getattr(runs[0], name), getattr(runs[1], name), atol=10 * tol)
+
+
+def test_the_predictor_carries_its_history_across_chunks_and_blocks():
+    # the stepper keeps the step before only where the next chunk starts where it ended: a
+    # run sampled every step (a chunk per step) and one sampled every 5 steps, both longer
+    # than a block of simulation.BLOCK_STEPS, take the same steps from the same starts, so
+    # the same Newton iterations; dropping the history at chunk starts would cost the first
+    # run every prediction (it would match a run without the predictor)
+    from towopt.simulation import BLOCK_STEPS
+
+    system = build_system(parse_scenario(scenario_dict(tow=UTURN)))
+    path = scenario_tow_path(system.scenario)
+    duration, dt = 1.0 * (BLOCK_STEPS + 200), 1.0
+    iterations = {}
+    for every, predictor in ((1, True), (5, True), (5, False)):
+        sim = Simulator(system, path, output_every=every, backend="compiled")
+        sim.stepper.predictor = predictor
+        sim.run(duration, dt)
+        iterations[every, predictor] = sim.stepper.stats[0]
+    assert iterations[1, True] == iterations[5, True] < iterations[5, False]

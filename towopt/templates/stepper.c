@@ -15,7 +15,8 @@
  * stepper took that step with this dt and ended where this one starts (else from a0): the
  * integrator multiplies a stiff mode's acceleration by -rho_inf each step, and
  * w = rho_inf (TOWOPT_STIFF_RATIO) follows it; after the first such step, w is the one that
- * would have predicted the step before best (docs/model.md §7.4).
+ * would have predicted the step before best; a step that fails from the prediction is
+ * solved again from a0 (docs/model.md §7.4).
  * Convergence is the same test as elsewhere: |R|_inf <= tol, or an update below
  * `negligible`; a step that does not converge in max_iter iterations is reported by its
  * residual, and the caller replays it. */
@@ -304,6 +305,10 @@ CASADI_SYMBOL_EXPORT int towopt_stepper_chunk(towopt_stepper *s, const double *q
     for (int i = 0; i < TOWOPT_NQ; ++i) /* Newton's start */
       s->a1[i] = predicted ? A[i] + s->weight * (s->before[i] - A[i]) : A[i];
     double norm = newton(s, tol, accept, negligible, max_iter, theta);
+    if (predicted && !(norm <= accept)) { /* failed from the prediction: again from a0 */
+      memcpy(s->a1, A, TOWOPT_NQ * sizeof(double));
+      norm = newton(s, tol, accept, negligible, max_iter, theta);
+    }
     s->weight = predicted ? fitted_weight(s->a1, A, s->before) : TOWOPT_STIFF_RATIO;
     memcpy(s->before, A, TOWOPT_NQ * sizeof(double));
     s->history = 1;
