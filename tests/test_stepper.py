@@ -1,9 +1,12 @@
 """The compiled stepper (docs/model.md §7.4): its banded factorization solves what a dense
 solver solves, every step it accepts satisfies the step equation as CasADi's own
-evaluation of it says, one library serves every tow path of a model, and the residual's
+evaluation of it says, one library serves every tow path of a model (and, once in the
+cache, the short runs backend "auto" would not compile for), and the residual's
 round-off floor that sets a run's tolerance is where the theory puts it; Newton's
 predictor follows the integrator's stiff modes, saves iterations, carries across chunks and
 blocks, and moves the run by no more than the Newton tolerance."""
+
+import os
 
 import casadi as ca
 import numpy as np
@@ -123,6 +126,26 @@ def test_one_compiled_library_serves_every_tow_path_of_a_model(tmp_path, monkeyp
         Simulator(system, scenario_tow_path(system.scenario), backend="compiled")
     steppers = list(tmp_path.glob("*/towopt_stepper.so"))
     assert len(steppers) == 1
+
+
+def test_auto_runs_a_short_run_compiled_once_its_stepper_is_in_the_cache(tmp_path, monkeypatch):
+    # a short run is not worth a compile (it costs more than the VM's steps), but with the
+    # model's stepper in the cache already there is nothing to compile; another integrator's
+    # stepper is another library, not there yet
+    from towopt.simulation import AUTO_COMPILE_STEPS, simulate
+
+    system = build_system(parse_scenario(scenario_dict(tow=UTURN)))
+    duration, dt = 100.0, 1.0
+    assert duration / dt < AUTO_COMPILE_STEPS
+    session_cache = os.environ["TOWOPT_CACHE"]
+    monkeypatch.setenv("TOWOPT_CACHE", str(tmp_path))  # empty
+    assert simulate(system, duration=duration, dt=dt).attrs["backend"] == "vm"
+    assert not list(tmp_path.iterdir())  # and nothing was compiled for it
+    monkeypatch.setenv("TOWOPT_CACHE", session_cache)
+    Simulator(system, scenario_tow_path(system.scenario), backend="compiled")  # in the cache
+    assert simulate(system, duration=duration, dt=dt).attrs["backend"] == "compiled"
+    other = simulate(system, duration=duration, dt=dt, integrator=GeneralizedAlpha(0.7))
+    assert other.attrs["backend"] == "vm"
 
 
 def test_the_residual_round_off_floor_is_where_the_tolerance_puts_it():

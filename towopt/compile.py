@@ -64,6 +64,14 @@ def compiled(functions: list[ca.Function], module: str = "towopt_model") -> dict
     return {f.name(): ca.external(f.name(), str(library)) for f in functions}
 
 
+def cached_library(key: list[str], module: str) -> Path:
+    """Where the shared library of `key` (strings that fix the source) is cached: a folder
+    named by a hash of the key, the compiler flags and CasADi's version (it may not exist)."""
+    version = ca.__version__  # type: ignore[attr-defined]  # set at import; casadi.pyi omits it
+    digest = hashlib.sha256("\0".join([*key, *FLAGS, version]).encode()).hexdigest()[:20]
+    return cache_dir() / digest / f"{module}.so"
+
+
 def library_for(key: list[str], module: str, source: Callable[[], str]) -> Path:
     """The shared library cached under `key` (strings that fix the source; the flags and
     CasADi's version are added), compiled from source() only when it is not there yet."""
@@ -73,10 +81,8 @@ def library_for(key: list[str], module: str, source: Callable[[], str]) -> Path:
             "no C compiler found (set CC, or install gcc): needed for the "
             "compiled backend; use backend='vm' instead"
         )
-    version = ca.__version__  # type: ignore[attr-defined]  # set at import; casadi.pyi omits it
-    digest = hashlib.sha256("\0".join([*key, *FLAGS, version]).encode()).hexdigest()[:20]
-    folder = cache_dir() / digest
-    library = folder / f"{module}.so"
+    library = cached_library(key, module)
+    folder = library.parent
     if not library.exists():
         folder.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=folder) as tmp:

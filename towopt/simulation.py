@@ -56,7 +56,7 @@ from .sea import SEABED_BLEND
 from .steady import MAX_ITERATIONS as STEADY_MAX_ITERATIONS
 from .steady import TOLERANCE as STEADY_TOLERANCE
 from .steady import YAW_ANCHOR, SteadySolver, solve_steady
-from .stepper import THETA, CompiledStepper
+from .stepper import THETA, CompiledStepper, is_cached
 from .system import RIGID_LINK_STIFFNESS, SX_SOLVER_ELEMENTS, System
 from .towpath import TowPath, scenario_tow_path
 from .waves import VARIANCE_KEPT
@@ -71,8 +71,9 @@ storing every chunk's end state."""
 AUTO_COMPILE_STEPS = 5000
 AUTO_COMPILE_ELEMENTS = 2000
 """backend="auto" compiles runs of at least this many steps of models up to this size:
-compiling costs 4-10 s (cached), each step then costs ~7x less up to 60 elements (SX
-expansion) and ~2.5x less at 1000 elements (MX map graph, see SX_CODEGEN_ELEMENTS)."""
+compiling costs 2-10 s (cached), each step then costs ~7x less up to 60 elements (SX
+expansion) and ~2.5x less at 1000 elements (MX map graph, see SX_CODEGEN_ELEMENTS).
+Shorter runs take the compiled stepper too when it is in the cache already (`auto_backend`)."""
 
 
 class _StepFailure(Exception):
@@ -768,6 +769,21 @@ def _drum_warnings(winch, limits: tuple[float, float], length: np.ndarray) -> li
     return out
 
 
+def auto_backend(system: System, tow_path: TowPath, integrator, n_steps: int) -> str:
+    """backend="auto"'s choice (docs/model.md §7.4): "compiled" for models up to
+    AUTO_COMPILE_ELEMENTS elements when a C compiler is found, and the run has at least
+    AUTO_COMPILE_STEPS steps or nothing to compile (its stepper in the cache, its tow path
+    short enough for the VM); else "vm"."""
+    if system.layout.n_elements > AUTO_COMPILE_ELEMENTS or not find_compiler():
+        return "vm"
+    if n_steps >= AUTO_COMPILE_STEPS:
+        return "compiled"
+    nothing_to_compile = _instructions(tow_path.function) <= LONG_TOW_PATH and is_cached(
+        system, integrator, expand_for(system)
+    )
+    return "compiled" if nothing_to_compile else "vm"
+
+
 def simulate(
     system: System,
     tow_path: TowPath | None = None,
@@ -793,9 +809,10 @@ def simulate(
 
     tow_path: the ship's tow point (default: the scenario's [tow]); integrator:
     Newmark(beta, gamma) or GeneralizedAlpha(rho_inf); backend "vm", "compiled" (alias "c")
-    or "auto" (compiled for long runs of models up to AUTO_COMPILE_ELEMENTS elements when a
-    C compiler is found); p: parameters (default the scenario's); initial, output, t0,
-    schedule, throw: see `Simulator.run`.
+    or "auto" (`auto_backend`: compiled for long runs, or when nothing is left to compile,
+    of models up to AUTO_COMPILE_ELEMENTS elements when a C compiler is found); p:
+    parameters (default the scenario's); initial, output, t0, schedule, throw: see
+    `Simulator.run`.
     """
     sc = system.scenario
     settings = sc.simulation
@@ -804,14 +821,13 @@ def simulate(
     tow_path = tow_path or scenario_tow_path(sc)
     n_steps = check_run(tow_path, duration, dt, t0)  # before anything is built or compiled
     backend = "compiled" if backend == "c" else backend
+    integrator = integrator or integrator_from(settings)
     if backend == "auto":
-        long_run = n_steps >= AUTO_COMPILE_STEPS
-        small = system.layout.n_elements <= AUTO_COMPILE_ELEMENTS
-        backend = "compiled" if long_run and small and find_compiler() else "vm"
+        backend = auto_backend(system, tow_path, integrator, n_steps)
     sim = Simulator(
         system,
         tow_path,
-        integrator=integrator or integrator_from(settings),
+        integrator=integrator,
         output_every=settings.output_every if output_every is None else output_every,
         p=p,
         backend=backend,

@@ -15,7 +15,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .compile import generate_source, library_for, package_digest
+from .compile import cached_library, generate_source, library_for, package_digest
 from .evaluation import evaluate_samples
 from .integrators import (
     NEGLIGIBLE_STEP,
@@ -117,6 +117,25 @@ def stepper_source(system: System, integrator: Integrator, sx: bool) -> str:
     return "\n".join([generate_source(functions, "towopt_stepper"), constants, *templates])
 
 
+MODULE = "towopt_stepper"
+
+
+def stepper_key(system: System, integrator: Integrator, sx: bool) -> list[str]:
+    """The compile cache's key of a system's stepper: the model's structure, not its
+    numbers (the source is generated only to compile), the integrator and towopt's source."""
+    return [
+        "stepper",
+        structure_key(system.scenario),
+        repr((integrator.coefficients, sx)),
+        package_digest(),
+    ]
+
+
+def is_cached(system: System, integrator: Integrator, sx: bool) -> bool:
+    """Whether the stepper of this structure and integrator is compiled already (cached)."""
+    return cached_library(stepper_key(system, integrator, sx), MODULE).exists()
+
+
 class CompiledStepper:
     """Chunks of `steps` fixed steps in compiled C (see the module's docstring), run a block
     of chunks per call (`block`). The tow point's states (and, with a parameter_path, the
@@ -144,14 +163,8 @@ class CompiledStepper:
         theta: float = THETA,
         max_iter: int = NEWTON_ITERATIONS,
     ):
-        key = [
-            "stepper",
-            structure_key(system.scenario),
-            repr((integrator.coefficients, sx)),
-            package_digest(),
-        ]  # the model's structure, not its numbers: the source is generated only to compile
         source = lambda: stepper_source(system, integrator, sx)  # noqa: E731
-        self.library = library_for(key, "towopt_stepper", source)
+        self.library = library_for(stepper_key(system, integrator, sx), MODULE, source)
         self.observe = ca.external("towopt_observe", str(self.library))
         lib = ctypes.CDLL(str(self.library))
         lib.towopt_stepper_new.restype = ctypes.c_void_p

@@ -10,6 +10,7 @@ whole.md.
 """
 
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -29,6 +30,7 @@ from translate import peer_scenario_data  # noqa: E402
 
 from towopt.moordyn import moordyn_input  # noqa: E402
 from towopt.scenario import parse_scenario  # noqa: E402
+from towopt.simulation import AUTO_COMPILE_STEPS  # noqa: E402
 from towopt.towpath import build_tow_path  # noqa: E402
 
 UTURN = {"type": "uturn", "speed_knots": 10.0, "radius": 1000.0, "turn_start": 200.0}
@@ -101,16 +103,27 @@ def moordyn_run(driver: Path, folder: Path, sc, tow: Path, dtm: float, simulated
             print("MoorDyn unstable: dtM halved to", dtm, flush=True)
 
 
-def timed(command: list[str], env: dict | None = None) -> float:
+def timed_output(command: list[str], env: dict | None = None) -> tuple[float, str]:
+    """(wall time [s], stdout) of a process."""
     start = time.perf_counter()
     run = subprocess.run(command, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - start
     if run.returncode != 0:
         raise RuntimeError(f"{' '.join(command)} failed ({run.returncode}): {run.stderr[-800:]}")
-    return wall
+    return wall, run.stdout
 
 
-def towopt_command(scenario: Path, dt: float, out: Path) -> list[str]:
+def timed(command: list[str], env: dict | None = None) -> float:
+    return timed_output(command, env)[0]
+
+
+def backend_taken(stdout: str) -> str:
+    """The backend a `towopt run` says it ran on ('... (vm, 2000 steps)')."""
+    found = re.search(r"\((vm|compiled), \d+ steps\)", stdout)
+    return found.group(1) if found else "?"
+
+
+def towopt_command(scenario: Path, dt: float, out: Path, backend: str = "compiled") -> list[str]:
     program = str(Path(sys.executable).with_name("towopt"))  # the installed command
     return [
         program,
@@ -123,7 +136,7 @@ def towopt_command(scenario: Path, dt: float, out: Path) -> list[str]:
         "--duration",
         str(DURATION),
         "--backend",
-        "compiled",
+        backend,
         "-q",
     ]
 
@@ -156,12 +169,16 @@ def main():
         "on fine segments, c the axial wave speed). Where MoorDyn simulated less than 2000 s",
         "its time is scaled to 2000 s: its start-up (a one-step run) + the rest x 2000 / T;",
         "start-up and stepping measured in this run.",
-        "Alternating repeats (towopt cached, MoorDyn); medians (min-max) [s].",
+        "Alternating repeats (towopt cached, MoorDyn); medians (min-max) [s]. 'auto, first",
+        "run': the same command with `--backend auto` (the default) and an empty cache, one",
+        "run: the backend it chose (docs/model.md §7.4: runs shorter than",
+        f"{AUTO_COMPILE_STEPS} steps are not compiled for; with the stepper cached, auto takes",
+        "it, as in 'cached').",
         "",
         "| elements | towopt dt [s] | MoorDyn dtM [s] | MoorDyn simulated [s] | repeats |"
         " towopt first run | towopt cached | MoorDyn, for 2000 s | towopt first / MoorDyn |"
-        " towopt cached / MoorDyn |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        " towopt cached / MoorDyn | auto, first run [s] (backend) | auto first / MoorDyn |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for factor, dt in cases:
         scenario, sc, tow = write_case(folder, factor)
@@ -171,6 +188,8 @@ def main():
         out = folder / "run.nc"
         fresh = {**os.environ, "TOWOPT_CACHE": tempfile.mkdtemp(dir=folder)}
         first = timed(towopt_command(scenario, dt, out), fresh)
+        fresh_auto = {**os.environ, "TOWOPT_CACHE": tempfile.mkdtemp(dir=folder)}
+        first_auto, said = timed_output(towopt_command(scenario, dt, out, "auto"), fresh_auto)
         env = {**os.environ, "TOWOPT_CACHE": str(warm)}
         timed(towopt_command(scenario, dt, out), env)  # warms the shared cache
         walls = {"towopt": [], "MoorDyn": []}
@@ -184,7 +203,8 @@ def main():
         lines.append(
             f"| {12 * factor} | {dt:g} | {dtm:.3g} | {simulated:g} | {len(ratio)} | {first:.2f} | "
             f"{spread(walls['towopt'])} | {spread(walls['MoorDyn'])} | "
-            f"{first / md_median:.3f} | {spread(ratio)} |"
+            f"{first / md_median:.3f} | {spread(ratio)} | {first_auto:.2f} ({backend_taken(said)})"
+            f" | {first_auto / md_median:.3f} |"
         )
     (HERE / "whole.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -919,8 +919,56 @@ def accuracy_and_speed(lines, figure=HERE / "accuracy_speed.png"):
         " average; load average",
         f"at its end: {', '.join(f'{x:.2f}' for x in os.getloadavg())}.",
         "",
+        *time_step_share(rows, n_elements),
     ]
     return {"rows": rows, "n_elements": n_elements}
+
+
+STEP_SHARE = 0.1
+"""A step's own error counts as small where it adds at most this fraction to the error of
+the smallest step scanned at the same mesh (the mesh's own error) (`time_step_share`)."""
+
+
+def time_step_share(rows, n_elements) -> list[str]:
+    """How much of towopt's error the time step adds at each mesh of the scan, and what
+    that leaves an adaptive step (the issue's lever): lines for the report."""
+    lines = [
+        "### The time step's share of the error (towopt's scan above)",
+        "",
+        "Per mesh: the error at the smallest step scanned (the mesh's own error, nearly), what",
+        "each larger step adds to it, and the largest step adding at most "
+        f"{STEP_SHARE:.0%} (its one-run wall).",
+        "",
+        "| elements | error at the smallest step [m] | added by the step: dt [s] +% |"
+        " largest step adding <= " + f"{STEP_SHARE:.0%} | its wall, one run [s] |",
+        "|---:|---:|---|---:|---:|",
+    ]
+    for factor in sorted({r[1] for r in rows if r[0] == "towopt"}):
+        scan = sorted((r for r in rows if r[0] == "towopt" and r[1] == factor and r[4]),
+                      key=lambda r: r[2])  # fmt: skip
+        if not scan:
+            continue
+        base = scan[0][4]
+        added = [(r[2], (r[4] - base) / base) for r in scan]
+        small = [r for r, (_, a) in zip(scan, added, strict=True) if a <= STEP_SHARE]
+        lines.append(
+            f"| {factor * n_elements} | {base:.4f} | "
+            + ", ".join(f"{dt:g}: {a:+.1%}" for dt, a in added)
+            + f" | {small[-1][2]:g} | {small[-1][3]:.3f} |"
+        )
+    lines += [
+        "",
+        "*Interpretation:* an adaptive step (a controller on a local error estimate, as",
+        "OrcaFlex and WHOI Cable offer) lengthens the steps of calm phases while the fastest",
+        "phase sets a fixed step. It pays where that fixed step is far below what the calm",
+        "phases could take. Here the step adds little to the mesh's error up to the step in",
+        "the table's fourth column, and the stepping wall at that step (last column) bounds",
+        "what an adaptive step could save in this manoeuvre at each mesh. Not built for that",
+        "reason; runs with short events in long calm stretches (a winch stop, a snap load)",
+        "would gain more and are not measured here.",
+        "",
+    ]
+    return lines
 
 
 def interpretation(lines, steady, timing):
