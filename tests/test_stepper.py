@@ -132,11 +132,11 @@ def test_auto_runs_a_short_run_compiled_once_its_stepper_is_in_the_cache(tmp_pat
     # a short run is not worth a compile (it costs more than the VM's steps), but with the
     # model's stepper in the cache already there is nothing to compile; another integrator's
     # stepper is another library, not there yet
-    from towopt.simulation import AUTO_COMPILE_STEPS, simulate
+    from towopt.simulation import AUTO_COMPILE_WORK, simulate
 
     system = build_system(parse_scenario(scenario_dict(tow=UTURN)))
     duration, dt = 100.0, 1.0
-    assert duration / dt < AUTO_COMPILE_STEPS
+    assert duration / dt * system.layout.n_elements < AUTO_COMPILE_WORK
     session_cache = os.environ["TOWOPT_CACHE"]
     monkeypatch.setenv("TOWOPT_CACHE", str(tmp_path))  # empty
     assert simulate(system, duration=duration, dt=dt).attrs["backend"] == "vm"

@@ -68,12 +68,15 @@ ship motion), and evaluates shorter ones in CasADi's VM."""
 BLOCK_STEPS = 500
 """The compiled backend advances up to this many steps (whole chunks) per call from Python,
 storing every chunk's end state."""
-AUTO_COMPILE_STEPS = 5000
+AUTO_COMPILE_WORK = 60_000
 AUTO_COMPILE_ELEMENTS = 2000
-"""backend="auto" compiles runs of at least this many steps of models up to this size:
-compiling costs 2-10 s (cached), each step then costs ~7x less up to 60 elements (SX
-expansion) and ~2.5x less at 1000 elements (MX map graph, see SX_CODEGEN_ELEMENTS).
-Shorter runs take the compiled stepper too when it is in the cache already (`auto_backend`)."""
+"""backend="auto" compiles runs of at least AUTO_COMPILE_WORK element-steps (steps x
+elements: 5000 steps at 12 elements, 1000 at 60) of models up to AUTO_COMPILE_ELEMENTS
+elements. A step in the VM costs 20-40 us per element (studies/benchmarks, simulate.md),
+a compile 2-6 s whatever the size (the MX map graph above SX_CODEGEN_ELEMENTS), and a
+compiled step 15-40x less than the VM's: the two break even near 50k-200k element-steps.
+Shorter runs take the compiled stepper too when it is in the cache already
+(`auto_backend`)."""
 
 
 class _StepFailure(Exception):
@@ -668,7 +671,7 @@ def model_settings(scenario: Scenario) -> dict:
         "pitch_limit_deg": math.degrees(PITCH_LIMIT),
         "sx_solver_elements": SX_SOLVER_ELEMENTS,
         "sx_codegen_elements": SX_CODEGEN_ELEMENTS,
-        "auto_compile_steps": AUTO_COMPILE_STEPS,
+        "auto_compile_work": AUTO_COMPILE_WORK,
         "auto_compile_elements": AUTO_COMPILE_ELEMENTS,
         "wave_variance_kept": VARIANCE_KEPT,
         "slack_fraction": SLACK_FRACTION,
@@ -772,11 +775,11 @@ def _drum_warnings(winch, limits: tuple[float, float], length: np.ndarray) -> li
 def auto_backend(system: System, tow_path: TowPath, integrator, n_steps: int) -> str:
     """backend="auto"'s choice (docs/model.md §7.4): "compiled" for models up to
     AUTO_COMPILE_ELEMENTS elements when a C compiler is found, and the run has at least
-    AUTO_COMPILE_STEPS steps or nothing to compile (its stepper in the cache, its tow path
+    AUTO_COMPILE_WORK element-steps or nothing to compile (its stepper in the cache, its tow path
     short enough for the VM); else "vm"."""
     if system.layout.n_elements > AUTO_COMPILE_ELEMENTS or not find_compiler():
         return "vm"
-    if n_steps >= AUTO_COMPILE_STEPS:
+    if n_steps * system.layout.n_elements >= AUTO_COMPILE_WORK:
         return "compiled"
     nothing_to_compile = _instructions(tow_path.function) <= LONG_TOW_PATH and is_cached(
         system, integrator, expand_for(system)

@@ -30,7 +30,7 @@ from translate import peer_scenario_data  # noqa: E402
 
 from towopt.moordyn import moordyn_input  # noqa: E402
 from towopt.scenario import parse_scenario  # noqa: E402
-from towopt.simulation import AUTO_COMPILE_STEPS  # noqa: E402
+from towopt.simulation import AUTO_COMPILE_WORK  # noqa: E402
 from towopt.towpath import build_tow_path  # noqa: E402
 
 UTURN = {"type": "uturn", "speed_knots": 10.0, "radius": 1000.0, "turn_start": 200.0}
@@ -171,9 +171,9 @@ def main():
         "start-up and stepping measured in this run.",
         "Alternating repeats (towopt cached, MoorDyn); medians (min-max) [s]. 'auto, first",
         "run': the same command with `--backend auto` (the default) and an empty cache, one",
-        "run: the backend it chose (docs/model.md §7.4: runs shorter than",
-        f"{AUTO_COMPILE_STEPS} steps are not compiled for; with the stepper cached, auto takes",
-        "it, as in 'cached').",
+        "run: the backend it chose (docs/model.md §7.4: runs of fewer than",
+        f"{AUTO_COMPILE_WORK} element-steps, steps x elements, are not compiled for; with the",
+        "stepper cached, auto takes it, as in 'cached').",
         "",
         "| elements | towopt dt [s] | MoorDyn dtM [s] | MoorDyn simulated [s] | repeats |"
         " towopt first run | towopt cached | MoorDyn, for 2000 s | towopt first / MoorDyn |"
