@@ -146,6 +146,9 @@ def test_auto_runs_a_short_run_compiled_once_its_stepper_is_in_the_cache(tmp_pat
     assert simulate(system, duration=duration, dt=dt).attrs["backend"] == "compiled"
     other = simulate(system, duration=duration, dt=dt, integrator=GeneralizedAlpha(0.7))
     assert other.attrs["backend"] == "vm"
+    # a schedule's steps run one by one in the VM on either backend: nothing to gain
+    scheduled = simulate(system, duration=duration, dt=dt, schedule=lambda t: system.parameters)
+    assert scheduled.attrs["backend"] == "vm"
 
 
 def test_the_residual_round_off_floor_is_where_the_tolerance_puts_it():

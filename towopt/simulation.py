@@ -74,7 +74,7 @@ AUTO_COMPILE_ELEMENTS = 2000
 elements: 5000 steps at 12 elements, 1000 at 60) of models up to AUTO_COMPILE_ELEMENTS
 elements. A step in the VM costs 20-40 us per element (studies/benchmarks, simulate.md),
 a compile 2-6 s whatever the size (the MX map graph above SX_CODEGEN_ELEMENTS), and a
-compiled step 15-40x less than the VM's: the two break even near 50k-200k element-steps.
+compiled step 15-45x less than the VM's: the two break even near 50k-200k element-steps.
 Shorter runs take the compiled stepper too when it is in the cache already
 (`auto_backend`)."""
 
@@ -775,8 +775,9 @@ def _drum_warnings(winch, limits: tuple[float, float], length: np.ndarray) -> li
 def auto_backend(system: System, tow_path: TowPath, integrator, n_steps: int) -> str:
     """backend="auto"'s choice (docs/model.md §7.4): "compiled" for models up to
     AUTO_COMPILE_ELEMENTS elements when a C compiler is found, and the run has at least
-    AUTO_COMPILE_WORK element-steps or nothing to compile (its stepper in the cache, its tow path
-    short enough for the VM); else "vm"."""
+    AUTO_COMPILE_WORK element-steps or nothing to compile (its stepper in the cache, its tow
+    path short enough for the VM); else "vm". (`simulate` takes "vm" for a run with a
+    schedule without asking: its steps run one by one in the VM on either backend.)"""
     if system.layout.n_elements > AUTO_COMPILE_ELEMENTS or not find_compiler():
         return "vm"
     if n_steps * system.layout.n_elements >= AUTO_COMPILE_WORK:
@@ -825,8 +826,9 @@ def simulate(
     n_steps = check_run(tow_path, duration, dt, t0)  # before anything is built or compiled
     backend = "compiled" if backend == "c" else backend
     integrator = integrator or integrator_from(settings)
-    if backend == "auto":
-        backend = auto_backend(system, tow_path, integrator, n_steps)
+    if backend == "auto":  # a schedule's steps run one by one in the VM (`Simulator.run`)
+        scheduled = schedule is not None
+        backend = "vm" if scheduled else auto_backend(system, tow_path, integrator, n_steps)
     sim = Simulator(
         system,
         tow_path,

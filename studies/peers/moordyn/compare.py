@@ -936,36 +936,42 @@ def time_step_share(rows, n_elements) -> list[str]:
         "### The time step's share of the error (towopt's scan above)",
         "",
         "Per mesh: the error at the smallest step scanned (the mesh's own error, nearly), what",
-        "each larger step adds to it, and the largest step adding at most "
-        f"{STEP_SHARE:.0%} (its one-run wall).",
+        "each larger step adds to it, and the largest step up to which every step scanned adds",
+        f"at most {STEP_SHARE:.0%} (its one-run wall).",
         "",
         "| elements | error at the smallest step [m] | added by the step: dt [s] +% |"
-        " largest step adding <= " + f"{STEP_SHARE:.0%} | its wall, one run [s] |",
+        f" steps adding <= {STEP_SHARE:.0%} up to [s] | its wall, one run [s] |",
         "|---:|---:|---|---:|---:|",
     ]
     for factor in sorted({r[1] for r in rows if r[0] == "towopt"}):
-        scan = sorted((r for r in rows if r[0] == "towopt" and r[1] == factor and r[4]),
+        scan = sorted((r for r in rows if r[0] == "towopt" and r[1] == factor and r[4] is not None),
                       key=lambda r: r[2])  # fmt: skip
-        if not scan:
+        if not scan or scan[0][4] <= 0:
             continue
         base = scan[0][4]
-        added = [(r[2], (r[4] - base) / base) for r in scan]
-        small = [r for r, (_, a) in zip(scan, added, strict=True) if a <= STEP_SHARE]
+        added = [(r[4] - base) / base for r in scan]
+        within = scan[0]
+        for r, a in zip(scan, added, strict=True):
+            if a > STEP_SHARE:
+                break
+            within = r
+        largest = " (the largest scanned)" if within is scan[-1] else ""
         lines.append(
             f"| {factor * n_elements} | {base:.4f} | "
-            + ", ".join(f"{dt:g}: {a:+.1%}" for dt, a in added)
-            + f" | {small[-1][2]:g} | {small[-1][3]:.3f} |"
+            + ", ".join(f"{r[2]:g}: {a:+.2%}" for r, a in zip(scan, added, strict=True))
+            + f" | {within[2]:g}{largest} | {within[3]:.3f} |"
         )
     lines += [
         "",
         "*Interpretation:* an adaptive step (a controller on a local error estimate, as",
         "OrcaFlex and WHOI Cable offer) lengthens the steps of calm phases while the fastest",
         "phase sets a fixed step. It pays where that fixed step is far below what the calm",
-        "phases could take. Here the step adds little to the mesh's error up to the step in",
-        "the table's fourth column, and the stepping wall at that step (last column) bounds",
-        "what an adaptive step could save in this manoeuvre at each mesh. Not built for that",
-        "reason; runs with short events in long calm stretches (a winch stop, a snap load)",
-        "would gain more and are not measured here.",
+        "phases could take. Here a fixed step adds little to the mesh's own error up to the",
+        "step in the fourth column (at least that: where it is the largest scanned), so a",
+        "fixed-step run held to the mesh's accuracy can take it; an adaptive run can save at",
+        "most that run's stepping wall (last column), and this scan measures nothing about the",
+        "phases separately. Not built for that reason; runs with short events in long calm",
+        "stretches (a winch stop, a snap load) would gain more and are not measured here.",
         "",
     ]
     return lines
