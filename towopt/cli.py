@@ -863,7 +863,7 @@ def parser() -> argparse.ArgumentParser:
         choices=["auto", "vm", "compiled", "c"],
         default="auto",
         help="step evaluation: CasADi VM, or compiled C ('c' is short for 'compiled'; "
-        "default: auto)",
+        "default: auto, compiled for long runs or when the model's stepper is cached)",
     )
     rn.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     rn.add_argument(

@@ -186,7 +186,7 @@ class Simulator:
         if backend == "compiled":
             # the tow path compiled too when it is long (waves): the stepper's inputs
             # evaluate it at every step, the outputs at every sample
-            if _instructions(tow_path.function) > LONG_TOW_PATH:
+            if compiles_tow_path(tow_path):
                 built = compiled([tow_path.function], "towopt_tow")
                 self.tow_function = built[tow_path.function.name()]
             self.stepper = CompiledStepper(
@@ -740,6 +740,11 @@ def _evaluate(function, *args):
         return [np.full(function.size1_out(i), np.nan) for i in range(function.n_out())]
 
 
+def compiles_tow_path(tow_path: TowPath) -> bool:
+    """Whether the compiled backend compiles the tow path too (LONG_TOW_PATH)."""
+    return _instructions(tow_path.function) > LONG_TOW_PATH
+
+
 def _instructions(function: ca.Function) -> int:
     """A Function's SX instruction count (an MX one counts as long)."""
     try:
@@ -782,7 +787,7 @@ def auto_backend(system: System, tow_path: TowPath, integrator, n_steps: int) ->
         return "vm"
     if n_steps * system.layout.n_elements >= AUTO_COMPILE_WORK:
         return "compiled"
-    nothing_to_compile = _instructions(tow_path.function) <= LONG_TOW_PATH and is_cached(
+    nothing_to_compile = not compiles_tow_path(tow_path) and is_cached(
         system, integrator, expand_for(system)
     )
     return "compiled" if nothing_to_compile else "vm"
