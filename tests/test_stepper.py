@@ -25,7 +25,7 @@ from towopt.scenario import parse_scenario
 from towopt.simulation import Simulator
 from towopt.stepper import CompiledStepper
 from towopt.system import build_system
-from towopt.towpath import scenario_tow_path
+from towopt.towpath import TowPath, scenario_tow_path
 
 from .conftest import BARE, FAIRING, scenario_dict
 
@@ -128,11 +128,22 @@ def test_one_compiled_library_serves_every_tow_path_of_a_model(tmp_path, monkeyp
     assert len(steppers) == 1
 
 
+def _heaving(path: TowPath, components: int) -> TowPath:
+    """`path` plus a heave of `components` small sines [m], as a sea state's ship motion."""
+    t = ca.SX.sym("t")
+    x, v, a = path.function(t)
+    heave = sum(1e-3 * ca.sin(0.3 + 0.01 * k * t + k) for k in range(components))
+    dz = ca.vertcat(0, 0, heave)
+    dv = ca.jacobian(dz, t)
+    x, v, a = x + dz, v + dv, a + ca.jacobian(dv, t)
+    return TowPath(ca.Function("tow_path", [t], [x, v, a], ["t"], ["x", "v", "a"]), "heaving")
+
+
 def test_auto_runs_a_short_run_compiled_once_its_stepper_is_in_the_cache(tmp_path, monkeypatch):
     # a short run is not worth a compile (it costs more than the VM's steps), but with the
     # model's stepper in the cache already there is nothing to compile; another integrator's
     # stepper is another library, not there yet
-    from towopt.simulation import AUTO_COMPILE_WORK, simulate
+    from towopt.simulation import AUTO_COMPILE_WORK, compiles_tow_path, simulate
 
     system = build_system(parse_scenario(scenario_dict(tow=UTURN)))
     duration, dt = 100.0, 1.0
@@ -144,6 +155,11 @@ def test_auto_runs_a_short_run_compiled_once_its_stepper_is_in_the_cache(tmp_pat
     monkeypatch.setenv("TOWOPT_CACHE", session_cache)
     Simulator(system, scenario_tow_path(system.scenario), backend="compiled")  # in the cache
     assert simulate(system, duration=duration, dt=dt).attrs["backend"] == "compiled"
+    # a long tow path (the ship heaving in a sea of many wave components) is compiled with
+    # the stepper on the compiled backend: something to compile after all
+    heaving = _heaving(scenario_tow_path(system.scenario), components=300)
+    assert compiles_tow_path(heaving)
+    assert simulate(system, heaving, duration=duration, dt=dt).attrs["backend"] == "vm"
     other = simulate(system, duration=duration, dt=dt, integrator=GeneralizedAlpha(0.7))
     assert other.attrs["backend"] == "vm"
     # a schedule's steps run one by one in the VM on either backend: nothing to gain

@@ -21,7 +21,19 @@ UTURN = HERE.parents[1] / "scenarios/paper/cable460_uturn_15kn.toml"
 
 
 def main():
+    session = os.environ.get("TOWOPT_CACHE")
     os.environ["TOWOPT_CACHE"] = tempfile.mkdtemp()  # a fresh cache: compile times are real
+    try:
+        rows = measure()
+    finally:  # (run_all's later benchmarks keep their own cache)
+        if session is None:
+            del os.environ["TOWOPT_CACHE"]
+        else:
+            os.environ["TOWOPT_CACHE"] = session
+    report(rows)
+
+
+def measure():
     rows = []
     for n in (12, 200, 1000):
         sc = scaled(n)
@@ -46,8 +58,12 @@ def main():
             (n_el, "SX" if n_el <= SX_CODEGEN_ELEMENTS else "MX map", *per["vm"], *per["compiled"])
         )
         print(rows[-1], flush=True)
+    return rows
+
+
+def report(rows):
     lines = [
-        "# Compiled backend vs the Python (VM) path",
+        "## Compiled backend vs the Python (VM) path",
         "",
         f"Machine: {machine()}. 460 m cable refined,",
         "U-turn at 15 kn from t = 0, dt = 0.1 s, medians of 3.",

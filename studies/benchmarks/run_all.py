@@ -2,10 +2,11 @@
 
 Runs the start-up (import, CLI), steady, sea (sheared current, 3-hour irregular sea), memory
 (long runs at 240 elements), simulation (Python VM and compiled backends, scaling 12 -> 1000
-elements), Newton-iteration (against a flop estimate), sweep and optimal-control benchmarks
-and, when MoorDyn is installed (`pip install -e ".[peers]"`), the whole-process comparison
-with it at 12 to 240 elements and the equal-accuracy comparison, all in this one run on this
-machine, and writes studies/benchmarks/RESULTS.md from their tables.
+elements), compiled against VM per step (12 -> 1000 elements), Newton-iteration (against a
+flop estimate), sweep and optimal-control benchmarks and, when MoorDyn is installed
+(`pip install -e ".[peers]"`), the whole-process comparison with it at 12 to 240 elements and
+the equal-accuracy comparison, all in this one run on this machine, and writes
+studies/benchmarks/RESULTS.md from their tables.
 """
 
 import importlib.util
@@ -48,6 +49,8 @@ def main():
     sys.argv = [sys.argv[0]] + (["--quick"] if quick else [])
     _load(HERE / "bench_simulate.py").main()
     parts.append((HERE / "simulate.md").read_text())
+    _load(HERE / "bench_codegen.py").main()
+    parts.append((HERE / "codegen.md").read_text())
     _load(HERE / "bench_newton.py").main()
     parts.append((HERE / "newton.md").read_text())
     sys.argv = [sys.argv[0], "200" if quick else "1000"]
