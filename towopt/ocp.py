@@ -856,7 +856,8 @@ def ipopt_solver(
     structured: bool = True,
 ) -> ca.Function:
     """IPOPT on the transcription's NLP (docs/model.md §10.3): exact Hessian, MUMPS without
-    its permuting and scaling, METIS ordering, no banner (a command's stdout is its result).
+    its permuting and scaling, METIS ordering, the KKT solves trusted without a residual
+    check (`fast_step_computation`), no banner (a command's stdout is its result).
     Derivatives: `structured_derivatives` (default), or with structured=False CasADi's AD
     of the MX graph; expand: the NLP's functions expanded to SX and CasADi's AD of those,
     slower to build (4 s at 24 intervals of the 12-element model) but cheap to evaluate
@@ -870,6 +871,7 @@ def ipopt_solver(
         "ipopt.mumps_permuting_scaling": 0,
         "ipopt.mumps_scaling": 0,
         "ipopt.mumps_pivot_order": PIVOT_ORDER,
+        "ipopt.fast_step_computation": "yes",  # no residual check of the KKT solves
         "ipopt.max_iter": max_iter,
         "ipopt.tol": tol,
         "ipopt.mu_strategy": strategy,
