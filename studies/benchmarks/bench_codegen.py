@@ -2,10 +2,11 @@
 model grows, with generation and compile times (SX expansion up to compile.SX_CODEGEN_ELEMENTS
 elements, the MX map graph above).
 
-Run: python studies/benchmarks/bench_codegen.py  -> studies/benchmarks/codegen.md
+Run: python studies/benchmarks/bench_codegen.py [--quick]  -> studies/benchmarks/codegen.md
 """
 
 import os
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -21,21 +22,23 @@ UTURN = HERE.parents[1] / "scenarios/paper/cable460_uturn_15kn.toml"
 
 
 def main():
+    sizes = (12, 200) if "--quick" in sys.argv else (12, 200, 1000)
     session = os.environ.get("TOWOPT_CACHE")
-    os.environ["TOWOPT_CACHE"] = tempfile.mkdtemp()  # a fresh cache: compile times are real
-    try:
-        rows = measure()
-    finally:  # (run_all's later benchmarks keep their own cache)
-        if session is None:
-            del os.environ["TOWOPT_CACHE"]
-        else:
-            os.environ["TOWOPT_CACHE"] = session
+    with tempfile.TemporaryDirectory() as fresh:  # a fresh cache: compile times are real
+        os.environ["TOWOPT_CACHE"] = fresh
+        try:
+            rows = measure(sizes)
+        finally:  # (run_all's later benchmarks keep their own cache)
+            if session is None:
+                del os.environ["TOWOPT_CACHE"]
+            else:
+                os.environ["TOWOPT_CACHE"] = session
     report(rows)
 
 
-def measure():
+def measure(sizes):
     rows = []
-    for n in (12, 200, 1000):
+    for n in sizes:
         sc = scaled(n)
         sc = sc.model_copy(
             update={"tow": load_scenario(UTURN).tow.model_copy(update={"turn_start": 0.0})}

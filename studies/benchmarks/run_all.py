@@ -49,6 +49,7 @@ def main():
     sys.argv = [sys.argv[0]] + (["--quick"] if quick else [])
     _load(HERE / "bench_simulate.py").main()
     parts.append((HERE / "simulate.md").read_text())
+    sys.argv = [sys.argv[0]] + (["--quick"] if quick else [])
     _load(HERE / "bench_codegen.py").main()
     parts.append((HERE / "codegen.md").read_text())
     _load(HERE / "bench_newton.py").main()
