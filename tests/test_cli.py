@@ -3,6 +3,7 @@
 
 import argparse
 import json
+import os
 import re
 import subprocess
 import sys
@@ -72,6 +73,33 @@ def test_bad_scenario_exits_nonzero_with_one_line_and_no_traceback(tmp_path):
     assert (
         "cable.sections.0.elements = -9" in out.stderr and len(out.stderr.strip().splitlines()) == 1
     )
+
+
+def test_the_command_ends_without_pythons_shutdown_and_loses_nothing(tmp_path):
+    """The installed command leaves by os._exit once main has returned (`cli.entry`): the
+    exit status, the output on stdout and a results file written just before must all be
+    there, whole, as if the interpreter had shut down normally."""
+    out_file = tmp_path / "run.nc"
+    cmd = [sys.executable, "-m", "towopt.cli", "run", SCENARIO, "-o", str(out_file)]
+    buffered = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}  # as a shell's
+    run = subprocess.run(
+        [*cmd, "--duration", "20", "--dt", "1", "--backend", "vm"],
+        capture_output=True,
+        text=True,
+        env=buffered,
+    )
+    assert run.returncode == 0, run.stderr
+    assert f"results: {out_file}" in run.stdout
+    ds = load_result(out_file)
+    assert ds.attrs["complete"] and ds.attrs["steps"] == 20 and float(ds.time[-1]) == 20.0
+    assert np.isfinite(ds.body_depth).all()
+    steady = subprocess.run(
+        [sys.executable, "-m", "towopt.cli", "steady", SCENARIO, "--json"],
+        capture_output=True,
+        text=True,
+        env=buffered,
+    )
+    assert steady.returncode == 0 and json.loads(steady.stdout)["converged"]
 
 
 def test_negative_speed_override_is_rejected():

@@ -5,6 +5,7 @@ answer at once. Tables print tensions in kN; `--json` and result files stay SI (
 """
 
 import argparse
+import atexit
 import json
 import math
 import os
@@ -953,5 +954,23 @@ def main(argv=None) -> int:
         return 0
 
 
+def entry() -> None:
+    """The `towopt` command: `main`, then a quick exit. Python's own shutdown (freeing every
+    CasADi expression and Function, clearing ~350 modules) takes 0.08-0.13 s after a steady
+    solve against 0.03-0.05 s after `import casadi, numpy` (by hand), a fifth to a quarter
+    of the command's time; the process ends anyway, so once the streams are flushed and the
+    exit handlers have run (h5py's, tempfile's, the compiled stepper's), it ends without it
+    (os._exit; docs/model.md §8.6). Every file a command writes is closed before `main`
+    returns (results are written whole to a temporary file, then renamed)."""
+    code = main()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: the reader has gone
+            pass
+    atexit._run_exitfuncs()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()
