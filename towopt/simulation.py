@@ -73,7 +73,7 @@ AUTO_COMPILE_ELEMENTS = 2000
 """backend="auto" compiles runs of at least AUTO_COMPILE_WORK element-steps (steps x
 elements: 5000 steps at 12 elements, 1000 at 60) of models up to AUTO_COMPILE_ELEMENTS
 elements. A step in the VM costs 20-40 us per element (studies/benchmarks, simulate.md),
-a compile 2-12 s, growing slowly with the size (the MX map graph above
+a compile 2-14 s, growing slowly with the size (the MX map graph above
 SX_CODEGEN_ELEMENTS), and a compiled step 8-50x less than the VM's: the two break even near
 50k-500k element-steps (docs/model.md §7.4).
 Shorter runs take the compiled stepper too when it is in the cache already
