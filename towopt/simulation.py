@@ -778,13 +778,15 @@ def _drum_warnings(winch, limits: tuple[float, float], length: np.ndarray) -> li
     return out
 
 
-def auto_backend(system: System, tow_path: TowPath, integrator, n_steps: int) -> str:
-    """backend="auto"'s choice (docs/model.md §7.4): "compiled" for models up to
-    AUTO_COMPILE_ELEMENTS elements when a C compiler is found, and the run has at least
-    AUTO_COMPILE_WORK element-steps or nothing to compile (its stepper in the cache, its tow
-    path short enough for the VM); else "vm". (`simulate` takes "vm" for a run with a
-    schedule without asking: its steps run one by one in the VM on either backend.)"""
-    if system.layout.n_elements > AUTO_COMPILE_ELEMENTS or not find_compiler():
+def auto_backend(
+    system: System, tow_path: TowPath, integrator, n_steps: int, scheduled: bool = False
+) -> str:
+    """backend="auto"'s choice (docs/model.md §7.4): "vm" for a run with a schedule (its
+    steps run one by one in the VM on either backend, `Simulator.run`); else "compiled" for
+    models up to AUTO_COMPILE_ELEMENTS elements when a C compiler is found, and the run has
+    at least AUTO_COMPILE_WORK element-steps or nothing to compile (its stepper in the
+    cache, its tow path short enough for the VM); else "vm"."""
+    if scheduled or system.layout.n_elements > AUTO_COMPILE_ELEMENTS or not find_compiler():
         return "vm"
     if n_steps * system.layout.n_elements >= AUTO_COMPILE_WORK:
         return "compiled"
@@ -832,9 +834,8 @@ def simulate(
     n_steps = check_run(tow_path, duration, dt, t0)  # before anything is built or compiled
     backend = "compiled" if backend == "c" else backend
     integrator = integrator or integrator_from(settings)
-    if backend == "auto":  # a schedule's steps run one by one in the VM (`Simulator.run`)
-        scheduled = schedule is not None
-        backend = "vm" if scheduled else auto_backend(system, tow_path, integrator, n_steps)
+    if backend == "auto":
+        backend = auto_backend(system, tow_path, integrator, n_steps, schedule is not None)
     sim = Simulator(
         system,
         tow_path,
