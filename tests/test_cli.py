@@ -381,9 +381,10 @@ def test_the_optimize_summary_says_what_was_asked_and_of_which_tow(tmp_path):
         f'scenario = "{(ROOT / SCENARIO).resolve()}"\nkind = "depth"\nintervals = 10\n'
         "depth_change = 5.0\n"
     )
-    out = _run("optimize", str(problem))
+    out = _run("optimize", str(problem), "--backend", "vm")
     assert out.returncode == 0, out.stderr
     summary = out.stdout.splitlines()[0]  # no IPOPT banner before it
+    assert "s with VM node derivatives" in summary
     assert summary.startswith(
         "fastest +5 m change of the body depth by speed alone, from 10.00 kn with 460.0 m of cable"
     )

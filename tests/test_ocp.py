@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from towopt import KNOT, build_system, load_scenario, solve_steady, solve_steady_turn
-from towopt.errors import OptimizationError, Status
+from towopt.errors import InputError, OptimizationError, Status
 from towopt.ocp import (
     BARRIER_STRATEGIES,
     RATE_WEIGHT,
@@ -20,9 +20,13 @@ from towopt.ocp import (
     ShipLimits,
     UTurn,
     Winch,
+    _casadi_blas,
     _controls_path,
+    derivatives_backend,
     fly,
+    kkt_runtime,
     load_problem,
+    node_derivatives_cached,
     optimize,
     resimulate,
     steady_tows,
@@ -319,14 +323,16 @@ def test_a_solve_ipopt_does_not_finish_raises_or_returns_its_result(system):
     ],
     ids=["uturn", "winch"],
 )
-def test_structured_derivatives_are_casadis_own_of_the_whole_nlp(system, problem):
-    # IPOPT's Jacobian and Hessian built from the node residual's own derivatives and the
-    # selection of each node's unknowns (docs/model.md §10.3) against CasADi's AD of the
-    # whole NLP, at a perturbed warm start with random multipliers: the same sparsity, and
-    # values equal to round-off. Both are sums of at most ~1e3 rounded terms per entry, so
-    # they may differ by 1e3 x 2.2e-16 of the largest entry: 1e-12 of it is allowed
+@pytest.mark.parametrize("compiled", [False, True], ids=["vm", "compiled"])
+def test_structured_derivatives_are_casadis_own_of_the_whole_nlp(system, problem, compiled):
+    # IPOPT's Jacobian and Hessian built from the node residual's own derivatives (in the
+    # VM, or compiled C taking p as an input) and the selection of each node's unknowns
+    # (docs/model.md §10.3) against CasADi's AD of the whole NLP, at a perturbed warm start
+    # with random multipliers: the same sparsity, and values equal to round-off. Both are
+    # sums of at most ~1e3 rounded terms per entry, so they may differ by 1e3 x 2.2e-16 of
+    # the largest entry: 1e-12 of it is allowed
     nlp = transcribe(system, problem, system.parameters)
-    mine = structured_derivatives(nlp)
+    mine = structured_derivatives(nlp, compiled)
     x, g = nlp.x.x, ca.vertcat(*nlp.g)
     sigma, lam = ca.MX.sym("sigma"), ca.MX.sym("lam", g.numel())
     hessian = ca.triu(ca.hessian(sigma * nlp.f + ca.dot(lam, g), x)[0])
@@ -344,6 +350,47 @@ def test_structured_derivatives_are_casadis_own_of_the_whole_nlp(system, problem
         assert got.sparsity() == want.sparsity()
         scale = np.abs(want.nonzeros()).max()
         np.testing.assert_allclose(got.nonzeros(), want.nonzeros(), rtol=0, atol=1e-12 * scale)
+
+
+def test_auto_compiles_no_node_derivatives_and_takes_cached_ones(system, tmp_path, monkeypatch):
+    # backend "auto" evaluates the node derivatives in the VM until their library is in the
+    # compile cache (it never compiles), then takes it; p is the library's input, so one
+    # library serves every parameter set (docs/model.md §10.3): at another p its Jacobian
+    # is the VM's with that p folded in, to round-off (1e-12 of the largest entry, as in
+    # the test above)
+    monkeypatch.setenv("TOWOPT_CACHE", str(tmp_path))  # empty
+    assert derivatives_backend(system, "auto") == "vm" and not node_derivatives_cached(system)
+    assert derivatives_backend(system, "compiled") == "compiled"
+    transcribe(system, UTurn(intervals=6), system.parameters).derivatives(compiled=True)
+    assert derivatives_backend(system, "auto") == "compiled"
+    heavier = system.with_parameters({"body.mass": 2 * system.view()["body.mass"]})
+    nlp = transcribe(system, UTurn(intervals=6), heavier)
+    x0 = nlp.x.x0
+    got, want = (nlp.derivatives(compiled)["jac_g"](x0, [])[1] for compiled in (True, False))
+    assert got.sparsity() == want.sparsity()
+    scale = np.abs(want.nonzeros()).max()
+    np.testing.assert_allclose(got.nonzeros(), want.nonzeros(), rtol=0, atol=1e-12 * scale)
+    assert len(list(tmp_path.rglob("*.so"))) == 1  # not compiled again for the new p
+    with pytest.raises(InputError, match="backend = 'C': must be one of auto, vm, compiled"):
+        derivatives_backend(system, "C")
+
+
+def test_solves_run_mumps_blas_on_one_thread_and_restore_it(system):
+    # kkt_runtime (docs/model.md §10.3) sets the OpenBLAS that IPOPT's MUMPS has loaded,
+    # CasADi's own copy, to one thread for a solve and restores the count after
+    x = ca.MX.sym("x")
+    ca.nlpsol("s", "ipopt", {"x": x, "f": x**2}, {"ipopt.print_level": 0, "print_time": 0})
+    blas = _casadi_blas()
+    if blas is None:
+        pytest.skip("this CasADi has no OpenBLAS of its own")
+    before = blas.openblas_get_num_threads()
+    blas.openblas_set_num_threads(2)
+    try:
+        with kkt_runtime():
+            assert blas.openblas_get_num_threads() == 1
+        assert blas.openblas_get_num_threads() == 2
+    finally:
+        blas.openblas_set_num_threads(before)
 
 
 def test_decision_vector_keeps_blocks_in_order_node_by_node():

@@ -650,7 +650,7 @@ def _cmd_optimize(args) -> int:
     scenario, system = _built(Path(args.problem).parent / spec.scenario, "a problem's `scenario`")
     # IPOPT's iterations (--verbose) go to stderr: stdout carries the result (--json)
     with contextlib.redirect_stdout(sys.stderr):
-        res = optimize(system, problem, print_level=5 if args.verbose else 0)
+        res = optimize(system, problem, print_level=5 if args.verbose else 0, backend=args.backend)
     plan = resimulate(system, res)  # the plan itself, as a run on its own grid
     flown = fly(system, res)  # and flown from its controls at a tenth of its step
     dz = float(np.abs(plan.body_depth - res.body_depth).max())
@@ -664,6 +664,7 @@ def _cmd_optimize(args) -> int:
         "final_time": res.final_time,
         "iterations": res.iterations,
         "wall_time": res.wall_time,
+        "backend": res.backend,
         "variables": res.n_variables,
         "constraints": res.n_constraints,
         "status": res.status.value,
@@ -693,8 +694,10 @@ def _cmd_optimize(args) -> int:
         print(
             f"{_problem_title(spec)}, from {res.speed[0] / KNOT:.2f} kn with "
             f"{length:.1f} m of cable ({args.problem}): optimum T = "
-            f"{res.final_time:.1f} s ({res.iterations} IPOPT iterations, {res.wall_time:.1f} s, "
-            f"{res.n_variables} variables); re-simulated body depth within {dz:.2e} m; peak "
+            f"{res.final_time:.1f} s ({res.iterations} IPOPT iterations, {res.wall_time:.1f} s "
+            f"with {'VM' if res.backend == 'vm' else 'compiled'} node derivatives, "
+            f"{res.n_variables} variables); "
+            f"re-simulated body depth within {dz:.2e} m; peak "
             f"tension at the tow point {_kn(peak)}"
         )
         print(
@@ -905,6 +908,13 @@ def parser() -> argparse.ArgumentParser:
     op.add_argument("-o", "--output", help="the plan as a results NetCDF file (as `run` writes)")
     op.add_argument("--plot", metavar="DIR", help="write the plan's figures into DIR")
     op.add_argument("-v", "--verbose", action="store_true", help="IPOPT's iterations, on stderr")
+    op.add_argument(
+        "--backend",
+        choices=["auto", "vm", "compiled"],
+        default="auto",
+        help="the node derivatives IPOPT evaluates: CasADi VM or compiled C (compiled once per "
+        "model structure, ~17 s at 12 elements; default: auto, compiled when cached)",
+    )
     cg = command("codegen", _cmd_codegen, "self-contained C for the scenario's simulation")
     cg.add_argument("scenario", help="scenario TOML file")
     cg.add_argument("--out", required=True, help="folder for the generated sources")

@@ -19,7 +19,15 @@ from .body import PITCH_LIMIT
 from .errors import InputError, SimulationError, Status
 from .integrators import ACCEPT, Integrator, Newmark, step_function, step_tolerance
 from .linear import LinearModel
-from .ocp import OCPResult, ShipLimits, Winch, fix_start, ipopt_solver, transcribe
+from .ocp import (
+    OCPResult,
+    ShipLimits,
+    Winch,
+    fix_start,
+    ipopt_solver,
+    kkt_runtime,
+    transcribe,
+)
 from .results import SimulationResult, observe_samples
 from .steady import solve_steady
 from .system import System
@@ -381,7 +389,8 @@ class ModelPredictiveController:
         )
         t0 = wallclock.perf_counter()
         solver = self.solvers[bool(self._multipliers)]  # warm once there is a solution
-        sol = solver(x0=x.x0, **nlp.bounds, **self._multipliers)
+        with kkt_runtime():
+            sol = solver(x0=x.x0, **nlp.bounds, **self._multipliers)
         wall = wallclock.perf_counter() - t0
         stats = solver.stats()
         success = bool(stats.get("success"))

@@ -8,15 +8,19 @@ constraints and objective, and `optimize` hands the NLP to IPOPT (exact Hessian 
 warm start from a simulation of the kind's feasible manoeuvre).
 """
 
+import contextlib
+import ctypes
 import dataclasses
 import math
 import os
+import platform
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from functools import reduce
 from itertools import pairwise
 from operator import mul
+from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal
 
 import casadi as ca
@@ -24,13 +28,14 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from .body import PITCH_LIMIT
+from .compile import cached_library, generate_source, library_for, package_digest
 from .errors import InputError, OptimizationError, Solved, Status, SteadyError
 from .frames import KNOT
 from .integrators import Newmark, newmark_update
 from .sea import ENVIRONMENT_PARAMETERS
 from .simulation import Simulator, simulate
 from .steady import SteadyResult, SteadySolver, solve_steady, solve_steady_turn
-from .system import OBSERVED, System, seabed
+from .system import OBSERVED, System, seabed, structure_key
 from .towpath import Leg, TowPath, legs_path, sampled_path, start_velocity
 
 
@@ -173,14 +178,16 @@ class Transcription:
     translation: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # E [nq, 3]
     p_end: ca.MX = field(default_factory=ca.MX)  # the parameters at the last node
     bed: Callable[[Any], Any] | None = None  # the scenario's seabed depth [m] at global X
-    nodal: tuple[int, ca.Function, ca.MX] | None = None  # R = 0 at nodes 1..N: its index in
-    # g, the node's Function, and each node's unknowns it takes [nz, N] (`_node_residual`)
+    nodal: tuple[int, ca.Function, ca.MX, np.ndarray] | None = None  # R = 0 at nodes 1..N:
+    # its index in g, the node's Function, each node's unknowns it takes [nz, N], and the
+    # parameters p (`_node_residual`)
+    structure: str = ""  # the model's structure (`system.structure_key`): compile cache key
     g: list = field(default_factory=list)
     lbg: list = field(default_factory=list)
     ubg: list = field(default_factory=list)
     f: ca.MX | None = None
     _expanded: dict | None = None
-    _structured: dict | None = None
+    _structured: dict = field(default_factory=dict)
 
     @property
     def h(self) -> ca.MX:
@@ -211,12 +218,12 @@ class Transcription:
             self._expanded = dict(zip("xfg", (xs, *f(xs)), strict=True))
         return self._expanded
 
-    def derivatives(self) -> dict[str, ca.Function]:
-        """`structured_derivatives` of the NLP, built once (solvers built again, e.g. for a
-        second barrier strategy, reuse them)."""
-        if self._structured is None:
-            self._structured = structured_derivatives(self)
-        return self._structured
+    def derivatives(self, compiled: bool = False) -> dict[str, ca.Function]:
+        """`structured_derivatives` of the NLP, built once for each `compiled` (solvers
+        built again, e.g. for a second barrier strategy, reuse them)."""
+        if compiled not in self._structured:
+            self._structured[compiled] = structured_derivatives(self, compiled)
+        return self._structured[compiled]
 
     @property
     def bounds(self) -> dict[str, np.ndarray]:
@@ -557,6 +564,7 @@ class OCPResult(Solved):
     n_variables: int
     n_constraints: int
     warnings: list[str] = field(default_factory=list)
+    backend: str = "vm"  # where the node derivatives were evaluated: "vm" or "compiled"
 
 
 class ProblemFile(BaseModel):
@@ -657,10 +665,11 @@ def _trapezoid(y, h, *rate):
     )
 
 
-def _tow_and_parameters(system: System, p: np.ndarray, S, C, W, L):
+def _tow_and_parameters(system: System, p: Iterable[Any], S, C, W, L):
     """(tow point state [9, nodes], parameters [n_p, nodes]) from the ship's position and
     heading S, controls C (U, r), horizontal tow-point acceleration W and winch L (the top
-    section's length and payout rate, the winch of runs: docs/model.md §7.5); MX or SX."""
+    section's length and payout rate, the winch of runs: docs/model.md §7.5); MX or SX; p:
+    the parameters, numbers or SX scalars."""
     U, psi = C[0, :], S[2, :]
     zero = 0 * U
     tow = ca.vertcat(
@@ -673,16 +682,16 @@ def _tow_and_parameters(system: System, p: np.ndarray, S, C, W, L):
     return tow, ca.vertcat(*rows)
 
 
-def _node_residual(system: System, p: np.ndarray) -> ca.Function:
+def _node_residual(system: System) -> ca.Function:
     """R at one node (SX) of that node's unknowns z = (q, v, a, ship, controls,
-    tow_acceleration, winch): a small Function whose own derivatives `structured_derivatives`
-    maps over the nodes."""
+    tow_acceleration, winch) and the parameters p: a small Function whose own derivatives
+    `structured_derivatives` maps over the nodes."""
     n = system.nq
-    z = ca.SX.sym("z", 3 * n + 9)
+    z, p = ca.SX.sym("z", 3 * n + 9), ca.SX.sym("p", system.parameters.size)
     q, v, a = z[:n], z[n : 2 * n], z[2 * n : 3 * n]
     S, C, W, L = z[3 * n : 3 * n + 3], z[3 * n + 3 : 3 * n + 5], z[-4:-2], z[-2:]
-    tow, P = _tow_and_parameters(system, p, S, C, W, L)
-    return ca.Function("node_residual", [z], [system.residual_sx(q, v, a, tow, P)])
+    tow, P = _tow_and_parameters(system, ca.vertsplit(p), S, C, W, L)
+    return ca.Function("node_residual", [z, p], [system.residual_sx(q, v, a, tow, P)])
 
 
 def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription:
@@ -711,6 +720,7 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
         x.guess(name, values)
     x.guess("winch", [length0, 0.0])
     nlp = Transcription(x, T, Q, V, A, S, C, W, L, U0, z0, length0, ix, iz)
+    nlp.structure = structure_key(system.scenario)
     bed = seabed(system.scenario)
     if bed is not None:  # its depth at the body's X, with this p's offset
         env = ca.DM(p[: len(ENVIRONMENT_PARAMETERS)])
@@ -721,9 +731,9 @@ def transcribe(system: System, problem: Problem, p: np.ndarray) -> Transcription
     tow, P = _tow_and_parameters(system, p, S, C, W, L)
     nlp.residual, nlp.p_end = system.residual_sx, P[:, -1]
     nlp.translation = system.layout.translation_matrix()
-    node, Z = _node_residual(system, p), ca.vertcat(Q, V, A, S, C, W, L)[:, 1:]
-    nlp.nodal = (len(nlp.g), node, Z)
-    nlp.subject_to(node.map(N)(Z))
+    node, Z = _node_residual(system), ca.vertcat(Q, V, A, S, C, W, L)[:, 1:]
+    nlp.nodal = (len(nlp.g), node, Z, p)
+    nlp.subject_to(node.map(N)(Z, p))
     observed = system.observe.map(N + 1)(Q, V, A, tow, P)
     nlp.tow_point_force = observed[OBSERVED.index("tow_point_force")]
     if problem.max_tension is not None:  # the end force's magnitude, squared (§8.3)
@@ -800,15 +810,56 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
-def structured_derivatives(nlp: Transcription) -> dict[str, ca.Function]:
+NODE_DERIVATIVES = "towopt_node_derivatives"
+"""The compiled node derivatives' module name (`node_derivatives`)."""
+
+
+def node_derivatives_key(structure: str) -> list[str]:
+    """The compile cache's key of the node derivatives: the model's structure (they take
+    p as an input, so one library serves every parameter set) and towopt's source."""
+    return ["node derivatives", structure, package_digest()]
+
+
+def node_derivatives_cached(system: System) -> bool:
+    """Whether the compiled node derivatives of this model's structure are cached."""
+    key = node_derivatives_key(structure_key(system.scenario))
+    return cached_library(key, NODE_DERIVATIVES).exists()
+
+
+def node_derivatives(
+    node: ca.Function, parameters: np.ndarray, structure: str, compiled: bool
+) -> list[ca.Function]:
+    """The node residual's Jacobian J(z, p) and the upper triangle of the Hessian of
+    lam' R, H(z, lam, p), in SX (p's numbers `parameters` folded in, their p unused), or
+    compiled: with p an input, generated as C and loaded
+    from the compile cache (compiled first when not there: ~17 s with gcc -Og at 12
+    elements)."""
+    z, p = (ca.SX.sym(name, node.sparsity_in(i)) for i, name in enumerate("zp"))
+    r = node(z, p if compiled else parameters)  # in the VM, p's numbers folded in
+    lam = ca.SX.sym("lam", r.numel())
+    functions = [
+        ca.Function("node_jacobian", [z, p], [ca.jacobian(r, z)]),
+        ca.Function("node_hessian", [z, lam, p], [ca.triu(ca.hessian(ca.dot(lam, r), z)[0])]),
+    ]
+    if not compiled:
+        return functions
+    key = node_derivatives_key(structure)
+    library = library_for(
+        key, NODE_DERIVATIVES, lambda: generate_source(functions, NODE_DERIVATIVES)
+    )
+    return [ca.external(f.name(), str(library)) for f in functions]
+
+
+def structured_derivatives(nlp: Transcription, compiled: bool = False) -> dict[str, ca.Function]:
     """IPOPT's constraint Jacobian and Lagrangian Hessian (nlpsol's `jac_g`, `hess_lag`)
     built from the structure (docs/model.md §10.3): the residual's rows from the node
-    residual's own SX Jacobian and Hessian, mapped over the nodes and placed by the
-    constant selection of each node's unknowns from x; every other row by CasADi's AD of
-    its MX expression. The same derivatives as CasADi's of the whole NLP, at a fraction of
-    their cost (the residual's are most of it), the nodes' side by side on every core."""
+    residual's own Jacobian and Hessian (`node_derivatives`, in CasADi's VM or compiled),
+    mapped over the nodes and placed by the constant selection of each node's unknowns
+    from x; every other row by CasADi's AD of its MX expression. The same derivatives as
+    CasADi's of the whole NLP, at a fraction of their cost (the residual's are most of
+    it), the nodes' side by side on every core."""
     assert nlp.nodal is not None and nlp.f is not None
-    index, node, Z = nlp.nodal
+    index, node, Z, p_nodes = nlp.nodal
     x, p = nlp.x.x, ca.MX.sym("p", 0)
     lam_f = ca.MX.sym("lam_f")
     sizes = [g.numel() for g in nlp.g]
@@ -816,15 +867,15 @@ def structured_derivatives(nlp: Transcription) -> dict[str, ca.Function]:
     lams = ca.vertsplit(lam_g, np.cumsum([0, *sizes]).tolist())
     nz, nodes = Z.shape
     select = ca.Function("select", [x], [ca.jacobian(ca.vec(Z), x)])(np.zeros(x.numel()))
-    z = ca.SX.sym("z", nz)
-    r = node(z)
-    lam = ca.SX.sym("lam", r.numel())
     threads = min(nodes, _cores())  # the nodes' derivatives evaluated side by side
-    jac = ca.Function("node_jacobian", [z], [ca.jacobian(r, z)]).map(nodes, "thread", threads)
-    hess = ca.Function("node_hessian", [z, lam], [ca.triu(ca.hessian(ca.dot(lam, r), z)[0])])
-    lam_nodes = ca.reshape(lams[index], r.numel(), nodes)
-    J_nodes = ca.diagcat(*ca.horzsplit(jac(Z), nz))
-    H_nodes = ca.diagcat(*ca.horzsplit(hess.map(nodes, "thread", threads)(Z, lam_nodes), nz))
+    jac, hess = (
+        f.map(nodes, "thread", threads)
+        for f in node_derivatives(node, p_nodes, nlp.structure, compiled)
+    )
+    m = node.size1_out(0)
+    lam_nodes = ca.reshape(lams[index], m, nodes)
+    J_nodes = ca.diagcat(*ca.horzsplit(jac(Z, p_nodes), nz))
+    H_nodes = ca.diagcat(*ca.horzsplit(hess(Z, lam_nodes, p_nodes), nz))
     rows = [J_nodes @ select if k == index else ca.jacobian(g, x) for k, g in enumerate(nlp.g)]
     rest = lam_f * nlp.f + sum(
         ca.dot(lam_k, g) for k, (lam_k, g) in enumerate(zip(lams, nlp.g, strict=True)) if k != index
@@ -844,6 +895,54 @@ PIVOT_ORDER = 5
 0.84 s, 13 iterations; studies/optimization)."""
 
 
+MUMPS_HEAP = 1 << 30
+"""Bytes of freed memory the C allocator keeps for reuse while IPOPT solves (`kkt_runtime`)."""
+GLIBC_THRESHOLD = 128 * 1024
+"""glibc's initial M_MMAP_THRESHOLD and M_TRIM_THRESHOLD [bytes], restored after a solve."""
+
+
+def _casadi_blas() -> ctypes.CDLL | None:
+    """The OpenBLAS that CasADi's MUMPS has loaded (CasADi's own copy; NumPy has another),
+    found by its name among those loaded (RTLD_NOLOAD), or None."""
+    mode = getattr(os, "RTLD_NOLOAD", None)
+    if mode is None:
+        return None
+    for path in Path(ca.__file__).parent.glob("libcasadi-tp-openblas*"):
+        with contextlib.suppress(OSError):
+            lib = ctypes.CDLL(path.name, mode=mode | os.RTLD_LAZY)
+            if hasattr(lib, "openblas_set_num_threads"):
+                return lib
+    return None
+
+
+@contextlib.contextmanager
+def kkt_runtime():
+    """The process's native settings while IPOPT factorizes its KKT systems with MUMPS
+    (docs/model.md §10.3), restored afterwards: CasADi's OpenBLAS on one thread (two
+    spin in the kernel between MUMPS' small dense kernels), and on glibc an allocator that
+    keeps up to MUMPS_HEAP bytes of freed memory in its heap (else MUMPS' workspace is
+    mapped afresh, page by page, at every factorization). Restored: the thread count, and
+    the allocator's thresholds to glibc's initial values (its own later raising of the
+    mmap threshold stays off). No formula changes; MUMPS' round-off does with the threads."""
+    blas = _casadi_blas()
+    threads = blas.openblas_get_num_threads() if blas is not None else None
+    libc = ctypes.CDLL(None) if platform.libc_ver()[0] == "glibc" else None
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3  # mallopt's parameters (malloc.h)
+    try:
+        if blas is not None:
+            blas.openblas_set_num_threads(1)
+        if libc is not None:
+            libc.mallopt(M_MMAP_THRESHOLD, MUMPS_HEAP)
+            libc.mallopt(M_TRIM_THRESHOLD, MUMPS_HEAP)
+        yield
+    finally:
+        if blas is not None:
+            blas.openblas_set_num_threads(threads)
+        if libc is not None:
+            libc.mallopt(M_MMAP_THRESHOLD, GLIBC_THRESHOLD)
+            libc.mallopt(M_TRIM_THRESHOLD, GLIBC_THRESHOLD)
+
+
 def ipopt_solver(
     nlp: Transcription,
     *,
@@ -854,12 +953,14 @@ def ipopt_solver(
     expand: bool = False,
     warm: bool = False,
     structured: bool = True,
+    compiled: bool = False,
 ) -> ca.Function:
     """IPOPT on the transcription's NLP (docs/model.md §10.3): exact Hessian, MUMPS without
     its permuting and scaling, METIS ordering, the KKT solves trusted without a residual
     check (`fast_step_computation`), no banner (a command's stdout is its result).
     Derivatives: `structured_derivatives` (default), or with structured=False CasADi's AD
-    of the MX graph; expand: the NLP's functions expanded to SX and CasADi's AD of those,
+    of the MX graph (compiled: the node derivatives' C, `node_derivatives`); expand: the
+    NLP's functions expanded to SX and CasADi's AD of those,
     slower to build (4 s at 24 intervals of the 12-element model) but cheap to evaluate
     (for solvers built once and called often). warm: IPOPT starts near the optimum, at
     barrier parameter WARM_MU, from the given multipliers (a receding horizon's previous
@@ -878,7 +979,7 @@ def ipopt_solver(
         "expand": expand,
     }
     if structured and not expand and nlp.nodal is not None:
-        options |= nlp.derivatives()
+        options |= nlp.derivatives(compiled)
     if warm:  # from a nearby solution and its multipliers (lam_x0, lam_g0): near the end
         options |= {
             "ipopt.warm_start_init_point": "yes",
@@ -887,6 +988,20 @@ def ipopt_solver(
             "ipopt.warm_start_mult_bound_push": WARM_MU / 10,
         }
     return ca.nlpsol("ship_ocp", "ipopt", nlp.functions(expand), options)
+
+
+DERIVATIVES_BACKENDS = ("auto", "vm", "compiled")
+
+
+def derivatives_backend(system: System, backend: str) -> str:
+    """backend="auto"'s choice of where the node derivatives are evaluated (docs/model.md
+    §10.3): "compiled" when their library is in the compile cache, else CasADi's VM
+    ("vm"), since their compile (~17 s at 12 elements) costs more than one solve saves."""
+    if backend not in DERIVATIVES_BACKENDS:
+        raise InputError(f"backend = {backend!r}: must be one of {', '.join(DERIVATIVES_BACKENDS)}")
+    if backend == "auto":
+        return "compiled" if node_derivatives_cached(system) else "vm"
+    return backend
 
 
 BARRIER_STRATEGIES = ("monotone", "adaptive")
@@ -901,20 +1016,26 @@ def optimize(
     print_level: int = 0,
     max_iter: int = 300,
     throw: bool = True,
+    backend: str = "auto",
 ) -> OCPResult:
     """Solve `problem` with IPOPT (docs/model.md §10.3): its default (monotone) barrier
     update, and once more with the adaptive one when that does not converge (each rescues
     problems the other does not; the message says which solved it). A solve IPOPT does not
     report as successful raises OptimizationError carrying the result, or with throw=False
-    returns it (status NOT_SOLVED). p: parameters (default the scenario's)."""
+    returns it (status NOT_SOLVED). p: parameters (default the scenario's). backend: the
+    node derivatives' evaluation, "vm", "compiled" or "auto" (`derivatives_backend`)."""
     p = system.parameters if p is None else np.asarray(p, float)
+    compiled = derivatives_backend(system, backend) == "compiled"
     nlp = transcribe(system, problem, p)
     x = nlp.x
     wall, iterations = 0.0, 0
     for strategy in BARRIER_STRATEGIES:
-        solver = ipopt_solver(nlp, print_level=print_level, max_iter=max_iter, strategy=strategy)
+        solver = ipopt_solver(
+            nlp, print_level=print_level, max_iter=max_iter, strategy=strategy, compiled=compiled
+        )
         t0 = time.perf_counter()
-        sol = solver(x0=x.x0, **nlp.bounds)
+        with kkt_runtime():
+            sol = solver(x0=x.x0, **nlp.bounds)
         wall += time.perf_counter() - t0
         stats = solver.stats()
         iterations += int(stats.get("iter_count", 0))
@@ -946,6 +1067,7 @@ def optimize(
         n_variables=x.size,
         n_constraints=len(nlp.lbg),
         warnings=calm_sea_warnings(system.scenario),
+        backend="compiled" if compiled else "vm",
     ).returned(throw)
 
 

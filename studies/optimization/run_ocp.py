@@ -11,8 +11,10 @@ Writes studies/optimization/REPORT.md and figures/.
 
 import dataclasses
 import math
+import os
 import statistics
 import sys
+import tempfile
 import time
 from itertools import pairwise
 from pathlib import Path
@@ -42,6 +44,7 @@ from towopt.ocp import (  # noqa: E402
     optimize,
     resimulate,
     steady_tows,
+    transcribe,
 )
 from towopt.towpath import start_velocity  # noqa: E402
 
@@ -49,6 +52,7 @@ HERE = Path(__file__).parent
 PROBLEMS = sorted((HERE.parents[1] / "scenarios" / "optimization").glob("*.toml"))
 AFTER = 300.0  # [s] flown on past a manoeuvre's end, straight at its final speed
 INTERVALS = (50, 100, 200)  # the convergence of the fastest U-turn
+REPEATS = 3  # solves of the fastest U-turn with each node-derivative backend, alternating
 
 
 def solved(path: Path, systems: dict, **changes):
@@ -120,6 +124,55 @@ def warm_start_lines(path: Path, systems: dict) -> list[str]:
         + ", ".join(f"{k} {statistics.median(v):g}" for k, v in iterations.items())
         + ".",
     ]
+    return lines
+
+
+def solve_time_lines(path: Path, systems: dict) -> list[str]:
+    """The fastest U-turn's IPOPT solve with the node derivatives in CasADi's VM and
+    compiled: in a fresh compile cache (removed after), the compile timed, then REPEATS
+    solves with each, alternating."""
+    spec, problem = load_problem(path)
+    system = systems[(path.parent / spec.scenario).resolve()]
+    runs: dict[str, list] = {"vm": [], "compiled": []}
+    saved = os.environ.get("TOWOPT_CACHE")
+    with tempfile.TemporaryDirectory() as cache:
+        os.environ["TOWOPT_CACHE"] = cache
+        try:
+            nlp = transcribe(system, problem, system.parameters)
+            start = time.perf_counter()
+            nlp.derivatives(compiled=True)  # SX derivatives, their C, gcc
+            compile_time = time.perf_counter() - start
+            for _ in range(REPEATS):
+                for backend, results in runs.items():
+                    results.append(optimize(system, problem, backend=backend, throw=False))
+                    print(backend, results[-1].message, f"{results[-1].wall_time:.2f} s")
+        finally:
+            if saved is None:
+                os.environ.pop("TOWOPT_CACHE", None)
+            else:
+                os.environ["TOWOPT_CACHE"] = saved
+    lines = [
+        "",
+        "## The fastest U-turn's solve: node derivatives in the VM and compiled",
+        "",
+        f"`{path.name}` solved {REPEATS} times with each backend of `optimize`, alternating, in",
+        f"a fresh compile cache. Building, generating and compiling the node derivatives took"
+        f' {compile_time:.1f} s (once per model structure; `backend="auto"` takes them only',
+        "when cached). IPOPT [s] is the solve alone, as in the tables above.",
+        "",
+        "| node derivatives | IPOPT iterations | IPOPT [s], median (min-max) |"
+        " per iteration [ms], median | objective |",
+        "|---|---|---:|---:|---|",
+    ]
+    for backend, results in runs.items():
+        walls = [r.wall_time for r in results]
+        per = [1e3 * r.wall_time / max(r.iterations, 1) for r in results]
+        lines.append(
+            f"| {backend} | {', '.join(str(r.iterations) for r in results)} |"
+            f" {statistics.median(walls):.2f} ({min(walls):.2f}-{max(walls):.2f}) |"
+            f" {statistics.median(per):.0f} |"
+            f" {', '.join(sorted({f'{r.objective:.6f}' for r in results}))} |"
+        )
     return lines
 
 
@@ -240,6 +293,7 @@ def main():
             "(docs/model.md §10.4): T need not follow a smooth expansion in the step.",
         ]
     lines += warm_start_lines(uturn, systems)
+    lines += solve_time_lines(uturn, systems)
     system = next(iter(systems.values()))
     start = time.perf_counter()
     lm = linearize(system)
