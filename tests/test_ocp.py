@@ -1,7 +1,10 @@
 """Ship-manoeuvre optimal control (docs/model.md §10) on a small problem: consistency with the
 simulator and sensible optima."""
 
+import contextlib
+import ctypes
 import math
+import platform
 from pathlib import Path
 
 import casadi as ca
@@ -9,9 +12,12 @@ import numpy as np
 import pytest
 
 from towopt import KNOT, build_system, load_scenario, solve_steady, solve_steady_turn
+from towopt.compile import find_compiler
 from towopt.errors import InputError, OptimizationError, Status
 from towopt.ocp import (
     BARRIER_STRATEGIES,
+    GLIBC_THRESHOLD,
+    HEAP_KEPT,
     RATE_WEIGHT,
     Corridor,
     DecisionVector,
@@ -20,6 +26,7 @@ from towopt.ocp import (
     ShipLimits,
     UTurn,
     Winch,
+    _allocator_thresholds,
     _casadi_blas,
     _controls_path,
     derivatives_backend,
@@ -324,13 +331,18 @@ def test_a_solve_ipopt_does_not_finish_raises_or_returns_its_result(system):
     ids=["uturn", "winch"],
 )
 @pytest.mark.parametrize("compiled", [False, True], ids=["vm", "compiled"])
-def test_structured_derivatives_are_casadis_own_of_the_whole_nlp(system, problem, compiled):
+def test_structured_derivatives_are_casadis_own_of_the_whole_nlp(
+    system, problem, compiled, tmp_path, monkeypatch
+):
     # IPOPT's Jacobian and Hessian built from the node residual's own derivatives (in the
     # VM, or compiled C taking p as an input) and the selection of each node's unknowns
     # (docs/model.md §10.3) against CasADi's AD of the whole NLP, at a perturbed warm start
     # with random multipliers: the same sparsity, and values equal to round-off. Both are
     # sums of at most ~1e3 rounded terms per entry, so they may differ by 1e3 x 2.2e-16 of
     # the largest entry: 1e-12 of it is allowed
+    if compiled and find_compiler() is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("TOWOPT_CACHE", str(tmp_path))  # later solves take no library from here
     nlp = transcribe(system, problem, system.parameters)
     mine = structured_derivatives(nlp, compiled)
     x, g = nlp.x.x, ca.vertcat(*nlp.g)
@@ -358,6 +370,8 @@ def test_auto_compiles_no_node_derivatives_and_takes_cached_ones(system, tmp_pat
     # library serves every parameter set (docs/model.md §10.3): at another p its Jacobian
     # is the VM's with that p folded in, to round-off (1e-12 of the largest entry, as in
     # the test above)
+    if find_compiler() is None:
+        pytest.skip("no C compiler")
     monkeypatch.setenv("TOWOPT_CACHE", str(tmp_path))  # empty
     assert derivatives_backend(system, "auto") == "vm" and not node_derivatives_cached(system)
     assert derivatives_backend(system, "compiled") == "compiled"
@@ -377,9 +391,14 @@ def test_auto_compiles_no_node_derivatives_and_takes_cached_ones(system, tmp_pat
 
 def test_solves_run_mumps_blas_on_one_thread_and_restore_it(system):
     # kkt_runtime (docs/model.md §10.3) sets the OpenBLAS that IPOPT's MUMPS has loaded,
-    # CasADi's own copy, to one thread for a solve and restores the count after
+    # CasADi's own copy, to one thread for a solve and restores the count after; on glibc
+    # the allocator takes both thresholds (glibc refuses values it cannot honour)
     x = ca.MX.sym("x")
     ca.nlpsol("s", "ipopt", {"x": x, "f": x**2}, {"ipopt.print_level": 0, "print_time": 0})
+    if platform.libc_ver()[0] == "glibc":
+        libc = ctypes.CDLL(None)
+        assert _allocator_thresholds(libc, HEAP_KEPT)
+        assert _allocator_thresholds(libc, GLIBC_THRESHOLD)
     blas = _casadi_blas()
     if blas is None:
         pytest.skip("this CasADi has no OpenBLAS of its own")
@@ -391,6 +410,19 @@ def test_solves_run_mumps_blas_on_one_thread_and_restore_it(system):
         assert blas.openblas_get_num_threads() == 2
     finally:
         blas.openblas_set_num_threads(before)
+
+
+def test_optimize_solves_inside_kkt_runtime(system, monkeypatch):
+    entered = []
+
+    @contextlib.contextmanager
+    def recorded():
+        entered.append(True)
+        yield
+
+    monkeypatch.setattr("towopt.ocp.kkt_runtime", recorded)
+    optimize(system, UTurn(intervals=6, depth_band=2.0))
+    assert entered
 
 
 def test_decision_vector_keeps_blocks_in_order_node_by_node():

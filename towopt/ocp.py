@@ -28,7 +28,13 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from .body import PITCH_LIMIT
-from .compile import cached_library, generate_source, library_for, package_digest
+from .compile import (
+    cached_library,
+    find_compiler,
+    generate_source,
+    library_for,
+    package_digest,
+)
 from .errors import InputError, OptimizationError, Solved, Status, SteadyError
 from .frames import KNOT
 from .integrators import Newmark, newmark_update
@@ -895,10 +901,11 @@ PIVOT_ORDER = 5
 0.84 s, 13 iterations; studies/optimization)."""
 
 
-MUMPS_HEAP = 1 << 30
-"""Bytes of freed memory the C allocator keeps for reuse while IPOPT solves (`kkt_runtime`)."""
+HEAP_KEPT = 1 << 30
+"""Bytes below which glibc's allocator serves and keeps memory from its heap while IPOPT
+solves (`kkt_runtime`): MUMPS' workspace, mapped afresh otherwise."""
 GLIBC_THRESHOLD = 128 * 1024
-"""glibc's initial M_MMAP_THRESHOLD and M_TRIM_THRESHOLD [bytes], restored after a solve."""
+"""glibc's initial M_MMAP_THRESHOLD and M_TRIM_THRESHOLD [bytes], set again after a solve."""
 
 
 def _casadi_blas() -> ctypes.CDLL | None:
@@ -915,32 +922,37 @@ def _casadi_blas() -> ctypes.CDLL | None:
     return None
 
 
+def _allocator_thresholds(libc: ctypes.CDLL | None, value: int) -> bool:
+    """glibc's mmap and trim thresholds set to `value` [bytes]; whether glibc took both."""
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3  # mallopt's parameters (malloc.h)
+    if libc is None:
+        return False
+    return bool(libc.mallopt(M_MMAP_THRESHOLD, value) and libc.mallopt(M_TRIM_THRESHOLD, value))
+
+
 @contextlib.contextmanager
 def kkt_runtime():
     """The process's native settings while IPOPT factorizes its KKT systems with MUMPS
-    (docs/model.md §10.3), restored afterwards: CasADi's OpenBLAS on one thread (two
-    spin in the kernel between MUMPS' small dense kernels), and on glibc an allocator that
-    keeps up to MUMPS_HEAP bytes of freed memory in its heap (else MUMPS' workspace is
-    mapped afresh, page by page, at every factorization). Restored: the thread count, and
-    the allocator's thresholds to glibc's initial values (its own later raising of the
-    mmap threshold stays off). No formula changes; MUMPS' round-off does with the threads."""
+    (docs/model.md §10.3): CasADi's OpenBLAS on one thread (two spin in the kernel between
+    MUMPS' small dense kernels), and on glibc an allocator that serves blocks below
+    HEAP_KEPT bytes from its heap and keeps them when freed (else MUMPS' workspace is
+    mapped afresh, page by page, at every factorization). After the solve: the thread
+    count as it was, the allocator's thresholds at glibc's initial values (its own later
+    raising of the mmap threshold stays off). Process-wide: not for solves running at the
+    same time in threads of one process. No formula changes; MUMPS' round-off does with
+    the threads."""
     blas = _casadi_blas()
     threads = blas.openblas_get_num_threads() if blas is not None else None
     libc = ctypes.CDLL(None) if platform.libc_ver()[0] == "glibc" else None
-    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3  # mallopt's parameters (malloc.h)
     try:
         if blas is not None:
             blas.openblas_set_num_threads(1)
-        if libc is not None:
-            libc.mallopt(M_MMAP_THRESHOLD, MUMPS_HEAP)
-            libc.mallopt(M_TRIM_THRESHOLD, MUMPS_HEAP)
+        _allocator_thresholds(libc, HEAP_KEPT)
         yield
     finally:
         if blas is not None:
             blas.openblas_set_num_threads(threads)
-        if libc is not None:
-            libc.mallopt(M_MMAP_THRESHOLD, GLIBC_THRESHOLD)
-            libc.mallopt(M_TRIM_THRESHOLD, GLIBC_THRESHOLD)
+        _allocator_thresholds(libc, GLIBC_THRESHOLD)
 
 
 def ipopt_solver(
@@ -959,8 +971,8 @@ def ipopt_solver(
     its permuting and scaling, METIS ordering, the KKT solves trusted without a residual
     check (`fast_step_computation`), no banner (a command's stdout is its result).
     Derivatives: `structured_derivatives` (default), or with structured=False CasADi's AD
-    of the MX graph (compiled: the node derivatives' C, `node_derivatives`); expand: the
-    NLP's functions expanded to SX and CasADi's AD of those,
+    of the MX graph; compiled: the structured ones with the node derivatives' C
+    (`node_derivatives`); expand: the NLP's functions expanded to SX and CasADi's AD of those,
     slower to build (4 s at 24 intervals of the 12-element model) but cheap to evaluate
     (for solvers built once and called often). warm: IPOPT starts near the optimum, at
     barrier parameter WARM_MU, from the given multipliers (a receding horizon's previous
@@ -999,8 +1011,8 @@ def derivatives_backend(system: System, backend: str) -> str:
     ("vm"), since their compile (~17 s at 12 elements) costs more than one solve saves."""
     if backend not in DERIVATIVES_BACKENDS:
         raise InputError(f"backend = {backend!r}: must be one of {', '.join(DERIVATIVES_BACKENDS)}")
-    if backend == "auto":
-        return "compiled" if node_derivatives_cached(system) else "vm"
+    if backend == "auto":  # (a cached library is still loaded through the compiler's step)
+        return "compiled" if find_compiler() and node_derivatives_cached(system) else "vm"
     return backend
 
 
