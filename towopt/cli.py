@@ -913,7 +913,7 @@ def parser() -> argparse.ArgumentParser:
         choices=["auto", "vm", "compiled"],
         default="auto",
         help="the node derivatives IPOPT evaluates: CasADi VM or compiled C (compiled once per "
-        "model structure, ~17 s at 12 elements; default: auto, compiled when cached)",
+        "model structure, 17-23 s at 12 elements; default: auto, compiled when cached)",
     )
     cg = command("codegen", _cmd_codegen, "self-contained C for the scenario's simulation")
     cg.add_argument("scenario", help="scenario TOML file")

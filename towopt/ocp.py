@@ -838,7 +838,7 @@ def node_derivatives(
     """The node residual's Jacobian J(z, p) and the upper triangle of the Hessian of
     lam' R, H(z, lam, p), in SX (p's numbers `parameters` folded in, their p unused), or
     compiled: with p an input, generated as C and loaded
-    from the compile cache (compiled first when not there: ~17 s with gcc -Og at 12
+    from the compile cache (compiled first when not there: 17-23 s with gcc -Og at 12
     elements)."""
     z, p = (ca.SX.sym(name, node.sparsity_in(i)) for i, name in enumerate("zp"))
     r = node(z, p if compiled else parameters)  # in the VM, p's numbers folded in
@@ -1008,7 +1008,7 @@ DERIVATIVES_BACKENDS = ("auto", "vm", "compiled")
 def derivatives_backend(system: System, backend: str) -> str:
     """backend="auto"'s choice of where the node derivatives are evaluated (docs/model.md
     §10.3): "compiled" when their library is in the compile cache, else CasADi's VM
-    ("vm"), since their compile (~17 s at 12 elements) costs more than one solve saves."""
+    ("vm"), since their compile (17-23 s at 12 elements) costs more than one solve saves."""
     if backend not in DERIVATIVES_BACKENDS:
         raise InputError(f"backend = {backend!r}: must be one of {', '.join(DERIVATIVES_BACKENDS)}")
     if backend == "auto":  # (a cached library is still loaded through the compiler's step)
