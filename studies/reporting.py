@@ -1,8 +1,11 @@
 """Helpers the study scripts share: where the towopt that ran comes from, figures and
 report lines, scenario variants built from files (studies/*/run_*.py import this)."""
 
+import contextlib
 import copy
+import os
 import subprocess
+import tempfile
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -27,6 +30,23 @@ def towopt_source() -> str:
     dirty = git(folder, "status", "--porcelain", "--", ".")
     state = "with uncommitted changes" if dirty else "clean"
     return f"towopt from `{folder}`, git commit {commit} ({state})"
+
+
+@contextlib.contextmanager
+def fresh_compile_cache():
+    """An empty compile cache (TOWOPT_CACHE) for the block, so that compile times are real;
+    removed after, and the process's own cache variable restored (later benchmarks of one
+    run keep theirs)."""
+    saved = os.environ.get("TOWOPT_CACHE")
+    with tempfile.TemporaryDirectory() as cache:
+        os.environ["TOWOPT_CACHE"] = cache
+        try:
+            yield Path(cache)
+        finally:
+            if saved is None:
+                os.environ.pop("TOWOPT_CACHE", None)
+            else:
+                os.environ["TOWOPT_CACHE"] = saved
 
 
 def save(fig, folder: Path, name: str) -> str:

@@ -5,14 +5,15 @@ elements, the MX map graph above).
 Run: python studies/benchmarks/bench_codegen.py [--quick]  -> studies/benchmarks/codegen.md
 """
 
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 from bench_steady import scaled
 from timing import machine, median_time
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from reporting import fresh_compile_cache  # noqa: E402
 
 from towopt import Newmark, Simulator, build_system, build_tow_path, load_scenario
 from towopt.compile import SX_CODEGEN_ELEMENTS
@@ -23,16 +24,8 @@ UTURN = HERE.parents[1] / "scenarios/paper/cable460_uturn_15kn.toml"
 
 def main():
     sizes = (12, 200) if "--quick" in sys.argv else (12, 200, 1000)
-    session = os.environ.get("TOWOPT_CACHE")
-    with tempfile.TemporaryDirectory() as fresh:  # a fresh cache: compile times are real
-        os.environ["TOWOPT_CACHE"] = fresh
-        try:
-            rows = measure(sizes)
-        finally:  # (run_all's later benchmarks keep their own cache)
-            if session is None:
-                del os.environ["TOWOPT_CACHE"]
-            else:
-                os.environ["TOWOPT_CACHE"] = session
+    with fresh_compile_cache():  # compile times are real
+        rows = measure(sizes)
     report(rows)
 
 

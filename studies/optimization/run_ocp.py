@@ -11,10 +11,8 @@ Writes studies/optimization/REPORT.md and figures/.
 
 import dataclasses
 import math
-import os
 import statistics
 import sys
-import tempfile
 import time
 from itertools import pairwise
 from pathlib import Path
@@ -26,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from reporting import figure_line, save, towopt_source  # noqa: E402
+from reporting import figure_line, fresh_compile_cache, save, towopt_source  # noqa: E402
 
 from towopt import (  # noqa: E402
     KNOT,
@@ -134,23 +132,15 @@ def solve_time_lines(path: Path, systems: dict) -> list[str]:
     spec, problem = load_problem(path)
     system = systems[(path.parent / spec.scenario).resolve()]
     runs: dict[str, list] = {"vm": [], "compiled": []}
-    saved = os.environ.get("TOWOPT_CACHE")
-    with tempfile.TemporaryDirectory() as cache:
-        os.environ["TOWOPT_CACHE"] = cache
-        try:
-            nlp = transcribe(system, problem, system.parameters)
-            start = time.perf_counter()
-            nlp.derivatives(compiled=True)  # SX derivatives, their C, gcc
-            compile_time = time.perf_counter() - start
-            for _ in range(REPEATS):
-                for backend, results in runs.items():
-                    results.append(optimize(system, problem, backend=backend, throw=False))
-                    print(backend, results[-1].message, f"{results[-1].wall_time:.2f} s")
-        finally:
-            if saved is None:
-                os.environ.pop("TOWOPT_CACHE", None)
-            else:
-                os.environ["TOWOPT_CACHE"] = saved
+    with fresh_compile_cache():
+        nlp = transcribe(system, problem, system.parameters)
+        start = time.perf_counter()
+        nlp.derivatives(compiled=True)  # SX derivatives, their C, gcc
+        compile_time = time.perf_counter() - start
+        for _ in range(REPEATS):
+            for backend, results in runs.items():
+                results.append(optimize(system, problem, backend=backend, throw=False))
+                print(backend, results[-1].message, f"{results[-1].wall_time:.2f} s")
     lines = [
         "",
         "## The fastest U-turn's solve: node derivatives in the VM and compiled",
